@@ -1,0 +1,1 @@
+# Targets of agent/ are added here as they land.

@@ -1,0 +1,1 @@
+# Targets of bench/ are added here as they land.

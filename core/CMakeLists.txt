@@ -1,0 +1,20 @@
+# bpe::core: the paper's mathematics. Depends on Eigen only: no DDS, no logging, no I/O.
+add_library(bpe_core STATIC
+  src/graph.cpp
+  src/geometry.cpp
+  src/excitation.cpp
+  src/trajectory.cpp
+  src/random.cpp
+  src/noise.cpp
+  src/integrator.cpp
+  src/edge_observer.cpp
+  src/centralized_observer.cpp
+  src/distributed_observer.cpp
+)
+add_library(bpe::core ALIAS bpe_core)
+target_include_directories(bpe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bpe_core PUBLIC Eigen3::Eigen PRIVATE bpe::warnings)
+target_compile_features(bpe_core PUBLIC cxx_std_20)
+# Eigen's headers are third-party: include them as SYSTEM so our warnings stay ours.
+get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(bpe_core SYSTEM PUBLIC ${_eigen_inc})

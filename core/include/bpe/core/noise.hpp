@@ -1,0 +1,16 @@
+#pragma once
+// Bearing noise model of sec:sim: g_m = (I + (sigma w)x) g / |(I + (sigma w)x) g|, w ~ N(0, I_3).
+// For d != 3 we use g_m = (g + sigma pi_g w) / |...|, which has the same distribution in d = 3
+// (w x g and pi_g w are both Gaussian with covariance pi_g).
+
+#include <cstdint>
+
+#include "bpe/core/types.hpp"
+
+namespace bpe {
+
+/// Noisy copy of unit bearing g; draws are keyed by (seed, tick, key) through random.hpp.
+Vec noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed, std::uint64_t tick,
+                  std::uint64_t key);
+
+}  // namespace bpe

@@ -1,0 +1,27 @@
+#pragma once
+// Counter-based random numbers: a draw depends only on (seed, stream, counter, index), never on
+// the order of calls, so that separate processes make the same decisions as the in-process run.
+
+#include <cstdint>
+
+namespace bpe {
+
+/// splitmix64 finalizer over the combined key; uniform 64-bit value.
+std::uint64_t hash_u64(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
+                       std::uint64_t index);
+/// Uniform in [0, 1).
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter, std::uint64_t index);
+/// Standard normal (Box-Muller over two uniform draws of the key).
+double standard_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
+                       std::uint64_t index);
+
+/// Stream identifiers, so that different uses never share draws.
+enum class RandomStream : std::uint64_t {
+  kBearingNoise = 1,
+  kSensingLoss = 2,
+  kSensingDelay = 3,
+  kLinkLoss = 4,
+  kLinkDelay = 5,
+};
+
+}  // namespace bpe

@@ -1,0 +1,1 @@
+#include "bpe/core/edge_observer.hpp"

@@ -1,0 +1,1 @@
+#include "bpe/core/integrator.hpp"

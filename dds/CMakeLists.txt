@@ -1,0 +1,1 @@
+# Targets of dds/ are added here as they land.

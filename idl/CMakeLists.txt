@@ -1,0 +1,1 @@
+# Targets of idl/ are added here as they land.

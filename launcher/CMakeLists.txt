@@ -1,0 +1,1 @@
+# Targets of launcher/ are added here as they land.

@@ -1,0 +1,1 @@
+# Targets of leader/ are added here as they land.

@@ -1,0 +1,1 @@
+# Targets of monitor/ are added here as they land.

@@ -1,0 +1,1 @@
+# Targets of report/ are added here as they land.

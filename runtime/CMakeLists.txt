@@ -1,0 +1,1 @@
+# Targets of runtime/ are added here as they land.

@@ -1,0 +1,8 @@
+# bpe::scenario: YAML scenario files -> validated bpe::Scenario. Depends on bpe::core and yaml-cpp.
+add_library(bpe_scenario STATIC
+  src/scenario.cpp
+)
+add_library(bpe::scenario ALIAS bpe_scenario)
+target_include_directories(bpe_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bpe_scenario PUBLIC bpe::core PRIVATE yaml-cpp bpe::warnings)
+target_compile_features(bpe_scenario PUBLIC cxx_std_20)

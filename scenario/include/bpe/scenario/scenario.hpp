@@ -1,0 +1,100 @@
+#pragma once
+// A scenario: everything one run needs, resolved and validated. Loaded from YAML by load_scenario.
+// Agent indices are 0-based here; files number agents from 1 as the paper does.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bpe/core/controller.hpp"
+#include "bpe/core/graph.hpp"
+#include "bpe/core/observers.hpp"
+#include "bpe/core/trajectory.hpp"
+
+namespace bpe {
+
+enum class MotionKind { kPrescribed, kControlled };
+enum class ObserverKind { kCentralized, kDecentralized };
+
+struct AgentSpec {
+  Vec p0, v0;             ///< initial true state (prescribed: trajectory at t = 0)
+  Vec p_hat0, v_hat0;     ///< initial estimate
+  Trajectory trajectory;  ///< prescribed motion: the true motion; controlled: the desired p*(t)
+};
+
+struct EdgeSpec {
+  Edge edge;                  ///< 0-based (i, j)
+  bool pe = false;            ///< runs an edge Riccati observer (owned by agent i)
+  Vec pbar_hat0, vbar_hat0;   ///< initial relative estimate (zero unless given)
+};
+
+/// Emulated impairment of one direction of one link (seconds, probability in [0, 1]).
+struct LinkImpairment {
+  double latency = 0.0;
+  double jitter = 0.0;  ///< uniform in [0, jitter] added to latency
+  double loss = 0.0;
+};
+
+struct NetworkSpec {
+  LinkImpairment sensing;   ///< world -> agent bearings and fixes
+  LinkImpairment neighbor;  ///< agent -> agent estimates (applied by the receiver)
+  /// Per-link overrides of `neighbor`, keyed by (from, to), 0-based.
+  std::map<std::pair<int, int>, LinkImpairment> links;
+  const LinkImpairment& link(int from, int to) const;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source_path;  ///< file it was loaded from
+  int d = 3;
+  Graph graph{2, {{0, 1}}};
+  int leader = 0;
+  std::vector<AgentSpec> agents;
+  std::vector<EdgeSpec> edges;  ///< same order as graph.edges()
+  bool pe_edges_auto = false;   ///< pe flags came from a BPE analysis of the desired motion
+  MotionKind motion = MotionKind::kPrescribed;
+  ObserverKind observer = ObserverKind::kDecentralized;
+  RiccatiGains centralized_gains{10.0, 1.0, 10.0, 0.01};
+  RiccatiGains edge_gains{10.0, 100.0, 10.0, 0.01};
+  double kappa_o1 = 10.0;
+  double kappa_o2 = 5.0;
+  ControllerGains controller;
+  double rate_hz = 100.0;     ///< sample rate (sampled model), integration/output step (continuous)
+  bool noise_on = true;
+  double noise_sigma = 0.02;  ///< sec:sim bearing-noise model
+  double duration = 10.0;
+  std::uint64_t seed = 1;
+  TimeModel time_model = TimeModel::kSampled;
+  NetworkSpec network;
+  std::vector<std::string> warnings;  ///< BPE warnings found at load time
+
+  int n() const { return graph.num_agents(); }
+  std::vector<bool> pe_flags() const;
+};
+
+/// A problem in a scenario file: file, line (1-based, 0 if unknown) and what is wrong.
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, int line, const std::string& what);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+
+ private:
+  std::string file_;
+  int line_;
+};
+
+/// Loads, resolves (`pe_edges: auto`) and validates a scenario. Warnings go to Scenario::warnings.
+/// @throws ScenarioError naming the file, the line and the problem.
+Scenario load_scenario(const std::string& path);
+/// The same from text (path is used in messages only).
+Scenario parse_scenario(const std::string& yaml_text, const std::string& path);
+/// The resolved scenario back as YAML (for summary.json and reproducibility); loads to the same.
+std::string to_yaml(const Scenario& s);
+
+}  // namespace bpe

@@ -1,0 +1,1 @@
+# Targets of sim/ are added here as they land.

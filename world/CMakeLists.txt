@@ -1,0 +1,1 @@
+# Targets of world/ are added here as they land.
