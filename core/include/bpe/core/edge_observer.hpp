@@ -4,6 +4,12 @@
 //   output C_k = pi_{gbar_k} [I 0] with implicit measurement 0,
 //   eq:observer_ij: x' = A x + B ubar - K C x, K = kappa M C^T Q,
 //   relativeM:      M' = A M + M A^T - M C^T Q C M + S   (the paper writes A_i^T for A_k^T).
+//
+// Sampled model (docs/math.md, "Edge observer"): the continuous-discrete Riccati observer.
+// predict() propagates the double integrator and M exactly over the sample interval, correct()
+// applies the measurement C x = 0 with the weight R^{-1} = Q h (and kappa Q h for the state).
+// With kappa >= 1/2 the pair is non-expansive in the norm x^T M^{-1} x for every h.
+// No heap allocation for fixed D.
 
 #include "bpe/core/geometry.hpp"
 #include "bpe/core/observers.hpp"
@@ -16,10 +22,11 @@ class EdgeObserver {
  public:
   static constexpr int N = twice(D);
   using VecDd = VecD<D>;
+  using MatDd = MatD<D>;
   using State = Eigen::Matrix<double, N, 1>;
   using Cov = Eigen::Matrix<double, N, N>;
 
-  /// d is the dimension (must equal D unless D is Dynamic).
+  /// d is the dimension (must equal D unless D is Dynamic). M(0) = m0 I.
   EdgeObserver(int d, const RiccatiGains& gains, const VecDd& pbar0, const VecDd& vbar0);
 
   int dim() const;
@@ -43,6 +50,16 @@ class EdgeObserver {
   void set(const State& x, const Cov& M);
   VecDd pbar() const;
   VecDd vbar() const;
+
+ private:
+  int d_;
+  RiccatiGains gains_;
+  State x_;
+  Cov M_;
 };
+
+extern template class EdgeObserver<2>;
+extern template class EdgeObserver<3>;
+extern template class EdgeObserver<Eigen::Dynamic>;
 
 }  // namespace bpe
