@@ -1,1 +1,18 @@
-# Targets of runtime/ are added here as they land.
+# bpe::runtime: messages, Bus interface, in-memory bus, nodes, network emulation, simulator.
+# Depends on bpe::core, bpe::scenario, Eigen and spdlog (once-per-kind rejection logs); no DDS.
+add_library(bpe_runtime STATIC
+  src/network_emulator.cpp
+  src/validation.cpp
+  src/in_memory_bus.cpp
+  src/world_node.cpp
+  src/agent_node.cpp
+  src/central_estimator.cpp
+  src/recorder.cpp
+  src/link_stats.cpp
+  src/simulator.cpp
+)
+add_library(bpe::runtime ALIAS bpe_runtime)
+target_include_directories(bpe_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(bpe_runtime PUBLIC bpe::core bpe::scenario PRIVATE spdlog::spdlog bpe::warnings)
+target_compile_features(bpe_runtime PUBLIC cxx_std_20)

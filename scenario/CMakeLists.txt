@@ -1,6 +1,8 @@
 # bpe::scenario: YAML scenario files -> validated bpe::Scenario. Depends on bpe::core and yaml-cpp.
 add_library(bpe_scenario STATIC
   src/scenario.cpp
+  src/load.cpp
+  src/write.cpp
 )
 add_library(bpe::scenario ALIAS bpe_scenario)
 target_include_directories(bpe_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

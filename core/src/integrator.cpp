@@ -43,7 +43,6 @@ double error_norm(const Vec& e, const Vec& y, const Vec& z, const IntegratorOpti
 // Initial step of HNW II.4 (HINIT): from the size of f and of its change over a trial step.
 double initial_step(const OdeFunction& f, double t0, const Vec& y0, const Vec& f0, double span,
                     const IntegratorOptions& opt, long& evaluations) {
-  const Vec zero = Vec::Zero(y0.size());
   const double d0 = error_norm(y0, y0, y0, opt);
   const double d1 = error_norm(f0, y0, y0, opt);
   double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
@@ -110,17 +109,16 @@ void integrate_dopri5(const OdeFunction& f, double t0, double t1, Vec& y, double
     // a short landing step does not leave a short step for the next call.
     const double fac11 = std::pow(e, kExpo1);
     if (e <= 1.0) {
-      double fac = fac11 / std::pow(fac_old, kBeta);
-      fac = std::clamp(fac / kSafety, 1.0 / kFacMax, 1.0 / kFacMin);
-      double h_new = std::min(h_try / fac, kFacMax * h);
-      if (last_rejected) h_new = std::min(h_new, h);
+      const double fac = fac11 / std::pow(fac_old, kBeta) / kSafety;  // h_new = h_try / fac
+      double h_new = h_try / std::clamp(fac, h_try / (kFacMax * h), 1.0 / kFacMin);
+      if (last_rejected) h_new = std::min(h_new, h_try);
       fac_old = std::max(e, 1e-4);
       y.swap(y_new);
       k1.swap(k7);  // FSAL
       t = t_new;
       ++steps;
       last_rejected = false;
-      h = std::min(std::max(h_new, lands ? std::min(h, h_new / fac * fac) : h_new), opt.max_step);
+      h = std::min(h_new, opt.max_step);
     } else {
       const double h_new = h_try / std::min(1.0 / kFacMin, fac11 / kSafety);
       ++rejected;

@@ -1,1 +1,103 @@
 #include "bpe/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "bpe/core/excitation.hpp"
+#include "bpe/core/geometry.hpp"
+
+namespace bpe {
+
+namespace {
+
+std::string format_location(const std::string& file, int line) {
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(std::string file, int line, const std::string& what)
+    : std::runtime_error(format_location(file, line) + ": " + what),
+      file_(std::move(file)),
+      line_(line),
+      reason_(what) {}
+
+const LinkImpairment& NetworkSpec::link(int from, int to) const {
+  const auto it = links.find({from, to});
+  return it == links.end() ? neighbor : it->second;
+}
+
+std::vector<bool> Scenario::pe_flags() const {
+  std::vector<bool> flags(edges.size());
+  std::transform(edges.begin(), edges.end(), flags.begin(),
+                 [](const EdgeSpec& e) { return e.pe; });
+  return flags;
+}
+
+std::vector<Vec> sample_desired_positions(const Scenario& s, double dt, int num_samples) {
+  const int n = static_cast<int>(s.agents.size());
+  std::vector<Vec> samples(static_cast<std::size_t>(std::max(num_samples, 0)));
+  for (int k = 0; k < num_samples; ++k) {
+    Vec p(s.d * n);
+    for (int a = 0; a < n; ++a) p.segment(s.d * a, s.d) = s.agents[a].trajectory.position(k * dt);
+    samples[k] = std::move(p);
+  }
+  return samples;
+}
+
+namespace {
+
+// Shortest and longest period among the periodic terms of all trajectories (0 if none).
+std::pair<double, double> period_range(const Scenario& s) {
+  double shortest = 0.0, longest = 0.0;
+  for (const AgentSpec& a : s.agents) {
+    for (const TrajectoryTerm& t : a.trajectory.terms()) {
+      const bool periodic = t.kind == TrajectoryTerm::Kind::kSinusoid ||
+                            t.kind == TrajectoryTerm::Kind::kCircle;
+      if (!periodic || t.omega == 0.0) continue;
+      const double period = 2.0 * std::numbers::pi / std::abs(t.omega);
+      shortest = shortest == 0.0 ? period : std::min(shortest, period);
+      longest = std::max(longest, period);
+    }
+  }
+  return {shortest, longest};
+}
+
+}  // namespace
+
+MotionAnalysis analyze_motion(const Scenario& s) {
+  // Sampling step: the scenario's sample interval, but at least 0.05 s (the windowed means converge
+  // long before the sample rate of a run), and at most 1/20 of the shortest period of the motion.
+  constexpr double kCoarsestStep = 0.05;
+  constexpr double kSamplesPerPeriod = 20.0;
+  constexpr double kMinWindow = 2.0;
+  const auto [shortest, longest] = period_range(s);
+  double dt_target = std::max(1.0 / s.rate_hz, kCoarsestStep);
+  if (shortest > 0.0) dt_target = std::min(dt_target, shortest / kSamplesPerPeriod);
+  const int intervals = std::max(1, static_cast<int>(std::ceil(s.duration / dt_target - 1e-9)));
+
+  MotionAnalysis out;
+  out.dt = s.duration / intervals;
+  // Window: the largest period (a full turn of every periodic term), at least 2 s, at most the run.
+  const double window = std::min(s.duration, std::max(kMinWindow, longest));
+  const int window_intervals =
+      std::clamp(static_cast<int>(std::lround(window / out.dt)), 1, intervals);
+  out.window = window_intervals * out.dt;
+
+  const std::vector<Vec> p = sample_desired_positions(s, out.dt, intervals + 1);
+  const int m = s.graph.num_edges();
+  std::vector<std::vector<Vec>> bearings(m);
+  for (const Vec& p_k : p) {
+    const Vec gbar = edge_bearings(s.graph, p_k, s.d);
+    for (int k = 0; k < m; ++k) bearings[k].push_back(gbar.segment(s.d * k, s.d));
+  }
+  out.pe_level.resize(m);
+  for (int k = 0; k < m; ++k) out.pe_level[k] = pe_level(bearings[k], out.dt, out.window);
+  out.bpe_level = bpe_level(s.graph, p, s.d, out.dt, out.window);
+  out.lemma3_min_pe_edges = lemma3_min_pe_edges(s.n(), m, s.d);
+  return out;
+}
+
+}  // namespace bpe

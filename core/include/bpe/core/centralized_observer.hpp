@@ -4,6 +4,10 @@
 //   y = C x = C1 p (because L_B(p) p = 0), i.e. the leader's fix in the leader's block, 0 elsewhere;
 //   riccati:     M' = A M + M A^T - M C^T Q C M + S.
 // L_B is built from the bearings the observer is given (measured, possibly noisy).
+//
+// Sampled model: the same continuous-discrete pair as EdgeObserver (docs/math.md): exact
+// propagation of the double integrators and of M between samples, correction with the weight
+// R^{-1} = Q h (kappa Q h for the state) at the samples.
 
 #include <vector>
 
@@ -15,11 +19,15 @@ namespace bpe {
 
 class CentralizedObserver {
  public:
+  /// M(0) = m0 I (the paper's Fig. 2 uses m0 = 1). p_hat0, v_hat0 are stacked (dn).
   CentralizedObserver(const Graph& graph, int d, int leader, const RiccatiGains& gains,
                       const Vec& p_hat0, const Vec& v_hat0);
 
   int dim() const;
   int num_agents() const;
+  int leader() const { return leader_; }
+  const Graph& graph() const { return graph_; }
+  const RiccatiGains& gains() const { return gains_; }
 
   /// Continuous model: (x', M') at (x, M); gbar stacked unit bearings (dm), p_leader (d), u (dn).
   void derivative(const Vec& x, const Mat& M, const Vec& gbar, const Vec& p_leader, const Vec& u,
@@ -37,6 +45,17 @@ class CentralizedObserver {
   void set(const Vec& x, const Mat& M);
   Vec p_hat() const;  ///< dn
   Vec v_hat() const;  ///< dn
+
+ private:
+  /// L_B over the edges with edge_ok[k] (all if empty), + C1 if fix_ok: the position block of C.
+  Mat output_matrix(const Vec& gbar, const std::vector<bool>& edge_ok, bool fix_ok) const;
+
+  Graph graph_;
+  int d_;
+  int leader_;
+  RiccatiGains gains_;
+  Vec x_;
+  Mat M_;
 };
 
 }  // namespace bpe

@@ -17,6 +17,26 @@ struct Header {
 
 inline constexpr std::int32_t kWorldId = 1000;
 inline constexpr std::int32_t kMonitorId = 1001;
+/// The centralized observer (hosted by the leader's process); sends one EstimateMsg per agent.
+inline constexpr std::int32_t kEstimatorId = 1002;
+inline constexpr std::int32_t kLauncherId = 1003;
+
+/// StatusMsg::role.
+inline constexpr std::int32_t kRoleWorld = 0;
+inline constexpr std::int32_t kRoleAgent = 1;
+inline constexpr std::int32_t kRoleLeader = 2;  ///< the leader agent's process (+ estimator)
+inline constexpr std::int32_t kRoleMonitor = 3;
+inline constexpr std::int32_t kRoleEstimator = 4;
+
+/// StatusMsg::state.
+inline constexpr std::int32_t kStateStarting = 0;
+inline constexpr std::int32_t kStateRunning = 1;
+inline constexpr std::int32_t kStateDone = 2;
+inline constexpr std::int32_t kStateFailed = 3;
+
+/// ClockMsg::state.
+inline constexpr std::int32_t kClockRunning = 0;
+inline constexpr std::int32_t kClockFinished = 1;
 
 /// One bearing g_ij measured by agent i towards neighbour j at tick `tick`.
 struct BearingSample {
@@ -82,16 +102,39 @@ struct ClockMsg {
   std::int32_t state = 0;
 };
 
+/// Reception statistics of one incoming link (sender -> the StatusMsg's sender), over the run so
+/// far. For an agent: one per neighbour (EstimateMsg) plus one for the world (sender kWorldId,
+/// counting bearing samples and fixes of SensingMsg). Latency is the emulated delay from the
+/// sample's time stamp to the tick (lockstep) or wall-clock instant (real time) it was used at;
+/// the age of information is t_k minus the stamp time of the newest sample in hand at tick k,
+/// averaged over ticks.
+struct LinkStats {
+  std::int32_t sender = -1;
+  std::uint64_t received = 0;   ///< samples that passed validation (before emulated loss)
+  std::uint64_t delivered = 0;  ///< samples handed to the node (after emulated loss)
+  std::uint64_t dropped = 0;    ///< samples dropped by the emulated loss
+  std::uint64_t rejected = 0;   ///< samples of this sender rejected by validation
+  double latency_p50 = 0.0;     ///< seconds, over delivered samples (0 if none)
+  double latency_p90 = 0.0;
+  double latency_p99 = 0.0;
+  double latency_mean = 0.0;
+  double aoi_mean = 0.0;        ///< mean age of information, seconds
+};
+
 /// Heartbeat and counters of every process.
 struct StatusMsg {
   Header header;
-  std::int32_t role = 0;    ///< 0 world, 1 agent, 2 leader, 3 monitor
-  std::int32_t state = 0;   ///< 0 starting, 1 running, 2 done, 3 failed
-  std::int64_t tick = 0;
-  std::uint64_t rejected = 0;  ///< samples rejected by validation
+  std::int32_t role = 0;    ///< kRoleWorld, kRoleAgent, kRoleLeader, kRoleMonitor, kRoleEstimator
+  std::int32_t state = 0;   ///< kStateStarting, kStateRunning, kStateDone, kStateFailed
+  std::int64_t tick = 0;    ///< last tick completed
+  std::uint64_t rejected = 0;  ///< samples rejected by validation (all kinds, all senders)
   std::uint64_t overruns = 0;  ///< real-time ticks overrun
   std::uint64_t received = 0;  ///< neighbour samples received (before emulated loss)
   std::uint64_t delivered = 0; ///< neighbour samples delivered (after emulated loss)
+  std::uint64_t dropped = 0;   ///< neighbour samples dropped by the emulated loss
+  /// Rejections per kind, indexed by bpe::RejectKind (validation.hpp); kRejectKinds entries.
+  std::vector<std::uint64_t> rejected_by_kind;
+  std::vector<LinkStats> links;  ///< incoming links, ascending sender
 };
 
 }  // namespace bpe

@@ -47,6 +47,20 @@ struct NetworkSpec {
   const LinkImpairment& link(int from, int to) const;
 };
 
+/// What the BPE analysis of the desired (controlled) or prescribed motion found at load time.
+/// The motion is sampled every `dt` over [0, duration]; windows are `window` long (see
+/// scenarios/README.md for how both are chosen).
+struct MotionAnalysis {
+  double dt = 0.0;
+  double window = 0.0;
+  std::vector<double> pe_level;  ///< per edge, pe_level of its bearing (def:pe)
+  double bpe_level = 0.0;        ///< bpe_level of the formation (eq:pe_LB)
+  int lemma3_min_pe_edges = 0;   ///< lem:necessary bound for (n, m, d)
+};
+
+/// A formation whose bpe_level is below this is reported as not BPE.
+inline constexpr double kBpeWarningLevel = 1e-6;
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -72,6 +86,7 @@ struct Scenario {
   TimeModel time_model = TimeModel::kSampled;
   NetworkSpec network;
   std::vector<std::string> warnings;  ///< BPE warnings found at load time
+  MotionAnalysis analysis;            ///< BPE analysis of the desired/prescribed motion
 
   int n() const { return graph.num_agents(); }
   std::vector<bool> pe_flags() const;
@@ -83,10 +98,13 @@ class ScenarioError : public std::runtime_error {
   ScenarioError(std::string file, int line, const std::string& what);
   const std::string& file() const { return file_; }
   int line() const { return line_; }
+  /// What is wrong, without the "FILE:LINE: " prefix.
+  const std::string& reason() const { return reason_; }
 
  private:
   std::string file_;
   int line_;
+  std::string reason_;
 };
 
 /// Loads, resolves (`pe_edges: auto`) and validates a scenario. Warnings go to Scenario::warnings.
@@ -94,6 +112,13 @@ class ScenarioError : public std::runtime_error {
 Scenario load_scenario(const std::string& path);
 /// The same from text (path is used in messages only).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& path);
+/// Samples the desired (controlled) or prescribed positions, stacked (dn), at k dt for
+/// k = 0..num_samples-1.
+std::vector<Vec> sample_desired_positions(const Scenario& s, double dt, int num_samples);
+/// BPE analysis of the desired/prescribed motion of `s` (the one load_scenario stores).
+/// @throws std::domain_error if an edge has zero length at a sample.
+MotionAnalysis analyze_motion(const Scenario& s);
+
 /// The resolved scenario back as YAML (for summary.json and reproducibility); loads to the same.
 std::string to_yaml(const Scenario& s);
 

@@ -1,0 +1,103 @@
+#pragma once
+// bpe::Bus over Cyclone DDS: one participant per process, one topic per message type (qos.hpp).
+//
+// Partitions keep the traffic linear in the number of agents: within the run's partition P,
+// SensingMsg for agent i travels in "P.sensing.i" and EstimateMsg about agent i in
+// "P.estimate.i"; every other topic in "P". A process reads the sensing and estimates of the
+// agents it names (or all of them, through the wildcard "P.sensing.*"). Different runs on one
+// domain are isolated by P.
+//
+// The bus only moves samples. Headers are filled by the nodes; validation and emulated link
+// impairments happen in the nodes (runtime/validation.hpp, network_emulator.hpp).
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bpe/dds/qos.hpp"
+#include "bpe/runtime/bus.hpp"
+
+namespace bpe::dds {
+
+/// A set of agents (0-based), or all of them.
+struct AgentSet {
+  bool all = false;
+  std::vector<int> ids;
+
+  static AgentSet none() { return {}; }
+  static AgentSet every() { return {true, {}}; }
+  static AgentSet of(std::vector<int> ids) { return {false, std::move(ids)}; }
+  bool empty() const { return !all && ids.empty(); }
+};
+
+struct DdsBusOptions {
+  std::int32_t domain = 0;
+  std::string partition = "bpe";  ///< the run's partition P (no wildcard '*' or '?')
+  QosProfile profile = QosProfile::kLockstep;
+  std::string name = "bpe";       ///< for log messages
+
+  // What this process reads.
+  AgentSet read_sensing;   ///< by SensingMsg::agent
+  AgentSet read_estimate;  ///< by EstimateMsg::agent
+  bool read_command = false, read_truth = false, read_clock = false, read_status = false;
+
+  // What this process writes. Writers named here are created up front, so that discovery is
+  // done by the time the run starts; any other is created at its first publish.
+  AgentSet write_sensing, write_estimate;
+  bool write_command = false, write_truth = false, write_clock = false, write_status = true;
+};
+
+/// Samples moved per topic, for statistics.
+struct TopicCounters {
+  std::uint64_t written = 0;
+  std::uint64_t taken = 0;
+};
+
+class DdsBus final : public Bus {
+ public:
+  /// Creates the participant on options.domain (configured by CYCLONEDDS_URI), the topics, and
+  /// the readers and writers named in `options`.
+  /// @throws DdsError when Cyclone refuses (bad configuration, no such interface, ...);
+  ///         std::invalid_argument for a malformed partition name.
+  explicit DdsBus(DdsBusOptions options);
+  ~DdsBus() override;
+  DdsBus(const DdsBus&) = delete;
+  DdsBus& operator=(const DdsBus&) = delete;
+
+  /// @throws DdsError if the sample cannot be written (e.g. a reliable writer blocked longer than
+  ///         its max_blocking_time).
+  void publish(const SensingMsg& m) override;
+  void publish(const EstimateMsg& m) override;
+  void publish(const CommandMsg& m) override;
+  void publish(const TruthMsg& m) override;
+  void publish(const ClockMsg& m) override;
+  void publish(const StatusMsg& m) override;
+
+  int poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) override;
+
+  /// Senders (StatusMsg header.sender) whose status writer was lost since the last call: its
+  /// liveliness lease expired (process killed, network cut) or it was deleted (process exited).
+  /// Needs read_status. Filled by poll().
+  std::vector<std::int32_t> take_lost();
+
+  /// Waits until every sample written so far is acknowledged by every matched reader, or
+  /// `timeout`. Returns false on timeout. Call before exiting so that the last samples arrive.
+  bool flush(std::chrono::milliseconds timeout);
+
+  /// Writers (of any process, this one included) matched by this process's readers of `kind`.
+  int matched_writers(TopicKind kind) const;
+  /// Readers matched by this process's writers of `kind`.
+  int matched_readers(TopicKind kind) const;
+
+  const TopicCounters& counters(TopicKind kind) const;
+  const DdsBusOptions& options() const;
+
+  class Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bpe::dds

@@ -1,0 +1,37 @@
+#pragma once
+// Topic names and the QoS of every topic, per run mode. docs/qos.md explains each choice.
+
+#include <chrono>
+
+#include "bpe/dds/entity.hpp"
+
+namespace bpe::dds {
+
+enum class TopicKind { kSensing, kEstimate, kCommand, kTruth, kClock, kStatus };
+inline constexpr int kTopicKinds = 6;
+
+/// Lockstep: no tick may be lost (reliable, transient-local so that a sample written before a
+/// reader was discovered still reaches it, keep-all readers). Real time: freshest data, never
+/// blocking a writer (reliable keep-last, volatile).
+enum class QosProfile { kLockstep, kRealtime };
+
+/// DDS topic name, e.g. "bpe_sensing".
+const char* topic_name(TopicKind kind);
+
+/// History depth per instance of lockstep writers (what a late-matched reader can still get).
+inline constexpr int kLockstepWriterDepth = 256;
+/// History depth per instance in real time (writers and readers).
+inline constexpr int kRealtimeDepth = 8;
+/// How often every process publishes its StatusMsg (at least).
+inline constexpr std::chrono::milliseconds kStatusPeriod{200};
+/// Liveliness lease of the status writers (automatic): a process silent this long is lost.
+inline constexpr std::chrono::milliseconds kStatusLease{1500};
+/// Deadline on the status topic: a heartbeat missing this long is reported.
+inline constexpr std::chrono::milliseconds kStatusDeadline{2000};
+
+/// QoS of the topic entity (the reader and writer QoS start from it).
+Qos topic_qos(TopicKind kind, QosProfile profile);
+Qos writer_qos(TopicKind kind, QosProfile profile);
+Qos reader_qos(TopicKind kind, QosProfile profile);
+
+}  // namespace bpe::dds

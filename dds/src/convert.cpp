@@ -1,0 +1,199 @@
+#include "bpe/dds/convert.hpp"
+
+#include <cstdint>
+
+namespace bpe::dds {
+namespace {
+
+// The sequence views point into const vectors; Cyclone only reads them when writing
+// (_release = false: it never frees them).
+dds_sequence_double view(const std::vector<double>& v) {
+  dds_sequence_double s{};
+  s._maximum = s._length = static_cast<std::uint32_t>(v.size());
+  s._buffer = const_cast<double*>(v.data());
+  s._release = false;
+  return s;
+}
+
+dds_sequence_unsigned_long_long view(const std::vector<std::uint64_t>& v) {
+  dds_sequence_unsigned_long_long s{};
+  s._maximum = s._length = static_cast<std::uint32_t>(v.size());
+  s._buffer = const_cast<std::uint64_t*>(reinterpret_cast<const std::uint64_t*>(v.data()));
+  s._release = false;
+  return s;
+}
+
+template <class Seq, class T>
+Seq view_of(std::vector<T>& v) {
+  Seq s{};
+  s._maximum = s._length = static_cast<std::uint32_t>(v.size());
+  s._buffer = v.data();
+  s._release = false;
+  return s;
+}
+
+bpe_idl_Header to_c(const Header& h) { return {h.sender, h.incarnation, h.seq}; }
+Header from_c(const bpe_idl_Header& h) { return {h.sender, h.incarnation, h.seq}; }
+
+std::vector<double> copy(const dds_sequence_double& s) {
+  if (s._length == 0 || s._buffer == nullptr) return {};
+  return std::vector<double>(s._buffer, s._buffer + s._length);
+}
+
+std::vector<std::uint64_t> copy(const dds_sequence_unsigned_long_long& s) {
+  if (s._length == 0 || s._buffer == nullptr) return {};
+  return std::vector<std::uint64_t>(s._buffer, s._buffer + s._length);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+Wire<SensingMsg>::Wire(const SensingMsg& m) {
+  c_.header = to_c(m.header);
+  c_.agent = m.agent;
+  c_.tick = m.tick;
+  c_.t = m.t;
+  bearings_.reserve(m.bearings.size());
+  for (const BearingSample& b : m.bearings) {
+    bearings_.push_back({b.neighbor, b.tick, b.t, view(b.g)});
+  }
+  c_.bearings = view_of<dds_sequence_bpe_idl_BearingSample>(bearings_);
+  c_.has_fix = m.has_fix;
+  c_.fix_tick = m.fix_tick;
+  c_.fix_p = view(m.fix_p);
+}
+
+Wire<EstimateMsg>::Wire(const EstimateMsg& m) {
+  c_.header = to_c(m.header);
+  c_.agent = m.agent;
+  c_.tick = m.tick;
+  c_.t = m.t;
+  c_.p_hat = view(m.p_hat);
+  c_.v_hat = view(m.v_hat);
+  c_.u = view(m.u);
+  edges_.reserve(m.edges.size());
+  for (const EdgeEstimate& e : m.edges) edges_.push_back({e.edge, view(e.pbar), view(e.vbar)});
+  c_.edges = view_of<dds_sequence_bpe_idl_EdgeEstimate>(edges_);
+}
+
+Wire<CommandMsg>::Wire(const CommandMsg& m) {
+  c_.header = to_c(m.header);
+  c_.agent = m.agent;
+  c_.tick = m.tick;
+  c_.u = view(m.u);
+}
+
+Wire<TruthMsg>::Wire(const TruthMsg& m) {
+  c_.header = to_c(m.header);
+  c_.tick = m.tick;
+  c_.t = m.t;
+  c_.p = view(m.p);
+  c_.v = view(m.v);
+  c_.p_star = view(m.p_star);
+  c_.v_star = view(m.v_star);
+}
+
+Wire<ClockMsg>::Wire(const ClockMsg& m) {
+  c_.header = to_c(m.header);
+  c_.tick = m.tick;
+  c_.t = m.t;
+  c_.state = m.state;
+}
+
+Wire<StatusMsg>::Wire(const StatusMsg& m) {
+  c_.header = to_c(m.header);
+  c_.role = m.role;
+  c_.state = m.state;
+  c_.tick = m.tick;
+  c_.rejected = m.rejected;
+  c_.overruns = m.overruns;
+  c_.received = m.received;
+  c_.delivered = m.delivered;
+  c_.dropped = m.dropped;
+  c_.rejected_by_kind = view(m.rejected_by_kind);
+  links_.reserve(m.links.size());
+  for (const LinkStats& l : m.links) {
+    links_.push_back({l.sender, l.received, l.delivered, l.dropped, l.rejected, l.latency_p50,
+                      l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean});
+  }
+  c_.links = view_of<dds_sequence_bpe_idl_LinkStats>(links_);
+}
+
+// ---------------------------------------------------------------------------------------------
+void from_wire(const bpe_idl_SensingMsg& c, SensingMsg& m) {
+  m.header = from_c(c.header);
+  m.agent = c.agent;
+  m.tick = c.tick;
+  m.t = c.t;
+  m.bearings.clear();
+  m.bearings.reserve(c.bearings._length);
+  for (std::uint32_t k = 0; k < c.bearings._length; ++k) {
+    const bpe_idl_BearingSample& b = c.bearings._buffer[k];
+    m.bearings.push_back({b.neighbor, b.tick, b.t, copy(b.g)});
+  }
+  m.has_fix = c.has_fix;
+  m.fix_tick = c.fix_tick;
+  m.fix_p = copy(c.fix_p);
+}
+
+void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m) {
+  m.header = from_c(c.header);
+  m.agent = c.agent;
+  m.tick = c.tick;
+  m.t = c.t;
+  m.p_hat = copy(c.p_hat);
+  m.v_hat = copy(c.v_hat);
+  m.u = copy(c.u);
+  m.edges.clear();
+  m.edges.reserve(c.edges._length);
+  for (std::uint32_t k = 0; k < c.edges._length; ++k) {
+    const bpe_idl_EdgeEstimate& e = c.edges._buffer[k];
+    m.edges.push_back({e.edge, copy(e.pbar), copy(e.vbar)});
+  }
+}
+
+void from_wire(const bpe_idl_CommandMsg& c, CommandMsg& m) {
+  m.header = from_c(c.header);
+  m.agent = c.agent;
+  m.tick = c.tick;
+  m.u = copy(c.u);
+}
+
+void from_wire(const bpe_idl_TruthMsg& c, TruthMsg& m) {
+  m.header = from_c(c.header);
+  m.tick = c.tick;
+  m.t = c.t;
+  m.p = copy(c.p);
+  m.v = copy(c.v);
+  m.p_star = copy(c.p_star);
+  m.v_star = copy(c.v_star);
+}
+
+void from_wire(const bpe_idl_ClockMsg& c, ClockMsg& m) {
+  m.header = from_c(c.header);
+  m.tick = c.tick;
+  m.t = c.t;
+  m.state = c.state;
+}
+
+void from_wire(const bpe_idl_StatusMsg& c, StatusMsg& m) {
+  m.header = from_c(c.header);
+  m.role = c.role;
+  m.state = c.state;
+  m.tick = c.tick;
+  m.rejected = c.rejected;
+  m.overruns = c.overruns;
+  m.received = c.received;
+  m.delivered = c.delivered;
+  m.dropped = c.dropped;
+  m.rejected_by_kind = copy(c.rejected_by_kind);
+  m.links.clear();
+  m.links.reserve(c.links._length);
+  for (std::uint32_t k = 0; k < c.links._length; ++k) {
+    const bpe_idl_LinkStats& l = c.links._buffer[k];
+    m.links.push_back({l.sender, l.received, l.delivered, l.dropped, l.rejected, l.latency_p50,
+                       l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean});
+  }
+}
+
+}  // namespace bpe::dds

@@ -1,0 +1,301 @@
+#include "bpe/dds/dds_bus.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bpe/dds/convert.hpp"
+#include "bpe/dds/error.hpp"
+
+namespace bpe::dds {
+namespace {
+
+constexpr int kTakeBatch = 64;
+
+int index(TopicKind kind) { return static_cast<int>(kind); }
+
+const dds_topic_descriptor_t* descriptor(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kSensing: return Wire<SensingMsg>::descriptor();
+    case TopicKind::kEstimate: return Wire<EstimateMsg>::descriptor();
+    case TopicKind::kCommand: return Wire<CommandMsg>::descriptor();
+    case TopicKind::kTruth: return Wire<TruthMsg>::descriptor();
+    case TopicKind::kClock: return Wire<ClockMsg>::descriptor();
+    case TopicKind::kStatus: return Wire<StatusMsg>::descriptor();
+  }
+  throw std::logic_error("unknown topic kind");
+}
+
+bool per_agent(TopicKind kind) {
+  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate;
+}
+
+const char* short_name(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kSensing: return "sensing";
+    case TopicKind::kEstimate: return "estimate";
+    default: return "";
+  }
+}
+
+Entity make_group(bool publisher, dds_entity_t participant, const std::vector<std::string>& parts,
+                  const std::string& what) {
+  Qos q;
+  std::vector<const char*> names;
+  names.reserve(parts.size());
+  for (const std::string& s : parts) names.push_back(s.c_str());
+  dds_qset_partition(q.get(), static_cast<std::uint32_t>(names.size()), names.data());
+  const dds_entity_t e = publisher ? dds_create_publisher(participant, q.get(), nullptr)
+                                   : dds_create_subscriber(participant, q.get(), nullptr);
+  return Entity(e, what);
+}
+
+}  // namespace
+
+struct ReaderSlot {
+  TopicKind kind;
+  Entity subscriber;
+  Entity reader;
+  Entity condition;
+};
+
+struct WriterSlot {
+  Entity publisher;  ///< only for per-agent partitions (else the shared publisher)
+  Entity writer;
+};
+
+class DdsBus::Impl {
+ public:
+  explicit Impl(DdsBusOptions o) : options(std::move(o)) {
+    if (options.partition.empty() ||
+        options.partition.find_first_of("*?") != std::string::npos) {
+      throw std::invalid_argument("DDS partition '" + options.partition +
+                                  "' must be non-empty and have no '*' or '?'");
+    }
+    participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
+                         "dds_create_participant(domain " + std::to_string(options.domain) +
+                             ") — check CYCLONEDDS_URI and the interface it names");
+    for (int k = 0; k < kTopicKinds; ++k) {
+      const auto kind = static_cast<TopicKind>(k);
+      Qos q = topic_qos(kind, options.profile);
+      topics[k] = Entity(dds_create_topic(participant.get(), descriptor(kind), topic_name(kind),
+                                          q.get(), nullptr),
+                         std::string("dds_create_topic(") + topic_name(kind) + ")");
+    }
+    shared_publisher = make_group(true, participant.get(), {options.partition},
+                                  "dds_create_publisher(" + options.partition + ")");
+    waitset = Entity(dds_create_waitset(participant.get()), "dds_create_waitset");
+
+    add_reader(TopicKind::kSensing, options.read_sensing);
+    add_reader(TopicKind::kEstimate, options.read_estimate);
+    if (options.read_command) add_reader(TopicKind::kCommand, AgentSet::every());
+    if (options.read_truth) add_reader(TopicKind::kTruth, AgentSet::every());
+    if (options.read_clock) add_reader(TopicKind::kClock, AgentSet::every());
+    if (options.read_status) add_reader(TopicKind::kStatus, AgentSet::every());
+
+    for (int i : options.write_sensing.ids) writer(TopicKind::kSensing, i);
+    for (int i : options.write_estimate.ids) writer(TopicKind::kEstimate, i);
+    if (options.write_command) writer(TopicKind::kCommand, -1);
+    if (options.write_truth) writer(TopicKind::kTruth, -1);
+    if (options.write_clock) writer(TopicKind::kClock, -1);
+    if (options.write_status) writer(TopicKind::kStatus, -1);
+  }
+
+  ~Impl() {
+    // Children before the participant (the participant's deletion would take them anyway).
+    readers.clear();
+    for (auto& m : writers) m.clear();
+    waitset.reset();
+    shared_publisher.reset();
+    for (auto& t : topics) t.reset();
+    participant.reset();
+  }
+
+  std::string agent_partition(TopicKind kind, const std::string& agent) const {
+    return options.partition + "." + short_name(kind) + "." + agent;
+  }
+
+  void add_reader(TopicKind kind, const AgentSet& set) {
+    if (set.empty()) return;
+    std::vector<std::string> parts;
+    if (!per_agent(kind)) {
+      parts.push_back(options.partition);
+    } else if (set.all) {
+      parts.push_back(agent_partition(kind, "*"));
+    } else {
+      for (int i : set.ids) parts.push_back(agent_partition(kind, std::to_string(i)));
+    }
+    const std::string what = std::string(topic_name(kind)) + " reader";
+    ReaderSlot slot{kind, make_group(false, participant.get(), parts, what + " subscriber"), {},
+                    {}};
+    Qos q = reader_qos(kind, options.profile);
+    slot.reader = Entity(dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(),
+                                           q.get(), nullptr),
+                         "dds_create_reader(" + std::string(topic_name(kind)) + ")");
+    slot.condition = Entity(dds_create_readcondition(slot.reader.get(), DDS_ANY_STATE),
+                            "dds_create_readcondition(" + std::string(topic_name(kind)) + ")");
+    check(dds_waitset_attach(waitset.get(), slot.condition.get(), 0), "dds_waitset_attach");
+    readers.push_back(std::move(slot));
+  }
+
+  /// The writer of `kind` (per-agent kinds: for agent `agent`), created on first use.
+  dds_entity_t writer(TopicKind kind, int agent) {
+    auto& map = writers[index(kind)];
+    const int key = per_agent(kind) ? agent : -1;
+    auto it = map.find(key);
+    if (it != map.end()) return it->second.writer.get();
+    WriterSlot slot;
+    dds_entity_t parent = shared_publisher.get();
+    if (per_agent(kind)) {
+      const std::string part = agent_partition(kind, std::to_string(agent));
+      slot.publisher = make_group(true, participant.get(), {part}, "publisher(" + part + ")");
+      parent = slot.publisher.get();
+    }
+    Qos q = writer_qos(kind, options.profile);
+    slot.writer = Entity(dds_create_writer(parent, topics[index(kind)].get(), q.get(), nullptr),
+                         "dds_create_writer(" + std::string(topic_name(kind)) + ")");
+    return map.emplace(key, std::move(slot)).first->second.writer.get();
+  }
+
+  template <class Msg>
+  void write(TopicKind kind, int agent, const Msg& m) {
+    const Wire<Msg> wire(m);
+    check(dds_write(writer(kind, agent), wire.sample()),
+          std::string("dds_write(") + topic_name(kind) + ")");
+    ++counters[index(kind)].written;
+  }
+
+  template <class Msg>
+  int take(ReaderSlot& slot, const std::function<void(const Msg&)>& handler) {
+    using C = typename Wire<Msg>::C;
+    std::vector<Msg> received;
+    std::array<void*, kTakeBatch> samples{};
+    std::array<dds_sample_info_t, kTakeBatch> infos{};
+    for (;;) {
+      samples[0] = nullptr;  // loaned buffers
+      const dds_return_t n =
+          check(dds_take(slot.reader.get(), samples.data(), infos.data(), kTakeBatch, kTakeBatch),
+                std::string("dds_take(") + topic_name(slot.kind) + ")");
+      for (dds_return_t s = 0; s < n; ++s) {
+        const C& c = *static_cast<const C*>(samples[s]);
+        if (infos[s].valid_data) {
+          Msg m;
+          from_wire(c, m);
+          received.push_back(std::move(m));
+        } else if constexpr (std::is_same_v<Msg, StatusMsg>) {
+          if (infos[s].instance_state != DDS_IST_ALIVE) lost.push_back(c.header.sender);
+        }
+      }
+      if (n > 0) {
+        check(dds_return_loan(slot.reader.get(), samples.data(), n), "dds_return_loan");
+      }
+      if (n < kTakeBatch) break;
+    }
+    counters[index(slot.kind)].taken += received.size();
+    if (handler) {
+      for (const Msg& m : received) handler(m);
+    }
+    return handler ? static_cast<int>(received.size()) : 0;
+  }
+
+  int take_all(const BusHandlers& h) {
+    int total = 0;
+    for (ReaderSlot& slot : readers) {
+      switch (slot.kind) {
+        case TopicKind::kSensing: total += take<SensingMsg>(slot, h.on_sensing); break;
+        case TopicKind::kEstimate: total += take<EstimateMsg>(slot, h.on_estimate); break;
+        case TopicKind::kCommand: total += take<CommandMsg>(slot, h.on_command); break;
+        case TopicKind::kTruth: total += take<TruthMsg>(slot, h.on_truth); break;
+        case TopicKind::kClock: total += take<ClockMsg>(slot, h.on_clock); break;
+        case TopicKind::kStatus: total += take<StatusMsg>(slot, h.on_status); break;
+      }
+    }
+    return total;
+  }
+
+  int poll(const BusHandlers& h, std::chrono::milliseconds timeout) {
+    int n = take_all(h);
+    if (n > 0 || timeout.count() <= 0 || readers.empty()) return n;
+    const dds_return_t rc = dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(timeout.count()));
+    check(rc, "dds_waitset_wait");
+    if (rc == 0) return 0;
+    return take_all(h);
+  }
+
+  int matched(TopicKind kind, bool of_readers) const {
+    int total = 0;
+    if (of_readers) {
+      for (const ReaderSlot& slot : readers) {
+        if (slot.kind != kind) continue;
+        dds_subscription_matched_status_t st{};
+        check(dds_get_subscription_matched_status(slot.reader.get(), &st),
+              "dds_get_subscription_matched_status");
+        total += static_cast<int>(st.current_count);
+      }
+    } else {
+      for (const auto& [key, slot] : writers[index(kind)]) {
+        dds_publication_matched_status_t st{};
+        check(dds_get_publication_matched_status(slot.writer.get(), &st),
+              "dds_get_publication_matched_status");
+        total += static_cast<int>(st.current_count);
+      }
+    }
+    return total;
+  }
+
+  DdsBusOptions options;
+  Entity participant;
+  std::array<Entity, kTopicKinds> topics;
+  Entity shared_publisher;
+  Entity waitset;
+  std::vector<ReaderSlot> readers;
+  std::array<std::map<int, WriterSlot>, kTopicKinds> writers;
+  std::array<TopicCounters, kTopicKinds> counters{};
+  std::vector<std::int32_t> lost;
+};
+
+DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+DdsBus::~DdsBus() = default;
+
+void DdsBus::publish(const SensingMsg& m) { impl_->write(TopicKind::kSensing, m.agent, m); }
+void DdsBus::publish(const EstimateMsg& m) { impl_->write(TopicKind::kEstimate, m.agent, m); }
+void DdsBus::publish(const CommandMsg& m) { impl_->write(TopicKind::kCommand, -1, m); }
+void DdsBus::publish(const TruthMsg& m) { impl_->write(TopicKind::kTruth, -1, m); }
+void DdsBus::publish(const ClockMsg& m) { impl_->write(TopicKind::kClock, -1, m); }
+void DdsBus::publish(const StatusMsg& m) { impl_->write(TopicKind::kStatus, -1, m); }
+
+int DdsBus::poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) {
+  return impl_->poll(handlers, timeout);
+}
+
+std::vector<std::int32_t> DdsBus::take_lost() { return std::exchange(impl_->lost, {}); }
+
+bool DdsBus::flush(std::chrono::milliseconds timeout) {
+  bool all = true;
+  for (auto& map : impl_->writers) {
+    for (auto& [key, slot] : map) {
+      const dds_return_t rc = dds_wait_for_acks(slot.writer.get(), DDS_MSECS(timeout.count()));
+      if (rc == DDS_RETCODE_TIMEOUT) {
+        all = false;
+      } else {
+        check(rc, "dds_wait_for_acks");
+      }
+    }
+  }
+  return all;
+}
+
+int DdsBus::matched_writers(TopicKind kind) const { return impl_->matched(kind, true); }
+int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, false); }
+
+const TopicCounters& DdsBus::counters(TopicKind kind) const {
+  return impl_->counters[index(kind)];
+}
+const DdsBusOptions& DdsBus::options() const { return impl_->options; }
+
+}  // namespace bpe::dds

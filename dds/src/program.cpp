@@ -1,0 +1,112 @@
+#include "bpe/dds/program.hpp"
+
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+namespace bpe::dds {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int) { g_stop.store(true); }
+
+}  // namespace
+
+void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool with_out) {
+  app.add_option("scenario", o.scenario, "scenario file (YAML)")->required();
+  if (with_id) app.add_option("--id", o.id, "agent id, 1-based as in scenario files")->required();
+  const std::map<std::string, RunMode> modes{{"lockstep", RunMode::kLockstep},
+                                             {"realtime", RunMode::kRealtime}};
+  app.add_option("--mode", o.mode, "lockstep | realtime")
+      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
+  app.add_option("--rate", o.rate, "sample rate in Hz (overrides the scenario)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--noise", o.noise, "bearing noise on | off (overrides the scenario)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--seed", o.seed, "random seed (overrides the scenario)");
+  app.add_option("--duration", o.duration, "seconds (overrides the scenario)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230));
+  app.add_option("--partition", o.partition, "DDS partition of the run");
+  if (with_out) app.add_option("--out", o.out, "output directory");
+  app.add_flag("--quiet", o.quiet, "warnings and errors only");
+  app.add_flag("--allow-default-network", o.allow_default_network,
+               "run without CYCLONEDDS_URI (Cyclone's default: every interface, multicast)");
+  app.add_option("--dead-timeout", o.dead_timeout,
+                 "lockstep: seconds without an answer before an agent is declared dead")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--start-timeout", o.start_timeout,
+                 "seconds to wait for every process of the run at start")
+      ->check(CLI::PositiveNumber);
+}
+
+Scenario load_scenario_with_overrides(const ProcessOptions& o) {
+  Scenario s = load_scenario(o.scenario);
+  if (o.rate) s.rate_hz = *o.rate;
+  if (o.noise) s.noise_on = (*o.noise == "on");
+  if (o.seed) s.seed = *o.seed;
+  if (o.duration) s.duration = *o.duration;
+  return s;
+}
+
+void require_network_config(const ProcessOptions& o) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if ((uri == nullptr || *uri == '\0') && !o.allow_default_network) {
+    throw std::runtime_error(
+        "CYCLONEDDS_URI is not set: refusing to use Cyclone DDS's default network (every "
+        "interface, multicast). Set CYCLONEDDS_URI=file://<repo>/deploy/cyclonedds/loopback.xml "
+        "(one machine) or a LAN configuration (deploy/README.md), start the run with bpe-launch, "
+        "or pass --allow-default-network.");
+  }
+}
+
+std::uint32_t new_incarnation() {
+  std::random_device rd;
+  const auto now = static_cast<std::uint64_t>(
+      std::chrono::high_resolution_clock::now().time_since_epoch().count());
+  std::uint32_t inc = rd() ^ static_cast<std::uint32_t>(getpid() * 2654435761U) ^
+                      static_cast<std::uint32_t>(now ^ (now >> 32));
+  return inc == 0 ? 1 : inc;
+}
+
+void setup_logging(const std::string& name, bool quiet) {
+  auto logger = spdlog::stderr_color_mt(name);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  logger->set_level(quiet ? spdlog::level::warn : spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+const std::atomic<bool>& install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  return g_stop;
+}
+
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::int64_t num_intervals(const Scenario& s) {
+  const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
+  if (K < 1) {
+    throw std::invalid_argument("duration " + std::to_string(s.duration) +
+                                " s is shorter than one sample interval at " +
+                                std::to_string(s.rate_hz) + " Hz");
+  }
+  return K;
+}
+
+}  // namespace bpe::dds

@@ -1,0 +1,66 @@
+#include "bpe/dds/qos.hpp"
+
+namespace bpe::dds {
+namespace {
+
+constexpr dds_duration_t ns(std::chrono::nanoseconds d) { return d.count(); }
+
+/// A lockstep writer may block this long when a reader's history is full before write fails.
+constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
+
+}  // namespace
+
+const char* topic_name(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kSensing: return "bpe_sensing";
+    case TopicKind::kEstimate: return "bpe_estimate";
+    case TopicKind::kCommand: return "bpe_command";
+    case TopicKind::kTruth: return "bpe_truth";
+    case TopicKind::kClock: return "bpe_clock";
+    case TopicKind::kStatus: return "bpe_status";
+  }
+  return "bpe_unknown";
+}
+
+Qos topic_qos(TopicKind kind, QosProfile profile) {
+  Qos q;
+  dds_qos_t* p = q.get();
+  dds_qset_reliability(p, DDS_RELIABILITY_RELIABLE, kMaxBlocking);
+  dds_qset_destination_order(p, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
+  if (kind == TopicKind::kStatus) {
+    // Heartbeats: the latest per process, also for a monitor that starts late; a process that
+    // dies loses its liveliness within the lease, a silent one misses the deadline.
+    dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(p, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(p, DDS_LIVELINESS_AUTOMATIC, ns(kStatusLease));
+    dds_qset_deadline(p, ns(kStatusDeadline));
+    return q;
+  }
+  if (profile == QosProfile::kLockstep) {
+    dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kLockstepWriterDepth);
+  } else {
+    dds_qset_durability(p, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kRealtimeDepth);
+  }
+  return q;
+}
+
+Qos writer_qos(TopicKind kind, QosProfile profile) {
+  Qos q = topic_qos(kind, profile);
+  // Samples of a writer that goes away stay with the readers (no automatic dispose).
+  dds_qset_writer_data_lifecycle(q.get(), false);
+  return q;
+}
+
+Qos reader_qos(TopicKind kind, QosProfile profile) {
+  Qos q = topic_qos(kind, profile);
+  if (kind != TopicKind::kStatus && profile == QosProfile::kLockstep) {
+    // Keep every sample until the node takes it: a reader that falls behind slows nobody and
+    // loses nothing.
+    dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  }
+  return q;
+}
+
+}  // namespace bpe::dds

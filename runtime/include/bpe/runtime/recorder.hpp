@@ -1,0 +1,91 @@
+#pragma once
+// Joins the truth with the estimates of each tick into error rows, collects network statistics,
+// and computes the run's summary figures. Used by the in-process simulator and by bpe-monitor
+// (which feeds it the samples it reads from DDS).
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "bpe/runtime/messages.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe {
+
+/// One output sample: Euclidean norms of the stacked errors over all agents, then per agent.
+/// err = estimate - truth, track = truth - desired (0 in observer-only runs).
+struct Row {
+  std::int64_t tick = 0;
+  double t = 0.0;
+  double err_p = 0.0, err_v = 0.0, track_p = 0.0, track_v = 0.0;
+  std::vector<double> err_p_i, err_v_i, track_p_i, track_v_i;  ///< n entries each
+};
+
+/// Summary figures of one metric's time series.
+struct MetricSummary {
+  std::string name;          ///< err_p, err_v, track_p, track_v
+  double initial = 0.0;      ///< value of the first row
+  double final = 0.0;        ///< value of the last row
+  double max = 0.0;
+  double t_10pct = -1.0;     ///< first time after which it stays below 10% of initial (-1: never)
+  double t_1pct = -1.0;      ///< same for 1%
+  double rms_last20 = 0.0;   ///< RMS over the last 20% of the run (by time)
+};
+
+/// Network statistics of one process, as its last StatusMsg reported them.
+struct NodeStats {
+  std::int32_t sender = -1;
+  std::int32_t role = 0;
+  StatusMsg last;
+};
+
+struct RunSummary {
+  std::vector<MetricSummary> metrics;   ///< err_p, err_v, track_p, track_v in this order
+  std::vector<NodeStats> nodes;         ///< ascending sender; empty if no status was recorded
+  std::uint64_t incomplete_rows = 0;    ///< rows completed at finish() with stale estimates
+  std::vector<std::string> warnings;
+};
+
+class Recorder {
+ public:
+  /// Keeps a pointer to `scenario`, which must outlive it.
+  explicit Recorder(const Scenario& scenario);
+
+  /// Samples from the bus (validated; invalid or unrelated ones are ignored). Estimates come from
+  /// the agents themselves (decentralized) or from kEstimatorId (centralized). A row is emitted
+  /// when TruthMsg(k) and the n estimates of tick k are in, in tick order.
+  void on_truth(const TruthMsg& m);
+  void on_estimate(const EstimateMsg& m);
+  void on_status(const StatusMsg& m);
+
+  /// Direct row (continuous model): stacked truth, desired and estimates (dn each).
+  void add(std::int64_t tick, double t, const Vec& p, const Vec& v, const Vec& p_star,
+           const Vec& v_star, const Vec& p_hat, const Vec& v_hat);
+
+  const std::vector<Row>& rows() const { return rows_; }
+  /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
+  /// then computes the summary. Call once at the end.
+  RunSummary finish();
+
+ private:
+  void try_emit();
+  void emit(std::int64_t k, const TruthMsg& truth, const std::vector<const EstimateMsg*>& est);
+
+  const Scenario* scenario_;
+  int n_, d_;
+  bool controlled_, centralized_;
+  std::map<std::int64_t, TruthMsg> truths_;
+  std::map<std::int64_t, std::vector<EstimateMsg>> estimates_;  ///< per tick, per agent (agent -1: none)
+  std::vector<EstimateMsg> newest_;                            ///< per agent
+  std::map<std::int32_t, NodeStats> nodes_;
+  std::vector<Row> rows_;
+  std::int64_t next_tick_ = 0;
+  std::uint64_t incomplete_ = 0;
+};
+
+/// Summary of one metric over rows (exposed for tests and reports).
+MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& name,
+                               double Row::*field);
+
+}  // namespace bpe

@@ -1,0 +1,43 @@
+#pragma once
+// The in-process simulator: every node of a run in one process.
+//  - Sampled time model: the tick loop over an InMemoryBus with the world, the agents, the
+//    central estimator (centralized scenarios) and the recorder, using exactly the lockstep logic
+//    of the distributed runtime (every node's ready(k) must hold when it steps).
+//  - Continuous time model: the whole system (truth, every agent's observer states, the central
+//    observer) as one ODE integrated by Dormand-Prince 5(4) between output instants (every
+//    1 / rate; the rate also caps the step). Bearings and neighbour snapshots are evaluated at
+//    every stage from the current state, with no delay and no loss. Bearing noise is drawn once
+//    per output interval and held over it (keyed by the interval index), so the right-hand side
+//    is smooth inside each integration call.
+
+#include <functional>
+#include <vector>
+
+#include "bpe/core/integrator.hpp"
+#include "bpe/runtime/recorder.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe {
+
+struct SimResult {
+  std::vector<Row> rows;
+  RunSummary summary;
+  IntegratorStats integrator;  ///< continuous model only
+  std::uint64_t ticks = 0;     ///< output rows / sampled ticks
+  std::uint64_t messages = 0;  ///< samples published on the in-memory bus (sampled model)
+};
+
+/// Progress callback: fraction of the run done, in [0, 1].
+using SimProgress = std::function<void(double fraction)>;
+
+/// Runs scenario.duration seconds in the scenario's time model (scenario.time_model), at its
+/// rate, noise and seed. Deterministic: the same scenario gives bit-identical rows.
+/// @throws std::runtime_error if the continuous integration fails (step size underflow) or a
+/// bearing becomes undefined (two agents at the same position).
+SimResult simulate(const Scenario& scenario, const SimProgress& progress = {});
+
+/// The two models, directly.
+SimResult simulate_sampled(const Scenario& scenario, const SimProgress& progress = {});
+SimResult simulate_continuous(const Scenario& scenario, const SimProgress& progress = {});
+
+}  // namespace bpe

@@ -1,0 +1,102 @@
+#pragma once
+// The world: ground truth of every vehicle and the sensors. What runs in the bpe-world process,
+// and once in the in-process simulator.
+//
+// Truth: controlled scenarios integrate the double integrators (eq:double integrator) exactly
+// over [t_k, t_k+1) with each agent's CommandMsg(k) held; prescribed (observer-only) scenarios
+// play the trajectories and ignore the commands' values. Sensing: every agent i gets the bearings
+// g_ij = (p_j - p_i) / |p_j - p_i| to its neighbours sampled at t_k with the sec:sim noise
+// (core noise.hpp, keyed by seed, tick and (i, j)); the leader also gets its position fix.
+// Sensing latency and loss come from the NetworkEmulator; a SensingMsg is sent to every agent
+// every tick, carrying the samples whose delivery tick is k (possibly measured earlier, possibly
+// none).
+
+#include <cstdint>
+#include <vector>
+
+#include "bpe/core/types.hpp"
+#include "bpe/runtime/messages.hpp"
+#include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/validation.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe {
+
+/// What the world publishes at the start of tick k.
+struct WorldOutput {
+  TruthMsg truth;                  ///< TruthMsg(k): p, v, p*, v* at t_k
+  std::vector<SensingMsg> sensing; ///< SensingMsg(i, k), i = 0..n-1
+  ClockMsg clock;                  ///< ClockMsg(k), state kClockRunning
+};
+
+class WorldNode {
+ public:
+  /// Keeps a pointer to `scenario`, which must outlive it.
+  explicit WorldNode(const Scenario& scenario, std::uint32_t incarnation = 0);
+
+  /// Starts tick k (k = 0, 1, ... in order): the truth at t_k, the sensing due at tick k.
+  WorldOutput begin_tick(std::int64_t k);
+  /// A command from an agent (validated; invalid ones are counted and dropped).
+  void on_command(const CommandMsg& m);
+  /// Lockstep: CommandMsg(i, k) of every live agent in hand.
+  bool ready(std::int64_t k) const;
+  /// Ends tick k: integrates [t_k, t_k+1) with the commands of tick k held (lockstep:
+  /// BPE_DEMAND(ready(k))).
+  void end_tick(std::int64_t k);
+  /// Real time: integrates [t_k, t_k+1) with each agent's newest command (held if none arrived).
+  void end_tick_realtime(std::int64_t k);
+  /// The ClockMsg that tells every process the run is over (state kClockFinished).
+  ClockMsg finish(std::int64_t k);
+
+  /// An agent that is not live is not waited for (its last command stays held).
+  void set_live(int agent, bool live);
+  bool live(int agent) const;
+
+  StatusMsg status(std::int32_t state) const;
+  std::uint64_t rejected() const { return validator_.rejected(); }
+
+  // ---- Continuous model (in-process reference only).
+  /// Controlled: (p, v) stacked, 2dn entries; prescribed: 0 (the truth is the trajectories).
+  int state_size() const;
+  void pack(Eigen::Ref<Vec> y_w) const;
+  void unpack(const Eigen::Ref<const Vec>& y_w);
+  /// True positions and velocities (dn each) at t from y_w.
+  void truth_at(double t, const Eigen::Ref<const Vec>& y_w, Vec& p, Vec& v) const;
+  /// Desired p*, v*, u* (dn each) at t (controlled: the desired trajectories; prescribed: the
+  /// prescribed ones).
+  void desired_at(double t, Vec& p_star, Vec& v_star, Vec& u_star) const;
+  /// Instantaneous sensing of agent i at t from true positions p, no delay, no loss; the noise
+  /// of sample interval `noise_tick` (held over the interval). tick field = noise_tick.
+  SensingMsg sense_at(int agent, double t, const Vec& p, std::int64_t noise_tick) const;
+  /// dy_w/dt given the agents' inputs u (dn).
+  void derivative(const Eigen::Ref<const Vec>& y_w, const Vec& u, Eigen::Ref<Vec> dy_w) const;
+
+  const Vec& p() const { return p_; }  ///< true positions at the current tick
+  const Vec& v() const { return v_; }
+
+ private:
+  BearingSample measure(int i, int j, std::int64_t k) const;
+
+  const Scenario* scenario_;
+  std::uint32_t incarnation_;
+  int n_, d_;
+  double h_;
+  NetworkEmulator emulator_;
+  Validator validator_;
+  Vec p_, v_;
+  std::vector<Vec> u_;             ///< newest command per agent
+  std::vector<std::int64_t> u_tick_;  ///< tick of the newest command per agent (-1 none)
+  std::vector<bool> live_;
+  std::int64_t tick_ = -1;
+  /// Sensing measured but not yet delivered: per agent, (delivery tick, sample).
+  std::vector<std::vector<std::pair<std::int64_t, BearingSample>>> pending_bearings_;
+  struct PendingFix {
+    std::int64_t delivery, tick;
+    std::vector<double> p;
+  };
+  std::vector<PendingFix> pending_fix_;
+  std::uint64_t seq_truth_ = 0, seq_sensing_ = 0, seq_clock_ = 0;
+  mutable std::uint64_t seq_status_ = 0;
+};
+
+}  // namespace bpe

@@ -1,0 +1,277 @@
+#include "bpe/runtime/central_estimator.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <map>
+
+#include "bpe/core/centralized_observer.hpp"
+#include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/validation.hpp"
+#include "link_stats.hpp"
+
+namespace bpe {
+
+namespace {
+
+std::vector<double> to_std(const Eigen::Ref<const Vec>& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+}  // namespace
+
+class CentralEstimator::Impl {
+ public:
+  Impl(const Scenario& s, std::uint32_t incarnation)
+      : s_(s),
+        n_(s.n()),
+        d_(s.d),
+        m_(s.graph.num_edges()),
+        h_(1.0 / s.rate_hz),
+        inc_(incarnation),
+        emu_(s.network, 1.0 / s.rate_hz, s.seed),
+        val_(s, kEstimatorId),
+        obs_(s.graph, s.d, s.leader, s.centralized_gains, stacked_p0(s), stacked_v0(s)),
+        sensing_(s.n()),
+        world_link_(kWorldId) {
+    for (int i = 0; i < n_; ++i) {
+      const int leader = s.leader;
+      inboxes_.emplace_back(
+          i,
+          [this, i, leader](std::int64_t stamp) {
+            if (i == leader) {  // the leader's agent runs in this process: next tick, never lost
+              return LinkDecision{false, 0.0, stamp + 1, static_cast<double>(stamp) * h_};
+            }
+            return emu_.neighbor(i, leader, stamp);
+          },
+          h_);
+    }
+  }
+
+  static Vec stacked_p0(const Scenario& s) {
+    Vec p(s.d * s.n());
+    for (int i = 0; i < s.n(); ++i) p.segment(s.d * i, s.d) = s.agents[i].p_hat0;
+    return p;
+  }
+  static Vec stacked_v0(const Scenario& s) {
+    Vec v(s.d * s.n());
+    for (int i = 0; i < s.n(); ++i) v.segment(s.d * i, s.d) = s.agents[i].v_hat0;
+    return v;
+  }
+
+  void log_reject(const CheckResult& r, std::int32_t sender, const char* topic) const {
+    if (r.verdict == Verdict::kReject && r.first_of_kind) {
+      spdlog::warn("estimator: rejected a {} sample from sender {}: {} (logged once per kind)",
+                   topic, sender, to_string(r.kind));
+    }
+  }
+
+  void on_sensing(const SensingMsg& m) {
+    const CheckResult r = val_.check(m);
+    log_reject(r, m.header.sender, "sensing");
+    if (r.verdict != Verdict::kAccept || m.tick <= last_tick_) return;
+    world_link_.received();
+    sensing_[m.agent].insert_or_assign(m.tick, m);
+  }
+
+  void on_estimate(const EstimateMsg& m) {
+    const CheckResult r = val_.check(m);
+    log_reject(r, m.header.sender, "estimate");
+    if (r.verdict != Verdict::kAccept) return;
+    inboxes_[m.agent].receive(m);
+  }
+
+  bool ready(std::int64_t k) const {
+    for (int i = 0; i < n_; ++i) {
+      if (sensing_[i].count(k) == 0 || !inboxes_[i].ready(k)) return false;
+    }
+    return true;
+  }
+
+  std::vector<EstimateMsg> step(std::int64_t k, bool realtime, double now) {
+    BPE_DEMAND(k > last_tick_);
+    if (!realtime) BPE_DEMAND(ready(k));
+    const double t = static_cast<double>(k) * h_;
+    const double dt = last_tick_ < 0 ? 0.0 : static_cast<double>(k - last_tick_) * h_;
+    Vec u = Vec::Zero(d_ * n_);
+    for (int i = 0; i < n_; ++i) {
+      auto& in = inboxes_[i];
+      if (realtime) {
+        in.take_arrived(now);
+      } else {
+        in.take_due(k);
+      }
+      in.record_age(t);
+      if (in.has()) u.segment(d_ * i, d_) = Eigen::Map<const Vec>(in.newest().u.data(), d_);
+    }
+    // Bearings that arrive at this tick: per edge, the tail's measurement, else the head's.
+    Vec gbar = Vec::Zero(d_ * m_);
+    std::vector<int> source(m_, 0);  // 0 none, 1 head, 2 tail
+    Vec p_leader = Vec::Zero(d_);
+    bool fix_ok = false;
+    std::int64_t fix_tick = -1;
+    for (int i = 0; i < n_; ++i) {
+      auto& q = sensing_[i];
+      for (auto it = q.begin(); it != q.end() && it->first <= k;) {
+        const SensingMsg& msg = it->second;
+        for (const BearingSample& b : msg.bearings) {
+          world_link_.delivered(static_cast<double>(msg.tick - b.tick) * h_);
+          const int e = s_.graph.find_edge(i, b.neighbor);
+          const int rank = s_.graph.edge(e).i == i ? 2 : 1;
+          if (rank >= source[e]) {
+            source[e] = rank;
+            gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
+          }
+        }
+        if (msg.has_fix && msg.fix_tick > fix_tick) {
+          fix_ok = true;
+          fix_tick = msg.fix_tick;
+          p_leader = Eigen::Map<const Vec>(msg.fix_p.data(), d_);
+        }
+        it = q.erase(it);
+      }
+    }
+    std::vector<bool> edge_ok(m_);
+    for (int e = 0; e < m_; ++e) {
+      edge_ok[e] = source[e] > 0;
+      if (!edge_ok[e]) gbar.segment(d_ * e, d_) = last_g_.size() ? last_g_.segment(d_ * e, d_) : Vec::Unit(d_, 0);
+    }
+    last_g_ = gbar;
+    // thm:centralize, sampled: exact propagation with u held, correction at t_k.
+    if (k > 0 && dt > 0.0) obs_.predict(dt, u);
+    obs_.correct(gbar, p_leader, h_, edge_ok, fix_ok);
+    last_tick_ = k;
+
+    const Vec p_hat = obs_.p_hat();
+    const Vec v_hat = obs_.v_hat();
+    std::vector<EstimateMsg> out(n_);
+    for (int i = 0; i < n_; ++i) {
+      EstimateMsg& e = out[i];
+      e.header = {kEstimatorId, inc_, seq_est_++};
+      e.agent = i;
+      e.tick = k;
+      e.t = t;
+      e.p_hat = to_std(p_hat.segment(d_ * i, d_));
+      e.v_hat = to_std(v_hat.segment(d_ * i, d_));
+      e.u = to_std(u.segment(d_ * i, d_));
+    }
+    return out;
+  }
+
+  StatusMsg status(std::int32_t state) const {
+    StatusMsg s;
+    s.header = {kEstimatorId, inc_, seq_status_++};
+    s.role = kRoleEstimator;
+    s.state = state;
+    s.tick = last_tick_;
+    s.rejected = val_.rejected();
+    s.rejected_by_kind.assign(val_.by_kind().begin(), val_.by_kind().end());
+    for (const auto& in : inboxes_) {
+      const auto& c = in.counter();
+      s.received += c.num_received();
+      s.delivered += c.num_delivered();
+      s.dropped += c.num_dropped();
+      s.links.push_back(c.stats(val_.rejected_from(c.sender())));
+    }
+    s.links.push_back(world_link_.stats(val_.rejected_from(kWorldId)));
+    return s;
+  }
+
+  std::uint64_t rejected() const { return val_.rejected(); }
+
+  int dim() const { return 2 * d_ * n_; }
+  int state_size() const { return dim() + dim() * dim(); }
+  void pack(Eigen::Ref<Vec> y) const {
+    y.head(dim()) = obs_.x();
+    y.tail(dim() * dim()) = obs_.M().reshaped();
+  }
+  void unpack(const Eigen::Ref<const Vec>& y) {
+    obs_.set(y.head(dim()), y.tail(dim() * dim()).reshaped(dim(), dim()));
+  }
+
+  std::vector<EstimateMsg> snapshot(double t, const Eigen::Ref<const Vec>& y) const {
+    std::vector<EstimateMsg> out(n_);
+    const int dn = d_ * n_;
+    for (int i = 0; i < n_; ++i) {
+      out[i].header = {kEstimatorId, inc_, 0};
+      out[i].agent = i;
+      out[i].t = t;
+      out[i].p_hat = to_std(y.segment(d_ * i, d_));
+      out[i].v_hat = to_std(y.segment(dn + d_ * i, d_));
+    }
+    return out;
+  }
+
+  void derivative(const Eigen::Ref<const Vec>& y, const std::vector<SensingMsg>& sensing,
+                  const Vec& u, Eigen::Ref<Vec> dy) const {
+    Vec gbar = Vec::Zero(d_ * m_);
+    std::vector<int> source(m_, 0);
+    Vec p_leader = Vec::Zero(d_);
+    for (int i = 0; i < n_; ++i) {
+      for (const BearingSample& b : sensing[i].bearings) {
+        const int e = s_.graph.find_edge(i, b.neighbor);
+        const int rank = s_.graph.edge(e).i == i ? 2 : 1;
+        if (rank >= source[e]) {
+          source[e] = rank;
+          gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
+        }
+      }
+      if (sensing[i].has_fix) p_leader = Eigen::Map<const Vec>(sensing[i].fix_p.data(), d_);
+    }
+    const Vec x = y.head(dim());
+    const Mat M = y.tail(dim() * dim()).reshaped(dim(), dim());
+    Vec dx;
+    Mat dM;
+    obs_.derivative(x, M, gbar, p_leader, u, dx, dM);
+    dy.head(dim()) = dx;
+    dy.tail(dim() * dim()) = dM.reshaped();
+  }
+
+ private:
+  const Scenario& s_;
+  int n_, d_, m_;
+  double h_;
+  std::uint32_t inc_;
+  NetworkEmulator emu_;
+  Validator val_;
+  CentralizedObserver obs_;
+  std::vector<std::map<std::int64_t, SensingMsg>> sensing_;
+  std::vector<detail::Inbox> inboxes_;
+  detail::LinkCounter world_link_;
+  Vec last_g_;
+  std::int64_t last_tick_ = -1;
+  std::uint64_t seq_est_ = 0;
+  mutable std::uint64_t seq_status_ = 0;
+};
+
+CentralEstimator::CentralEstimator(const Scenario& scenario, std::uint32_t incarnation)
+    : impl_(std::make_unique<Impl>(scenario, incarnation)) {}
+CentralEstimator::~CentralEstimator() = default;
+CentralEstimator::CentralEstimator(CentralEstimator&&) noexcept = default;
+CentralEstimator& CentralEstimator::operator=(CentralEstimator&&) noexcept = default;
+
+void CentralEstimator::on_sensing(const SensingMsg& m) { impl_->on_sensing(m); }
+void CentralEstimator::on_estimate(const EstimateMsg& m) { impl_->on_estimate(m); }
+bool CentralEstimator::ready(std::int64_t k) const { return impl_->ready(k); }
+std::vector<EstimateMsg> CentralEstimator::step(std::int64_t k) {
+  return impl_->step(k, false, 0.0);
+}
+std::vector<EstimateMsg> CentralEstimator::step_realtime(std::int64_t k, double now) {
+  return impl_->step(k, true, now);
+}
+StatusMsg CentralEstimator::status(std::int32_t state) const { return impl_->status(state); }
+std::uint64_t CentralEstimator::rejected() const { return impl_->rejected(); }
+int CentralEstimator::state_size() const { return impl_->state_size(); }
+void CentralEstimator::pack(Eigen::Ref<Vec> y_c) const { impl_->pack(y_c); }
+void CentralEstimator::unpack(const Eigen::Ref<const Vec>& y_c) { impl_->unpack(y_c); }
+std::vector<EstimateMsg> CentralEstimator::snapshot(double t,
+                                                    const Eigen::Ref<const Vec>& y_c) const {
+  return impl_->snapshot(t, y_c);
+}
+void CentralEstimator::derivative(double, const Eigen::Ref<const Vec>& y_c,
+                                  const std::vector<SensingMsg>& sensing, const Vec& u,
+                                  Eigen::Ref<Vec> dy_c) const {
+  impl_->derivative(y_c, sensing, u, dy_c);
+}
+
+}  // namespace bpe

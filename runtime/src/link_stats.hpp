@@ -1,0 +1,83 @@
+#pragma once
+// Reception counters of one incoming link and the inbox of neighbour samples waiting for their
+// emulated delivery (shared by AgentNode and CentralEstimator).
+
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <map>
+#include <vector>
+
+#include "bpe/runtime/messages.hpp"
+#include "bpe/runtime/network_emulator.hpp"
+
+namespace bpe::detail {
+
+class LinkCounter {
+ public:
+  explicit LinkCounter(std::int32_t sender = -1) : sender_(sender) {}
+  void received() { ++received_; }
+  void dropped() { ++dropped_; }
+  void delivered(double latency) {
+    ++delivered_;
+    latencies_.push_back(latency);
+  }
+  void age(double aoi) {
+    aoi_sum_ += aoi;
+    ++aoi_count_;
+  }
+  /// Statistics so far; `rejected` comes from the node's Validator.
+  LinkStats stats(std::uint64_t rejected) const;
+  std::int32_t sender() const { return sender_; }
+  std::uint64_t num_received() const { return received_; }
+  std::uint64_t num_delivered() const { return delivered_; }
+  std::uint64_t num_dropped() const { return dropped_; }
+
+ private:
+  std::int32_t sender_;
+  std::uint64_t received_ = 0, delivered_ = 0, dropped_ = 0;
+  std::vector<double> latencies_;
+  double aoi_sum_ = 0.0;
+  std::uint64_t aoi_count_ = 0;
+};
+
+/// The samples of one sender (one per stamp tick) on their way through the emulated link.
+class Inbox {
+ public:
+  using Decide = std::function<LinkDecision(std::int64_t stamp)>;
+  Inbox(std::int32_t sender, Decide decide, double h)
+      : counter_(sender), decide_(std::move(decide)), h_(h) {}
+
+  /// A validated sample: dropped by the emulator, or queued until due.
+  void receive(const EstimateMsg& m);
+  /// Lockstep: every sample stamped < k that is due by k and not dropped is in hand.
+  bool ready(std::int64_t k) const;
+  /// Lockstep: hands over what is due by tick k; true if a newer sample than newest() arrived.
+  bool take_due(std::int64_t k);
+  /// Real time: hands over what has arrived by `now`.
+  bool take_arrived(double now);
+  /// Records the age of information at time t (call once per tick).
+  void record_age(double t);
+
+  bool has() const { return has_; }
+  const EstimateMsg& newest() const { return newest_; }
+  LinkCounter& counter() { return counter_; }
+  const LinkCounter& counter() const { return counter_; }
+
+ private:
+  void accept(EstimateMsg&& m, double latency);
+
+  LinkCounter counter_;
+  Decide decide_;
+  double h_;
+  struct Entry {
+    EstimateMsg msg;
+    LinkDecision dec;
+  };
+  std::map<std::int64_t, Entry> queue_;
+  std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
+  bool has_ = false;
+  EstimateMsg newest_;
+};
+
+}  // namespace bpe::detail

@@ -1,0 +1,221 @@
+#include "bpe/runtime/simulator.hpp"
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "bpe/runtime/agent_node.hpp"
+#include "bpe/runtime/central_estimator.hpp"
+#include "bpe/runtime/in_memory_bus.hpp"
+#include "bpe/runtime/world_node.hpp"
+
+namespace bpe {
+
+namespace {
+
+std::int64_t num_intervals(const Scenario& s) {
+  const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
+  if (K < 1) {
+    throw std::invalid_argument("duration " + std::to_string(s.duration) + " s is shorter than one "
+                                "sample interval at " + std::to_string(s.rate_hz) + " Hz");
+  }
+  return K;
+}
+
+// Calls the progress callback when the fraction grows by at least 1/200.
+class Progress {
+ public:
+  explicit Progress(const SimProgress& cb) : cb_(cb) {}
+  void operator()(double f) {
+    if (cb_ && (f >= last_ + 0.005 || f >= 1.0)) {
+      last_ = f;
+      cb_(f);
+    }
+  }
+
+ private:
+  const SimProgress& cb_;
+  double last_ = -1.0;
+};
+
+}  // namespace
+
+SimResult simulate(const Scenario& scenario, const SimProgress& progress) {
+  return scenario.time_model == TimeModel::kContinuous ? simulate_continuous(scenario, progress)
+                                                       : simulate_sampled(scenario, progress);
+}
+
+SimResult simulate_sampled(const Scenario& s, const SimProgress& progress) {
+  const std::int64_t K = num_intervals(s);
+  const int n = s.n();
+  const bool centralized = s.observer == ObserverKind::kCentralized;
+  Progress report(progress);
+
+  InMemoryBus bus;
+  Bus& world_ep = bus.endpoint();
+  std::vector<Bus*> agent_ep;
+  for (int i = 0; i < n; ++i) agent_ep.push_back(&bus.endpoint());
+  Bus* est_ep = centralized ? &bus.endpoint() : nullptr;
+  Bus& rec_ep = bus.endpoint();
+
+  WorldNode world(s);
+  std::vector<AgentNode> agents;
+  agents.reserve(n);
+  for (int i = 0; i < n; ++i) agents.emplace_back(s, i);
+  std::optional<CentralEstimator> estimator;
+  if (centralized) estimator.emplace(s);
+  Recorder recorder(s);
+
+  BusHandlers world_h;
+  world_h.on_command = [&](const CommandMsg& m) { world.on_command(m); };
+  std::vector<BusHandlers> agent_h(n);
+  for (int i = 0; i < n; ++i) {
+    agent_h[i].on_sensing = [&, i](const SensingMsg& m) { agents[i].on_sensing(m); };
+    agent_h[i].on_estimate = [&, i](const EstimateMsg& m) { agents[i].on_estimate(m); };
+  }
+  BusHandlers est_h;
+  if (centralized) {
+    est_h.on_sensing = [&](const SensingMsg& m) { estimator->on_sensing(m); };
+    est_h.on_estimate = [&](const EstimateMsg& m) { estimator->on_estimate(m); };
+  }
+  BusHandlers rec_h;
+  rec_h.on_truth = [&](const TruthMsg& m) { recorder.on_truth(m); };
+  rec_h.on_estimate = [&](const EstimateMsg& m) { recorder.on_estimate(m); };
+  rec_h.on_status = [&](const StatusMsg& m) { recorder.on_status(m); };
+  const std::chrono::milliseconds no_wait{0};
+
+  // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
+  for (std::int64_t k = 0; k <= K; ++k) {
+    const WorldOutput w = world.begin_tick(k);
+    world_ep.publish(w.truth);
+    for (const SensingMsg& m : w.sensing) world_ep.publish(m);
+    if (centralized) {
+      est_ep->poll(est_h, no_wait);
+      BPE_DEMAND(estimator->ready(k));
+      for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
+    }
+    for (int i = 0; i < n; ++i) {
+      agent_ep[i]->poll(agent_h[i], no_wait);
+      BPE_DEMAND(agents[i].ready(k));
+      const AgentOutput o = agents[i].step(k);
+      agent_ep[i]->publish(o.estimate);
+      agent_ep[i]->publish(o.command);
+    }
+    rec_ep.poll(rec_h, no_wait);
+    world_ep.poll(world_h, no_wait);
+    if (k < K) {
+      BPE_DEMAND(world.ready(k));
+      world.end_tick(k);
+    }
+    report(static_cast<double>(k) / static_cast<double>(K));
+  }
+  world_ep.publish(world.finish(K + 1));
+  world_ep.publish(world.status(kStateDone));
+  for (int i = 0; i < n; ++i) agent_ep[i]->publish(agents[i].status(kStateDone));
+  if (centralized) est_ep->publish(estimator->status(kStateDone));
+  rec_ep.poll(rec_h, no_wait);
+
+  SimResult r;
+  r.summary = recorder.finish();
+  r.rows = recorder.rows();
+  r.ticks = static_cast<std::uint64_t>(K + 1);
+  r.messages = bus.published();
+  return r;
+}
+
+SimResult simulate_continuous(const Scenario& s, const SimProgress& progress) {
+  const std::int64_t K = num_intervals(s);
+  const int n = s.n();
+  const int d = s.d;
+  const double h = 1.0 / s.rate_hz;
+  const bool centralized = s.observer == ObserverKind::kCentralized;
+  Progress report(progress);
+
+  WorldNode world(s);
+  std::vector<AgentNode> agents;
+  agents.reserve(n);
+  for (int i = 0; i < n; ++i) agents.emplace_back(s, i);
+  std::optional<CentralEstimator> estimator;
+  if (centralized) estimator.emplace(s);
+  Recorder recorder(s);
+
+  // Global state: world | agent 0 | ... | agent n-1 | central observer.
+  std::vector<int> offset(n + 2);
+  offset[0] = 0;
+  int size = world.state_size();
+  for (int i = 0; i < n; ++i) {
+    offset[i + 1] = size;
+    size += agents[i].state_size();
+  }
+  offset[n + 1] = size;
+  if (centralized) size += estimator->state_size();
+  Vec y(size);
+  world.pack(y.segment(0, world.state_size()));
+  for (int i = 0; i < n; ++i) agents[i].pack(y.segment(offset[i + 1], agents[i].state_size()));
+  if (centralized) estimator->pack(y.segment(offset[n + 1], estimator->state_size()));
+
+  std::int64_t noise_tick = 0;  // bearing noise of the current output interval, held over it
+  Vec p, v, u(d * n);
+  std::vector<SensingMsg> sensing(n);
+  std::vector<EstimateMsg> snaps(n);
+  std::vector<EstimateMsg> central;
+
+  // Evaluates truth, instantaneous sensing and every node's snapshot at (t, y).
+  auto evaluate = [&](double t, const Vec& yy) {
+    world.truth_at(t, yy.segment(0, world.state_size()), p, v);
+    for (int i = 0; i < n; ++i) sensing[i] = world.sense_at(i, t, p, noise_tick);
+    if (centralized) central = estimator->snapshot(t, yy.segment(offset[n + 1], estimator->state_size()));
+    for (int i = 0; i < n; ++i) {
+      snaps[i] = agents[i].snapshot(t, yy.segment(offset[i + 1], agents[i].state_size()),
+                                    centralized ? &central[i] : nullptr);
+      u.segment(d * i, d) = Eigen::Map<const Vec>(snaps[i].u.data(), d);
+    }
+  };
+  const OdeFunction f = [&](double t, const Vec& yy, Vec& dy) {
+    evaluate(t, yy);
+    dy.setZero(yy.size());
+    world.derivative(yy.segment(0, world.state_size()), u, dy.segment(0, world.state_size()));
+    for (int i = 0; i < n; ++i) {
+      const int len = agents[i].state_size();
+      agents[i].derivative(t, yy.segment(offset[i + 1], len), sensing[i], snaps,
+                           dy.segment(offset[i + 1], len));
+    }
+    if (centralized) {
+      const int len = estimator->state_size();
+      estimator->derivative(t, yy.segment(offset[n + 1], len), sensing, u,
+                            dy.segment(offset[n + 1], len));
+    }
+  };
+  auto record = [&](std::int64_t k, double t) {
+    evaluate(t, y);
+    Vec p_star, v_star, u_star, p_hat(d * n), v_hat(d * n);
+    world.desired_at(t, p_star, v_star, u_star);
+    for (int i = 0; i < n; ++i) {
+      const EstimateMsg& e = centralized ? central[i] : snaps[i];
+      p_hat.segment(d * i, d) = Eigen::Map<const Vec>(e.p_hat.data(), d);
+      v_hat.segment(d * i, d) = Eigen::Map<const Vec>(e.v_hat.data(), d);
+    }
+    recorder.add(k, t, p, v, p_star, v_star, p_hat, v_hat);
+  };
+
+  IntegratorOptions opt;
+  opt.max_step = h;
+  IntegratorStats stats;
+  double step = 0.0;
+  for (std::int64_t k = 0; k <= K; ++k) {
+    const double t = static_cast<double>(k) * h;
+    noise_tick = k;
+    record(k, t);
+    if (k < K) integrate_dopri5(f, t, static_cast<double>(k + 1) * h, y, step, opt, &stats);
+    report(static_cast<double>(k) / static_cast<double>(K));
+  }
+
+  SimResult r;
+  r.summary = recorder.finish();
+  r.rows = recorder.rows();
+  r.integrator = stats;
+  r.ticks = static_cast<std::uint64_t>(K + 1);
+  return r;
+}
+
+}  // namespace bpe

@@ -1,0 +1,192 @@
+#include "bpe/runtime/validation.hpp"
+
+#include <cmath>
+
+namespace bpe {
+
+namespace {
+
+enum Topic : int { kSensing = 0, kEstimate = 1, kCommand = 2, kTruth = 3 };
+
+bool finite(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+double norm(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+const char* to_string(RejectKind kind) {
+  switch (kind) {
+    case RejectKind::kUnknownSender: return "unknown sender";
+    case RejectKind::kWrongRole: return "sender may not publish this topic";
+    case RejectKind::kNonFinite: return "non-finite number";
+    case RejectKind::kWrongLength: return "vector of wrong length";
+    case RejectKind::kNotUnitBearing: return "bearing not a unit vector";
+    case RejectKind::kNotNeighbor: return "not a neighbour / edge not owned by the sender";
+    case RejectKind::kBadIndex: return "agent or edge index out of range";
+    case RejectKind::kStaleSequence: return "sequence number not increasing";
+  }
+  return "?";
+}
+
+Validator::Validator(const Scenario& scenario, std::int32_t self)
+    : scenario_(&scenario),
+      self_(self),
+      n_(scenario.n()),
+      d_(static_cast<std::size_t>(scenario.d)) {}
+
+bool Validator::known(std::int32_t id) const {
+  return is_agent(id) || id == kWorldId || id == kMonitorId || id == kEstimatorId ||
+         id == kLauncherId;
+}
+
+std::uint64_t Validator::rejected_from(std::int32_t sender) const {
+  const auto it = by_sender_.find(sender);
+  return it == by_sender_.end() ? 0 : it->second;
+}
+
+CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
+  const int i = static_cast<int>(kind);
+  CheckResult r;
+  r.verdict = Verdict::kReject;
+  r.kind = kind;
+  r.first_of_kind = by_kind_[i] == 0;
+  ++by_kind_[i];
+  ++total_;
+  ++by_sender_[sender];
+  return r;
+}
+
+bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h) {
+  auto [it, inserted] = last_seq_.try_emplace({sender, topic}, h.incarnation, h.seq);
+  if (inserted) return true;
+  auto& [incarnation, seq] = it->second;
+  if (incarnation != h.incarnation) {  // a restarted sender starts its sequence afresh
+    incarnation = h.incarnation;
+    seq = h.seq;
+    return true;
+  }
+  if (h.seq <= seq) return false;
+  seq = h.seq;
+  return true;
+}
+
+bool Validator::vec_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const {
+  if (v.size() != len) {
+    kind = RejectKind::kWrongLength;
+    return false;
+  }
+  if (!finite(v)) {
+    kind = RejectKind::kNonFinite;
+    return false;
+  }
+  return true;
+}
+
+CheckResult Validator::check(const SensingMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  if (s != kWorldId) return reject(RejectKind::kWrongRole, s);
+  if (!is_agent(m.agent)) return reject(RejectKind::kBadIndex, s);
+  if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
+  RejectKind kind{};
+  for (const auto& b : m.bearings) {
+    if (!is_agent(b.neighbor)) return reject(RejectKind::kBadIndex, s);
+    if (scenario_->graph.find_edge(m.agent, b.neighbor) < 0) {
+      return reject(RejectKind::kNotNeighbor, s);
+    }
+    if (!vec_ok(b.g, d_, kind) || !std::isfinite(b.t)) {
+      return reject(std::isfinite(b.t) ? kind : RejectKind::kNonFinite, s);
+    }
+    if (std::abs(norm(b.g) - 1.0) > kUnitTolerance) return reject(RejectKind::kNotUnitBearing, s);
+    if (b.tick > m.tick) return reject(RejectKind::kBadIndex, s);
+  }
+  if (m.has_fix) {
+    if (m.agent != scenario_->leader) return reject(RejectKind::kBadIndex, s);
+    if (!vec_ok(m.fix_p, d_, kind)) return reject(kind, s);
+    if (m.fix_tick > m.tick) return reject(RejectKind::kBadIndex, s);
+  }
+  if (is_agent(self_) && m.agent != self_) return {Verdict::kIgnore};
+  if (!sequence_ok(s, kSensing * 4096 + m.agent, m.header)) {
+    return reject(RejectKind::kStaleSequence, s);
+  }
+  return {};
+}
+
+CheckResult Validator::check(const EstimateMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  if (!is_agent(s) && s != kEstimatorId) return reject(RejectKind::kWrongRole, s);
+  if (!is_agent(m.agent) || (is_agent(s) && m.agent != s)) {
+    return reject(RejectKind::kBadIndex, s);
+  }
+  RejectKind kind{};
+  if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
+  if (!vec_ok(m.p_hat, d_, kind) || !vec_ok(m.v_hat, d_, kind)) return reject(kind, s);
+  // The estimator's messages carry no input (the agents hold their own); agents' carry theirs.
+  if (is_agent(s) || !m.u.empty()) {
+    if (!vec_ok(m.u, d_, kind)) return reject(kind, s);
+  }
+  for (const auto& e : m.edges) {
+    if (e.edge < 0 || e.edge >= scenario_->graph.num_edges()) {
+      return reject(RejectKind::kBadIndex, s);
+    }
+    if (scenario_->graph.edge(e.edge).i != m.agent || !scenario_->edges[e.edge].pe) {
+      return reject(RejectKind::kNotNeighbor, s);
+    }
+    if (!vec_ok(e.pbar, d_, kind) || !vec_ok(e.vbar, d_, kind)) return reject(kind, s);
+  }
+  // Relevance for the receiver.
+  if (is_agent(self_)) {
+    if (s == self_) return {Verdict::kIgnore};  // own sample looped back by the bus
+    const bool centralized = scenario_->observer == ObserverKind::kCentralized;
+    if (centralized) {
+      if (s != kEstimatorId || m.agent != self_) return {Verdict::kIgnore};
+    } else if (s == kEstimatorId || scenario_->graph.find_edge(self_, s) < 0) {
+      return {Verdict::kIgnore};
+    }
+  } else if (self_ == kEstimatorId) {
+    if (s == kEstimatorId) return {Verdict::kIgnore};
+  }
+  // One sequence per sender and topic; the estimator's per-agent messages share its sequence.
+  if (!sequence_ok(s, kEstimate * 4096, m.header)) {
+    return reject(RejectKind::kStaleSequence, s);
+  }
+  return {};
+}
+
+CheckResult Validator::check(const CommandMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  if (!is_agent(s)) return reject(RejectKind::kWrongRole, s);
+  if (m.agent != s) return reject(RejectKind::kBadIndex, s);
+  RejectKind kind{};
+  if (!vec_ok(m.u, d_, kind)) return reject(kind, s);
+  if (!sequence_ok(s, kCommand * 4096, m.header)) return reject(RejectKind::kStaleSequence, s);
+  return {};
+}
+
+CheckResult Validator::check(const TruthMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  if (s != kWorldId) return reject(RejectKind::kWrongRole, s);
+  const std::size_t dn = d_ * static_cast<std::size_t>(n_);
+  RejectKind kind{};
+  if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
+  if (!vec_ok(m.p, dn, kind) || !vec_ok(m.v, dn, kind) || !vec_ok(m.p_star, dn, kind) ||
+      !vec_ok(m.v_star, dn, kind)) {
+    return reject(kind, s);
+  }
+  if (!sequence_ok(s, kTruth * 4096, m.header)) return reject(RejectKind::kStaleSequence, s);
+  return {};
+}
+
+}  // namespace bpe

@@ -1,0 +1,264 @@
+#include "bpe/runtime/world_node.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "bpe/core/noise.hpp"
+
+namespace bpe {
+
+namespace {
+
+std::vector<double> to_std(const Eigen::Ref<const Vec>& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+}  // namespace
+
+WorldNode::WorldNode(const Scenario& scenario, std::uint32_t incarnation)
+    : scenario_(&scenario),
+      incarnation_(incarnation),
+      n_(scenario.n()),
+      d_(scenario.d),
+      h_(1.0 / scenario.rate_hz),
+      emulator_(scenario.network, 1.0 / scenario.rate_hz, scenario.seed),
+      validator_(scenario, kWorldId),
+      p_(Vec::Zero(scenario.d * scenario.n())),
+      v_(Vec::Zero(scenario.d * scenario.n())),
+      u_(scenario.n(), Vec::Zero(scenario.d)),
+      u_tick_(scenario.n(), -1),
+      live_(scenario.n(), true),
+      pending_bearings_(scenario.n()) {
+  BPE_DEMAND(static_cast<int>(scenario.agents.size()) == n_);
+  for (int i = 0; i < n_; ++i) {
+    p_.segment(d_ * i, d_) = scenario.agents[i].p0;
+    v_.segment(d_ * i, d_) = scenario.agents[i].v0;
+  }
+}
+
+BearingSample WorldNode::measure(int i, int j, std::int64_t k) const {
+  BearingSample b;
+  b.neighbor = j;
+  b.tick = k;
+  b.t = static_cast<double>(k) * h_;
+  const Vec pij = p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_);  // g_ij = p_ij / |p_ij|, eq:eij
+  const double r = pij.norm();
+  if (!(r > 0.0)) return b;  // undefined bearing: no sample (g left empty)
+  const Vec g = pij / r;
+  const double sigma = scenario_->noise_on ? scenario_->noise_sigma : 0.0;
+  b.g = to_std(noisy_bearing(g, sigma, scenario_->seed, static_cast<std::uint64_t>(k),
+                             static_cast<std::uint64_t>(i * n_ + j)));
+  return b;
+}
+
+WorldOutput WorldNode::begin_tick(std::int64_t k) {
+  BPE_DEMAND(k == tick_ + 1);
+  tick_ = k;
+  const double t = static_cast<double>(k) * h_;
+  if (scenario_->motion == MotionKind::kPrescribed) {
+    for (int i = 0; i < n_; ++i) {
+      p_.segment(d_ * i, d_) = scenario_->agents[i].trajectory.position(t);
+      v_.segment(d_ * i, d_) = scenario_->agents[i].trajectory.velocity(t);
+    }
+  }
+  WorldOutput out;
+  Vec p_star, v_star, u_star;
+  desired_at(t, p_star, v_star, u_star);
+  out.truth.header = {kWorldId, incarnation_, seq_truth_++};
+  out.truth.tick = k;
+  out.truth.t = t;
+  out.truth.p = to_std(p_);
+  out.truth.v = to_std(v_);
+  out.truth.p_star = to_std(p_star);
+  out.truth.v_star = to_std(v_star);
+
+  // Sample every sensor at t_k; the emulator decides when (and whether) each sample arrives.
+  const Graph& g = scenario_->graph;
+  for (int i = 0; i < n_; ++i) {
+    for (int j : g.neighbors(i)) {
+      const LinkDecision dec = emulator_.sensing(i, j, k);
+      if (dec.dropped) continue;
+      BearingSample b = measure(i, j, k);
+      if (b.g.empty()) continue;
+      pending_bearings_[i].emplace_back(dec.delivery_tick, std::move(b));
+    }
+  }
+  {
+    const int l = scenario_->leader;
+    const LinkDecision dec = emulator_.sensing(l, l, k);
+    if (!dec.dropped) pending_fix_.push_back({dec.delivery_tick, k, to_std(p_.segment(d_ * l, d_))});
+  }
+
+  out.sensing.resize(n_);
+  for (int i = 0; i < n_; ++i) {
+    SensingMsg& m = out.sensing[i];
+    m.header = {kWorldId, incarnation_, seq_sensing_++};
+    m.agent = i;
+    m.tick = k;
+    m.t = t;
+    auto& pend = pending_bearings_[i];
+    // Pending samples are in measurement order; keep that order (then by neighbour).
+    for (auto& [due, b] : pend) {
+      if (due <= k) m.bearings.push_back(std::move(b));
+    }
+    std::erase_if(pend, [&](const auto& e) { return e.first <= k; });
+    if (i == scenario_->leader) {
+      for (auto& f : pending_fix_) {
+        if (f.delivery <= k && (!m.has_fix || f.tick > m.fix_tick)) {
+          m.has_fix = true;
+          m.fix_tick = f.tick;
+          m.fix_p = f.p;
+        }
+      }
+      std::erase_if(pending_fix_, [&](const PendingFix& f) { return f.delivery <= k; });
+    }
+  }
+  out.clock.header = {kWorldId, incarnation_, seq_clock_++};
+  out.clock.tick = k;
+  out.clock.t = t;
+  out.clock.state = kClockRunning;
+  return out;
+}
+
+void WorldNode::on_command(const CommandMsg& m) {
+  if (validator_.check(m).verdict != Verdict::kAccept) return;
+  if (m.tick < u_tick_[m.agent]) return;
+  u_tick_[m.agent] = m.tick;
+  u_[m.agent] = Eigen::Map<const Vec>(m.u.data(), d_);
+}
+
+bool WorldNode::ready(std::int64_t k) const {
+  for (int i = 0; i < n_; ++i) {
+    if (live_[i] && u_tick_[i] < k) return false;
+  }
+  return true;
+}
+
+void WorldNode::end_tick(std::int64_t k) {
+  BPE_DEMAND(k == tick_ && ready(k));
+  end_tick_realtime(k);
+}
+
+void WorldNode::end_tick_realtime(std::int64_t k) {
+  BPE_DEMAND(k == tick_);
+  if (scenario_->motion != MotionKind::kControlled) return;  // prescribed: played at begin_tick
+  // eq:double integrator, exact over [t_k, t_k+1) with u held (zero-order hold).
+  for (int i = 0; i < n_; ++i) {
+    p_.segment(d_ * i, d_) += h_ * v_.segment(d_ * i, d_) + 0.5 * h_ * h_ * u_[i];
+    v_.segment(d_ * i, d_) += h_ * u_[i];
+  }
+}
+
+ClockMsg WorldNode::finish(std::int64_t k) {
+  ClockMsg c;
+  c.header = {kWorldId, incarnation_, seq_clock_++};
+  c.tick = k;
+  c.t = static_cast<double>(k) * h_;
+  c.state = kClockFinished;
+  return c;
+}
+
+void WorldNode::set_live(int agent, bool live) {
+  BPE_DEMAND(agent >= 0 && agent < n_);
+  live_[agent] = live;
+}
+
+bool WorldNode::live(int agent) const {
+  BPE_DEMAND(agent >= 0 && agent < n_);
+  return live_[agent];
+}
+
+StatusMsg WorldNode::status(std::int32_t state) const {
+  StatusMsg s;
+  s.header = {kWorldId, incarnation_, seq_status_++};
+  s.role = kRoleWorld;
+  s.state = state;
+  s.tick = tick_;
+  s.rejected = validator_.rejected();
+  s.rejected_by_kind.assign(validator_.by_kind().begin(), validator_.by_kind().end());
+  return s;
+}
+
+int WorldNode::state_size() const {
+  return scenario_->motion == MotionKind::kControlled ? 2 * d_ * n_ : 0;
+}
+
+void WorldNode::pack(Eigen::Ref<Vec> y_w) const {
+  if (state_size() == 0) return;
+  y_w.head(d_ * n_) = p_;
+  y_w.tail(d_ * n_) = v_;
+}
+
+void WorldNode::unpack(const Eigen::Ref<const Vec>& y_w) {
+  if (state_size() == 0) return;
+  p_ = y_w.head(d_ * n_);
+  v_ = y_w.tail(d_ * n_);
+}
+
+void WorldNode::truth_at(double t, const Eigen::Ref<const Vec>& y_w, Vec& p, Vec& v) const {
+  if (scenario_->motion == MotionKind::kControlled) {
+    p = y_w.head(d_ * n_);
+    v = y_w.tail(d_ * n_);
+    return;
+  }
+  p.resize(d_ * n_);
+  v.resize(d_ * n_);
+  for (int i = 0; i < n_; ++i) {
+    p.segment(d_ * i, d_) = scenario_->agents[i].trajectory.position(t);
+    v.segment(d_ * i, d_) = scenario_->agents[i].trajectory.velocity(t);
+  }
+}
+
+void WorldNode::desired_at(double t, Vec& p_star, Vec& v_star, Vec& u_star) const {
+  p_star.resize(d_ * n_);
+  v_star.resize(d_ * n_);
+  u_star.resize(d_ * n_);
+  for (int i = 0; i < n_; ++i) {
+    const Trajectory& tr = scenario_->agents[i].trajectory;
+    p_star.segment(d_ * i, d_) = tr.position(t);
+    v_star.segment(d_ * i, d_) = tr.velocity(t);
+    u_star.segment(d_ * i, d_) = tr.acceleration(t);
+  }
+}
+
+SensingMsg WorldNode::sense_at(int agent, double t, const Vec& p, std::int64_t noise_tick) const {
+  SensingMsg m;
+  m.header = {kWorldId, incarnation_, 0};
+  m.agent = agent;
+  m.tick = noise_tick;
+  m.t = t;
+  const double sigma = scenario_->noise_on ? scenario_->noise_sigma : 0.0;
+  for (int j : scenario_->graph.neighbors(agent)) {
+    const Vec pij = p.segment(d_ * j, d_) - p.segment(d_ * agent, d_);
+    const double r = pij.norm();
+    if (!(r > 0.0)) {
+      throw std::runtime_error("agents " + std::to_string(agent + 1) + " and " +
+                               std::to_string(j + 1) + " coincide at t = " + std::to_string(t) +
+                               ": bearing undefined");
+    }
+    BearingSample b;
+    b.neighbor = j;
+    b.tick = noise_tick;
+    b.t = t;
+    b.g = to_std(noisy_bearing(pij / r, sigma, scenario_->seed,
+                               static_cast<std::uint64_t>(noise_tick),
+                               static_cast<std::uint64_t>(agent * n_ + j)));
+    m.bearings.push_back(std::move(b));
+  }
+  if (agent == scenario_->leader) {
+    m.has_fix = true;
+    m.fix_tick = noise_tick;
+    m.fix_p = to_std(p.segment(d_ * agent, d_));
+  }
+  return m;
+}
+
+void WorldNode::derivative(const Eigen::Ref<const Vec>& y_w, const Vec& u,
+                           Eigen::Ref<Vec> dy_w) const {
+  if (state_size() == 0) return;
+  dy_w.head(d_ * n_) = y_w.tail(d_ * n_);  // p' = v
+  dy_w.tail(d_ * n_) = u;                  // v' = u
+}
+
+}  // namespace bpe

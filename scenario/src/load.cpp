@@ -1,0 +1,684 @@
+// YAML scenario files -> validated, resolved Scenario. Every problem found in a file is reported as
+// a ScenarioError at the line of the offending node (yaml-cpp marks are 0-based; we report 1-based).
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bpe/core/excitation.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe {
+
+namespace {
+
+int line_of(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (k > 0) out += sep;
+    out += items[k];
+  }
+  return out;
+}
+
+std::string shown(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a map";
+  return "nothing";
+}
+
+std::string edge_name(int i, int j) {
+  return "(" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ")";
+}
+
+class Reader;
+
+/// One key and its value in a checked map.
+struct Entry {
+  std::string key;
+  YAML::Node key_node;
+  YAML::Node value;
+  std::string path;  ///< dotted path used in messages, e.g. observer.edge.kappa
+  int line() const { return value.IsNull() || line_of(value) == 0 ? line_of(key_node) : line_of(value); }
+};
+
+/// A map whose keys have been checked against the allowed ones (unknown and repeated keys are
+/// errors), with lookups by key.
+class MapView {
+ public:
+  MapView(const Reader& reader, const YAML::Node& node, std::string path,
+          std::initializer_list<std::string_view> allowed);
+
+  const Entry* find(std::string_view key) const {
+    for (const Entry& e : entries_) {
+      if (e.key == key) return &e;
+    }
+    return nullptr;
+  }
+  const Entry& require(std::string_view key) const;
+  int line() const { return line_of(node_); }
+  const std::string& path() const { return path_; }
+  std::string where() const { return path_.empty() ? "the scenario" : path_; }
+
+ private:
+  const Reader& reader_;
+  YAML::Node node_;
+  std::string path_;
+  std::vector<Entry> entries_;
+};
+
+/// Typed, checked access to YAML nodes; every failure throws ScenarioError at the node's line.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(int line, const std::string& what) const {
+    throw ScenarioError(file_, line, what);
+  }
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const {
+    fail(line_of(at), what);
+  }
+  [[noreturn]] void fail(const Entry& at, const std::string& what) const { fail(at.line(), what); }
+
+  MapView map(const Entry& e, std::initializer_list<std::string_view> allowed) const {
+    if (!e.value.IsMap()) fail(e, e.path + " must be a map, got " + shown(e.value));
+    return MapView(*this, e.value, e.path, allowed);
+  }
+
+  const YAML::Node& sequence(const Entry& e) const {
+    if (!e.value.IsSequence()) fail(e, e.path + " must be a list, got " + shown(e.value));
+    return e.value;
+  }
+
+  std::string string(const Entry& e) const {
+    if (!e.value.IsScalar()) fail(e, e.path + " must be a string, got " + shown(e.value));
+    return e.value.Scalar();
+  }
+
+  double number(const YAML::Node& node, const std::string& path, int fallback_line) const {
+    double x = 0.0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x)) {
+      fail(line_or(node, fallback_line), path + " must be a number, got " + shown(node));
+    }
+    if (!std::isfinite(x)) {
+      fail(line_or(node, fallback_line), path + " must be a finite number, got " + shown(node));
+    }
+    return x;
+  }
+  double number(const Entry& e) const { return number(e.value, e.path, e.line()); }
+
+  double positive(const Entry& e) const {
+    const double x = number(e);
+    if (!(x > 0.0)) fail(e, e.path + " must be positive, got " + e.value.Scalar());
+    return x;
+  }
+  double non_negative(const Entry& e) const {
+    const double x = number(e);
+    if (x < 0.0) fail(e, e.path + " must be >= 0, got " + e.value.Scalar());
+    return x;
+  }
+  double probability(const Entry& e) const {
+    const double x = number(e);
+    if (x < 0.0 || x > 1.0) fail(e, e.path + " must be in [0, 1], got " + e.value.Scalar());
+    return x;
+  }
+
+  /// A decimal integer (no sign for unsigned use, see the callers).
+  long long integer(const YAML::Node& node, const std::string& path, int fallback_line) const {
+    long long x = 0;
+    bool ok = node.IsScalar();
+    if (ok) {
+      const std::string& text = node.Scalar();
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+      ok = ec == std::errc() && end == text.data() + text.size() && !text.empty();
+    }
+    if (!ok) fail(line_or(node, fallback_line), path + " must be an integer, got " + shown(node));
+    return x;
+  }
+  long long integer(const Entry& e) const { return integer(e.value, e.path, e.line()); }
+
+  bool boolean(const Entry& e) const {
+    bool b = false;
+    if (!e.value.IsScalar() || !YAML::convert<bool>::decode(e.value, b)) {
+      fail(e, e.path + " must be true or false, got " + shown(e.value));
+    }
+    return b;
+  }
+
+  /// A list of exactly d numbers.
+  Vec vector(const YAML::Node& node, const std::string& path, int fallback_line, int d) const {
+    const int line = line_or(node, fallback_line);
+    if (!node.IsSequence()) {
+      fail(line, path + " must be a list of " + std::to_string(d) + " numbers (dimension " +
+                     std::to_string(d) + "), got " + shown(node));
+    }
+    if (static_cast<int>(node.size()) != d) {
+      fail(line, path + " has " + std::to_string(node.size()) + " components, expected " +
+                     std::to_string(d) + " (dimension " + std::to_string(d) + ")");
+    }
+    Vec v(d);
+    for (int c = 0; c < d; ++c) v(c) = number(node[c], path + "[" + std::to_string(c) + "]", line);
+    return v;
+  }
+  Vec vector(const Entry& e, int d) const { return vector(e.value, e.path, e.line(), d); }
+
+  /// One of the given words.
+  std::string choice(const Entry& e, std::initializer_list<std::string_view> words) const {
+    std::vector<std::string> names(words.begin(), words.end());
+    if (e.value.IsScalar()) {
+      const std::string& text = e.value.Scalar();
+      if (std::find(names.begin(), names.end(), text) != names.end()) return text;
+    }
+    fail(e, e.path + " must be one of " + join(names, ", ") + "; got " + shown(e.value));
+  }
+
+ private:
+  static int line_or(const YAML::Node& node, int fallback) {
+    const int l = line_of(node);
+    return l > 0 ? l : fallback;
+  }
+
+  std::string file_;
+};
+
+MapView::MapView(const Reader& reader, const YAML::Node& node, std::string path,
+                 std::initializer_list<std::string_view> allowed)
+    : reader_(reader), node_(node), path_(std::move(path)) {
+  const std::vector<std::string> names(allowed.begin(), allowed.end());
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const YAML::Node key_node = it->first;
+    if (!key_node.IsScalar()) reader_.fail(key_node, "keys of " + where() + " must be words");
+    const std::string key = key_node.Scalar();
+    if (std::find(names.begin(), names.end(), key) == names.end()) {
+      reader_.fail(key_node, "unknown key '" + key + "' in " + where() +
+                                 "; allowed keys: " + join(names, ", "));
+    }
+    if (const Entry* first = find(key)) {
+      reader_.fail(key_node, "key '" + key + "' repeated in " + where() + " (first at line " +
+                                 std::to_string(line_of(first->key_node)) + ")");
+    }
+    entries_.push_back({key, key_node, it->second, path_.empty() ? key : path_ + "." + key});
+  }
+}
+
+const Entry& MapView::require(std::string_view key) const {
+  const Entry* e = find(key);
+  if (e == nullptr) {
+    reader_.fail(line(), "missing required key '" + std::string(key) + "' in " + where());
+  }
+  return *e;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Agent ids are 1..n in files; returns the 0-based index.
+int agent_index(const Reader& r, const YAML::Node& node, const std::string& path, int fallback,
+                int n) {
+  const long long id = r.integer(node, path, fallback);
+  if (id < 1 || id > n) {
+    r.fail(line_of(node) > 0 ? line_of(node) : fallback,
+           path + " names agent " + std::to_string(id) + ", but the agents are 1.." +
+               std::to_string(n));
+  }
+  return static_cast<int>(id - 1);
+}
+
+/// [i, j] with i, j agent ids; returns 0-based.
+Edge agent_pair(const Reader& r, const YAML::Node& node, const std::string& path, int fallback,
+                int n) {
+  const int line = line_of(node) > 0 ? line_of(node) : fallback;
+  if (!node.IsSequence() || node.size() != 2) {
+    r.fail(line, path + " must be a pair of agent ids [i, j], got " + shown(node));
+  }
+  return {agent_index(r, node[0], path + "[0]", line, n),
+          agent_index(r, node[1], path + "[1]", line, n)};
+}
+
+Vec unit_axis(int d, int c) {
+  Vec e = Vec::Zero(d);
+  e(c) = 1.0;
+  return e;
+}
+
+TrajectoryTerm parse_term(const Reader& r, const YAML::Node& node, const std::string& path,
+                          int fallback, int d) {
+  const int line = line_of(node) > 0 ? line_of(node) : fallback;
+  if (!node.IsMap() || node.size() != 1) {
+    r.fail(line, path + " must be a map with one key: constant, sinusoid, circle or polynomial");
+  }
+  const MapView term(r, node, path, {"constant", "sinusoid", "circle", "polynomial"});
+  TrajectoryTerm t;
+  if (const Entry* e = term.find("constant")) {
+    t.kind = TrajectoryTerm::Kind::kConstant;
+    t.value = r.vector(*e, d);
+  } else if (const Entry* e = term.find("sinusoid")) {
+    const MapView m = r.map(*e, {"amplitude", "omega", "phase"});
+    t.kind = TrajectoryTerm::Kind::kSinusoid;
+    t.amplitude = r.vector(m.require("amplitude"), d);
+    t.omega = r.number(m.require("omega"));
+    if (const Entry* ph = m.find("phase")) t.phase = r.number(*ph);
+  } else if (const Entry* e = term.find("circle")) {
+    const MapView m = r.map(*e, {"center", "radius", "omega", "phase", "axis1", "axis2"});
+    t.kind = TrajectoryTerm::Kind::kCircle;
+    t.center = r.vector(m.require("center"), d);
+    t.radius = r.positive(m.require("radius"));
+    t.omega = r.number(m.require("omega"));
+    if (const Entry* ph = m.find("phase")) t.phase = r.number(*ph);
+    t.axis1 = unit_axis(d, 0);
+    t.axis2 = unit_axis(d, 1);
+    const Entry* a1 = m.find("axis1");
+    const Entry* a2 = m.find("axis2");
+    if (a1 != nullptr) t.axis1 = r.vector(*a1, d);
+    if (a2 != nullptr) t.axis2 = r.vector(*a2, d);
+    constexpr double kOrthonormalTolerance = 1e-9;
+    const bool orthonormal = std::abs(t.axis1.norm() - 1.0) < kOrthonormalTolerance &&
+                             std::abs(t.axis2.norm() - 1.0) < kOrthonormalTolerance &&
+                             std::abs(t.axis1.dot(t.axis2)) < kOrthonormalTolerance;
+    if (!orthonormal) {
+      r.fail(a2 != nullptr ? a2->line() : (a1 != nullptr ? a1->line() : e->line()),
+             e->path + ": axis1 and axis2 must be orthonormal (unit length, perpendicular)");
+    }
+  } else {
+    const Entry& poly = term.require("polynomial");
+    const YAML::Node& coeffs = r.sequence(poly);
+    if (coeffs.size() == 0) r.fail(poly, poly.path + " needs at least one coefficient vector");
+    t.kind = TrajectoryTerm::Kind::kPolynomial;
+    for (std::size_t k = 0; k < coeffs.size(); ++k) {
+      t.coeffs.push_back(
+          r.vector(coeffs[k], poly.path + "[" + std::to_string(k) + "]", poly.line(), d));
+    }
+  }
+  return t;
+}
+
+Trajectory parse_trajectory(const Reader& r, const Entry& e, int d) {
+  const YAML::Node& seq = r.sequence(e);
+  if (seq.size() == 0) r.fail(e, e.path + " needs at least one term");
+  std::vector<TrajectoryTerm> terms;
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    terms.push_back(parse_term(r, seq[k], e.path + "[" + std::to_string(k) + "]", e.line(), d));
+  }
+  return Trajectory(d, std::move(terms));
+}
+
+/// Reads {p, v} into (p, v), each defaulting to zero unless `p_required`.
+void parse_state(const Reader& r, const Entry& e, int d, bool p_required, Vec& p, Vec& v) {
+  const MapView m = r.map(e, {"p", "v"});
+  p = Vec::Zero(d);
+  v = Vec::Zero(d);
+  if (p_required) {
+    p = r.vector(m.require("p"), d);
+  } else if (const Entry* pe = m.find("p")) {
+    p = r.vector(*pe, d);
+  }
+  if (const Entry* ve = m.find("v")) v = r.vector(*ve, d);
+}
+
+RiccatiGains parse_riccati(const Reader& r, const Entry& e, RiccatiGains g) {
+  const MapView m = r.map(e, {"kappa", "M0", "Q", "S"});
+  if (const Entry* k = m.find("kappa")) {
+    g.kappa = r.number(*k);
+    // thm:centralize and lem:estimator_ij ask for kappa >= 1/2.
+    if (g.kappa < 0.5) {
+      r.fail(*k, k->path + " must be >= 0.5 (kappa >= 1/2 in thm:centralize), got " +
+                     k->value.Scalar());
+    }
+  }
+  if (const Entry* x = m.find("M0")) g.m0 = r.positive(*x);
+  if (const Entry* x = m.find("Q")) g.q = r.positive(*x);
+  if (const Entry* x = m.find("S")) g.s = r.positive(*x);
+  return g;
+}
+
+LinkImpairment parse_impairment(const Reader& r, const MapView& m, LinkImpairment li) {
+  if (const Entry* x = m.find("latency")) li.latency = r.non_negative(*x);
+  if (const Entry* x = m.find("jitter")) li.jitter = r.non_negative(*x);
+  if (const Entry* x = m.find("loss")) li.loss = r.probability(*x);
+  return li;
+}
+
+/// Agents (as 1-based ids) not reachable from agent 0 over the edges.
+std::vector<std::string> unreachable_agents(int n, const std::vector<Edge>& edges) {
+  std::vector<int> parent(n);
+  for (int a = 0; a < n; ++a) parent[a] = a;
+  const auto root = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (const Edge& e : edges) parent[root(e.i)] = root(e.j);
+  std::vector<std::string> out;
+  for (int a = 1; a < n; ++a) {
+    if (root(a) != root(0)) out.push_back(std::to_string(a + 1));
+  }
+  return out;
+}
+
+Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& path) {
+  Scenario s;
+  s.source_path = path;
+  if (!root.IsMap()) r.fail(root, "a scenario must be a map of keys, got " + shown(root));
+  const MapView top(r, root, "",
+                    {"name", "description", "dimension", "agents", "edges", "leader", "pe_edges",
+                     "motion", "observer", "controller", "sensing", "network", "time_model",
+                     "duration", "seed"});
+
+  // name defaults to the file's stem.
+  if (const Entry* e = top.find("name")) {
+    s.name = r.string(*e);
+  } else {
+    const std::size_t slash = path.find_last_of('/');
+    std::string stem = slash == std::string::npos ? path : path.substr(slash + 1);
+    const std::size_t dot = stem.rfind('.');
+    if (dot != std::string::npos && dot > 0) stem.resize(dot);
+    s.name = stem;
+  }
+  if (const Entry* e = top.find("description")) s.description = r.string(*e);
+  if (const Entry* e = top.find("dimension")) {
+    const long long d = r.integer(*e);
+    if (d != 2 && d != 3) r.fail(*e, "dimension must be 2 or 3, got " + e->value.Scalar());
+    s.d = static_cast<int>(d);
+  }
+  const int d = s.d;
+  if (const Entry* e = top.find("motion")) {
+    s.motion = r.choice(*e, {"controlled", "prescribed"}) == "controlled"
+                   ? MotionKind::kControlled
+                   : MotionKind::kPrescribed;
+  }
+  const bool controlled = s.motion == MotionKind::kControlled;
+
+  // agents
+  const Entry& agents_e = top.require("agents");
+  const YAML::Node& agents = r.sequence(agents_e);
+  const int n = static_cast<int>(agents.size());
+  if (n < 2) r.fail(agents_e, "agents must list at least 2 agents, got " + std::to_string(n));
+  s.agents.resize(n);
+  std::vector<int> id_line(n, 0);
+  for (int k = 0; k < n; ++k) {
+    const std::string where = "agents[" + std::to_string(k) + "]";
+    const Entry item{where, YAML::Node(), agents[k], where};
+    const MapView m = r.map(item, {"id", "initial", "estimate", "trajectory"});
+    const Entry& id_e = m.require("id");
+    const long long id = r.integer(id_e);
+    if (id < 1 || id > n) {
+      r.fail(id_e, "agent id " + std::to_string(id) + " is not in 1.." + std::to_string(n) +
+                       " (the " + std::to_string(n) + " agents are numbered from 1)");
+    }
+    const int a = static_cast<int>(id - 1);
+    if (id_line[a] != 0) {
+      r.fail(id_e, "agent id " + std::to_string(id) + " repeated (first at line " +
+                       std::to_string(id_line[a]) + ")");
+    }
+    id_line[a] = id_e.line();
+    AgentSpec& agent = s.agents[a];
+    const std::string prefix = "agent " + std::to_string(id) + " ";
+    Entry traj = m.require("trajectory");
+    traj.path = prefix + traj.path;
+    agent.trajectory = parse_trajectory(r, traj, d);
+    if (const Entry* e = m.find("initial")) {
+      if (!controlled) {
+        r.fail(*e, prefix + "initial: not allowed with motion: prescribed (the initial state is "
+                            "the trajectory at t = 0)");
+      }
+      Entry ie = *e;
+      ie.path = prefix + ie.path;
+      parse_state(r, ie, d, true, agent.p0, agent.v0);
+    } else if (controlled) {
+      r.fail(m.line(), "missing required key 'initial' in agent " + std::to_string(id) +
+                           " (motion: controlled needs the initial true state)");
+    } else {
+      agent.p0 = agent.trajectory.position(0.0);
+      agent.v0 = agent.trajectory.velocity(0.0);
+    }
+    if (const Entry* e = m.find("estimate")) {
+      Entry ee = *e;
+      ee.path = prefix + ee.path;
+      parse_state(r, ee, d, false, agent.p_hat0, agent.v_hat0);
+    } else {
+      agent.p_hat0 = Vec::Zero(d);
+      agent.v_hat0 = Vec::Zero(d);
+    }
+  }
+
+  // edges
+  const Entry& edges_e = top.require("edges");
+  const YAML::Node& edges = r.sequence(edges_e);
+  if (edges.size() == 0) r.fail(edges_e, "edges must list at least one edge");
+  std::vector<Edge> graph_edges;
+  std::vector<int> edge_line;
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const YAML::Node& item = edges[k];
+    const std::string where = "edges[" + std::to_string(k) + "]";
+    const int line = line_of(item) > 0 ? line_of(item) : edges_e.line();
+    EdgeSpec spec;
+    spec.pbar_hat0 = Vec::Zero(d);
+    spec.vbar_hat0 = Vec::Zero(d);
+    if (item.IsMap()) {
+      const Entry entry{where, YAML::Node(), item, where};
+      const MapView m = r.map(entry, {"edge", "estimate"});
+      const Entry& pair = m.require("edge");
+      spec.edge = agent_pair(r, pair.value, pair.path, pair.line(), n);
+      if (const Entry* est = m.find("estimate")) {
+        const MapView em = r.map(*est, {"pbar", "vbar"});
+        if (const Entry* x = em.find("pbar")) spec.pbar_hat0 = r.vector(*x, d);
+        if (const Entry* x = em.find("vbar")) spec.vbar_hat0 = r.vector(*x, d);
+      }
+    } else {
+      spec.edge = agent_pair(r, item, where, line, n);
+    }
+    const Edge e = spec.edge;
+    if (e.i == e.j) {
+      r.fail(line, where + " " + edge_name(e.i, e.j) + " is a self loop (an agent has no bearing "
+                                                       "to itself)");
+    }
+    for (std::size_t q = 0; q < graph_edges.size(); ++q) {
+      const Edge& o = graph_edges[q];
+      if ((o.i == e.i && o.j == e.j) || (o.i == e.j && o.j == e.i)) {
+        r.fail(line, where + " " + edge_name(e.i, e.j) + " repeats the edge at line " +
+                         std::to_string(edge_line[q]));
+      }
+    }
+    graph_edges.push_back(e);
+    edge_line.push_back(line);
+    s.edges.push_back(spec);
+  }
+  if (const std::vector<std::string> lost = unreachable_agents(n, graph_edges); !lost.empty()) {
+    r.fail(line_of(edges_e.key_node), "the graph is disconnected: agent(s) " + join(lost, ", ") +
+                                          " cannot be reached from agent 1 over the edges");
+  }
+  s.graph = Graph(n, graph_edges);
+
+  // leader
+  {
+    const Entry& e = top.require("leader");
+    s.leader = agent_index(r, e.value, "leader", e.line(), n);
+  }
+
+  // pe_edges (default auto)
+  const Entry* pe_e = top.find("pe_edges");
+  s.pe_edges_auto = pe_e == nullptr || (pe_e->value.IsScalar() && pe_e->value.Scalar() == "auto");
+  if (!s.pe_edges_auto) {
+    if (!pe_e->value.IsSequence()) {
+      r.fail(*pe_e, "pe_edges must be 'auto' or a list of edges [[i, j], ...], got " +
+                        shown(pe_e->value));
+    }
+    for (std::size_t q = 0; q < pe_e->value.size(); ++q) {
+      const YAML::Node& item = pe_e->value[q];
+      const std::string where = "pe_edges[" + std::to_string(q) + "]";
+      const Edge e = agent_pair(r, item, where, pe_e->line(), n);
+      const int line = line_of(item) > 0 ? line_of(item) : pe_e->line();
+      const int k = s.graph.find_edge(e.i, e.j);
+      if (k < 0) {
+        r.fail(line, where + " " + edge_name(e.i, e.j) + " is not an edge of the graph");
+      }
+      if (s.edges[k].pe) r.fail(line, where + " " + edge_name(e.i, e.j) + " is listed twice");
+      s.edges[k].pe = true;
+    }
+  }
+
+  // observer
+  if (const Entry* e = top.find("observer")) {
+    const MapView m = r.map(*e, {"kind", "centralized", "edge", "kappa_o1", "kappa_o2"});
+    if (const Entry* k = m.find("kind")) {
+      s.observer = r.choice(*k, {"decentralized", "centralized"}) == "centralized"
+                       ? ObserverKind::kCentralized
+                       : ObserverKind::kDecentralized;
+    }
+    if (const Entry* x = m.find("centralized")) {
+      s.centralized_gains = parse_riccati(r, *x, s.centralized_gains);
+    }
+    if (const Entry* x = m.find("edge")) s.edge_gains = parse_riccati(r, *x, s.edge_gains);
+    if (const Entry* x = m.find("kappa_o1")) s.kappa_o1 = r.positive(*x);
+    if (const Entry* x = m.find("kappa_o2")) s.kappa_o2 = r.positive(*x);
+  }
+  if (const Entry* e = top.find("controller")) {
+    const MapView m = r.map(*e, {"kp", "kv"});
+    if (const Entry* x = m.find("kp")) s.controller.kp = r.positive(*x);
+    if (const Entry* x = m.find("kv")) s.controller.kv = r.positive(*x);
+  }
+  if (const Entry* e = top.find("sensing")) {
+    const MapView m = r.map(*e, {"rate", "noise"});
+    if (const Entry* x = m.find("rate")) s.rate_hz = r.positive(*x);
+    if (const Entry* x = m.find("noise")) {
+      const MapView nm = r.map(*x, {"sigma", "enabled"});
+      if (const Entry* y = nm.find("sigma")) s.noise_sigma = r.non_negative(*y);
+      if (const Entry* y = nm.find("enabled")) s.noise_on = r.boolean(*y);
+    }
+  }
+  if (const Entry* e = top.find("network")) {
+    const MapView m = r.map(*e, {"sensing", "neighbor", "links"});
+    if (const Entry* x = m.find("sensing")) {
+      s.network.sensing = parse_impairment(r, r.map(*x, {"latency", "jitter", "loss"}), {});
+    }
+    if (const Entry* x = m.find("neighbor")) {
+      s.network.neighbor = parse_impairment(r, r.map(*x, {"latency", "jitter", "loss"}), {});
+    }
+    if (const Entry* x = m.find("links")) {
+      const YAML::Node& links = r.sequence(*x);
+      std::map<std::pair<int, int>, int> seen;
+      for (std::size_t q = 0; q < links.size(); ++q) {
+        const std::string where = x->path + "[" + std::to_string(q) + "]";
+        const Entry item{where, YAML::Node(), links[q], where};
+        const MapView lm = r.map(item, {"from", "to", "latency", "jitter", "loss"});
+        const Entry& from_e = lm.require("from");
+        const Entry& to_e = lm.require("to");
+        const int from = agent_index(r, from_e.value, from_e.path, from_e.line(), n);
+        const int to = agent_index(r, to_e.value, to_e.path, to_e.line(), n);
+        const int line = item.line();
+        if (s.graph.find_edge(from, to) < 0) {
+          r.fail(line, where + ": agents " + std::to_string(from + 1) + " and " +
+                           std::to_string(to + 1) + " are not neighbours (no edge joins them)");
+        }
+        if (const auto it = seen.find({from, to}); it != seen.end()) {
+          r.fail(line, where + ": the link " + std::to_string(from + 1) + " -> " +
+                           std::to_string(to + 1) + " is already given at line " +
+                           std::to_string(it->second));
+        }
+        seen[{from, to}] = line;
+        // Unspecified fields keep the network.neighbor value.
+        s.network.links[{from, to}] = parse_impairment(r, lm, s.network.neighbor);
+      }
+    }
+  }
+  if (const Entry* e = top.find("time_model")) {
+    s.time_model = r.choice(*e, {"sampled", "continuous"}) == "continuous"
+                       ? TimeModel::kContinuous
+                       : TimeModel::kSampled;
+  }
+  if (const Entry* e = top.find("duration")) s.duration = r.positive(*e);
+  if (const Entry* e = top.find("seed")) {
+    std::uint64_t seed = 0;
+    const std::string text = e->value.IsScalar() ? e->value.Scalar() : std::string();
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+      r.fail(*e, "seed must be an integer in 0..2^64-1, got " + shown(e->value));
+    }
+    s.seed = seed;
+  }
+
+  // BPE analysis of the desired / prescribed motion; resolves pe_edges: auto.
+  try {
+    s.analysis = analyze_motion(s);
+  } catch (const std::domain_error& ex) {
+    r.fail(line_of(edges_e.key_node),
+           std::string("the desired motion is degenerate (two neighbours coincide, so a bearing "
+                       "is undefined): ") +
+               ex.what());
+  }
+  const int m = s.graph.num_edges();
+  const std::string motion_name = controlled ? "desired" : "prescribed";
+  for (int k = 0; k < m; ++k) {
+    const Edge& e = s.graph.edge(k);
+    const double level = s.analysis.pe_level[k];
+    if (s.pe_edges_auto) {
+      s.edges[k].pe = level >= kDefaultPeThreshold;
+    } else if (s.edges[k].pe && level < kDefaultPeThreshold) {
+      std::ostringstream os;
+      os << "edge " << edge_name(e.i, e.j) << " is listed in pe_edges but its bearing is not PE on "
+         << "the " << motion_name << " motion (pe_level " << level << " < " << kDefaultPeThreshold
+         << " over " << s.analysis.window << " s windows)";
+      s.warnings.push_back(os.str());
+    }
+  }
+  const std::vector<bool> flags = s.pe_flags();
+  const int chosen = static_cast<int>(std::count(flags.begin(), flags.end(), true));
+  if (chosen < s.analysis.lemma3_min_pe_edges) {
+    std::ostringstream os;
+    os << "the " << motion_name << " formation cannot be BPE with " << chosen
+       << " PE edge(s): Lemma 3 (lem:necessary) needs at least " << s.analysis.lemma3_min_pe_edges
+       << " for n = " << n << ", m = " << m << ", d = " << d;
+    s.warnings.push_back(os.str());
+  }
+  if (s.analysis.bpe_level < kBpeWarningLevel) {
+    std::ostringstream os;
+    os << "the " << motion_name << " formation is not BPE: bpe_level " << s.analysis.bpe_level
+       << " over " << s.analysis.window << " s windows (eq:pe_LB); the observers need a BPE "
+       << "formation to converge";
+    s.warnings.push_back(os.str());
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
+  const Reader r(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& ex) {
+    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1, "YAML syntax error: " + ex.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) r.fail(0, "the scenario file is empty");
+  try {
+    return parse_root(r, root, path);
+  } catch (const YAML::Exception& ex) {
+    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1, std::string("malformed scenario: ") + ex.what());
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path, 0, "cannot open the scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace bpe

@@ -1,0 +1,135 @@
+// DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
+// partition only, and a deleted status writer is reported as lost.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bpe/dds/convert.hpp"
+#include "bpe/dds/dds_bus.hpp"
+
+namespace bpe::dds {
+namespace {
+
+constexpr std::chrono::milliseconds kPollStep{50};
+constexpr int kMaxPolls = 200;  // 10 s bound on every wait
+
+void use_loopback() {
+  const char* src = std::getenv("BPE_SOURCE_DIR");
+  ASSERT_NE(src, nullptr) << "BPE_SOURCE_DIR must point at the source tree";
+  const std::string uri = std::string("file://") + src + "/deploy/cyclonedds/loopback.xml";
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+}
+
+std::string unique_partition(const std::string& what) {
+  return "bpetest_" + what + "_" + std::to_string(getpid());
+}
+
+int test_domain() { return 100 + static_cast<int>(getpid() % 100); }
+
+TEST(DdsConvert, RoundTripIsBitExact) {
+  EstimateMsg m;
+  m.header = {3, 0xdeadbeefU, 42};
+  m.agent = 3;
+  m.tick = 1234567890123LL;
+  m.t = 0.1 + 0.2;
+  m.p_hat = {std::nextafter(1.0, 2.0), -0.0, std::numeric_limits<double>::denorm_min()};
+  m.v_hat = {1e308, -1e-308, std::numeric_limits<double>::quiet_NaN()};
+  m.u = {};
+  m.edges = {{2, {1.0, 2.0, 3.0}, {4.0, 5.0, 6.0}}, {5, {}, {7.0}}};
+  const Wire<EstimateMsg> wire(m);
+  EstimateMsg back;
+  from_wire(*wire.sample(), back);
+  EXPECT_EQ(back.header.sender, 3);
+  EXPECT_EQ(back.header.incarnation, 0xdeadbeefU);
+  EXPECT_EQ(back.header.seq, 42U);
+  EXPECT_EQ(back.tick, m.tick);
+  ASSERT_EQ(back.p_hat.size(), 3U);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(std::signbit(back.p_hat[k]), std::signbit(m.p_hat[k]));
+    EXPECT_EQ(std::memcmp(&back.p_hat[k], &m.p_hat[k], sizeof(double)), 0);
+  }
+  EXPECT_TRUE(std::isnan(back.v_hat[2]));
+  ASSERT_EQ(back.edges.size(), 2U);
+  EXPECT_EQ(back.edges[1].edge, 5);
+  EXPECT_EQ(back.edges[1].vbar, std::vector<double>{7.0});
+}
+
+TEST(DdsBus, DeliversWithinTheAgentPartitionOnly) {
+  use_loopback();
+  const std::string part = unique_partition("partition");
+  DdsBusOptions wo;
+  wo.domain = test_domain();
+  wo.partition = part;
+  wo.write_sensing = AgentSet::of({0, 1});
+  DdsBus writer(wo);
+
+  DdsBusOptions ro = wo;
+  ro.write_sensing = AgentSet::none();
+  ro.read_sensing = AgentSet::of({1});
+  DdsBus reader(ro);
+  DdsBusOptions all = ro;
+  all.read_sensing = AgentSet::every();
+  DdsBus monitor(all);
+
+  for (int agent : {0, 1}) {
+    SensingMsg m;
+    m.header = {kWorldId, 7, static_cast<std::uint64_t>(agent + 1)};
+    m.agent = agent;
+    m.tick = 0;
+    m.bearings = {{1, 0, 0.0, {0.0, 0.6, 0.8}}};
+    writer.publish(m);
+  }
+  std::vector<int> got_reader, got_monitor;
+  BusHandlers hr, hm;
+  hr.on_sensing = [&](const SensingMsg& m) { got_reader.push_back(m.agent); };
+  hm.on_sensing = [&](const SensingMsg& m) { got_monitor.push_back(m.agent); };
+  for (int k = 0; k < kMaxPolls && (got_monitor.size() < 2 || got_reader.empty()); ++k) {
+    reader.poll(hr, kPollStep);
+    monitor.poll(hm, kPollStep);
+  }
+  // Transient-local lockstep writers: samples written before the readers matched still arrive.
+  EXPECT_EQ(got_reader, std::vector<int>{1});
+  EXPECT_EQ(got_monitor.size(), 2U);
+}
+
+TEST(DdsBus, ReportsALostStatusWriter) {
+  use_loopback();
+  DdsBusOptions o;
+  o.domain = test_domain();
+  o.partition = unique_partition("lost");
+  o.read_status = true;
+  o.write_status = false;
+  DdsBus watcher(o);
+  {
+    DdsBusOptions po = o;
+    po.read_status = false;
+    po.write_status = true;
+    DdsBus peer(po);
+    StatusMsg s;
+    s.header = {5, 1, 1};
+    s.role = kRoleAgent;
+    peer.publish(s);
+    int seen = 0;
+    BusHandlers h;
+    h.on_status = [&](const StatusMsg& m) { seen += (m.header.sender == 5); };
+    for (int k = 0; k < kMaxPolls && seen == 0; ++k) watcher.poll(h, kPollStep);
+    ASSERT_EQ(seen, 1);
+  }
+  std::vector<std::int32_t> lost;
+  for (int k = 0; k < kMaxPolls && lost.empty(); ++k) {
+    watcher.poll({}, kPollStep);
+    lost = watcher.take_lost();
+  }
+  EXPECT_EQ(lost, std::vector<std::int32_t>{5});
+}
+
+}  // namespace
+}  // namespace bpe::dds
