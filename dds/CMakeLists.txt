@@ -7,6 +7,7 @@ add_library(bpe_dds STATIC
   src/convert.cpp
   src/dds_bus.cpp
   src/program.cpp
+  src/vehicle.cpp
 )
 add_library(bpe::dds ALIAS bpe_dds)
 target_include_directories(bpe_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

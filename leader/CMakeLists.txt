@@ -1,1 +1,3 @@
-# Targets of leader/ are added here as they land.
+# bpe-leader: the leader's vehicle; in centralized scenarios it also hosts the CentralEstimator.
+add_executable(bpe-leader main.cpp)
+target_link_libraries(bpe-leader PRIVATE bpe::dds bpe::runtime bpe::warnings)

@@ -154,16 +154,20 @@ class AgentImpl final : public AgentNode::Impl {
     v = to_vec<D>(m.v_hat, d) + dt * u;
   }
 
-  // Own input at tick k: eq:control in closed loop; prescribed motion: the mean acceleration of
-  // the trajectory over [t_k, t_k+1], the input that the zero-order-hold double integrator needs
-  // to reproduce the velocity increment (the vehicle "knows its own input").
+  // Own input at tick k, held over [t_k, t_k+1). The acceleration of a trajectory enters as its
+  // mean over the interval, (v(t_k+1) - v(t_k)) / h: the input with which the zero-order-hold
+  // double integrator reproduces the trajectory's velocity at every sample (-> a(t_k) as h -> 0).
+  //  - closed loop: eq:control with u*_i that mean of the desired acceleration; without it the
+  //    held feedforward leaves a tracking error of order h |da*/dt| (0.3 m at 20 Hz on sec:sim);
+  //  - prescribed motion: the vehicle "knows its own input" (the paper's assumption), this mean.
   VecDd input_at(double t, const VecDd& p_hat, const VecDd& v_hat) const {
     const Trajectory& tr = s_.agents[id_].trajectory;
+    const VecDd v_t = tr.velocity(t);
+    const VecDd a_mean = (VecDd(tr.velocity(t + h_)) - v_t) / h_;
     if (controlled_) {
-      return control<VecDd>(s_.controller, p_hat, v_hat, tr.position(t), tr.velocity(t),
-                            tr.acceleration(t));
+      return control<VecDd>(s_.controller, p_hat, v_hat, tr.position(t), v_t, a_mean);
     }
-    return (tr.velocity(t + h_) - tr.velocity(t)) / h_;
+    return a_mean;
   }
 
   VecDd input_continuous(double t, const VecDd& p_hat, const VecDd& v_hat) const {

@@ -134,7 +134,13 @@ class CentralEstimator::Impl {
     std::vector<bool> edge_ok(m_);
     for (int e = 0; e < m_; ++e) {
       edge_ok[e] = source[e] > 0;
-      if (!edge_ok[e]) gbar.segment(d_ * e, d_) = last_g_.size() ? last_g_.segment(d_ * e, d_) : Vec::Unit(d_, 0);
+      if (edge_ok[e]) continue;
+      // Left out of the correction; keep a unit vector there all the same.
+      if (last_g_.size() > 0) {
+        gbar.segment(d_ * e, d_) = last_g_.segment(d_ * e, d_);
+      } else {
+        gbar.segment(d_ * e, d_) = Vec::Unit(d_, 0);
+      }
     }
     last_g_ = gbar;
     // thm:centralize, sampled: exact propagation with u held, correction at t_k.

@@ -1,5 +1,6 @@
 // YAML scenario files -> validated, resolved Scenario. Every problem found in a file is reported as
-// a ScenarioError at the line of the offending node (yaml-cpp marks are 0-based; we report 1-based).
+// a ScenarioError at the line of the offending node (yaml-cpp marks are 0-based; we report
+// 1-based).
 
 #include <yaml-cpp/yaml.h>
 
@@ -45,7 +46,13 @@ std::string shown(const YAML::Node& node) {
 }
 
 std::string edge_name(int i, int j) {
-  return "(" + std::to_string(i + 1) + ", " + std::to_string(j + 1) + ")";
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "(" + std::string.
+  std::string out = "(";
+  out += std::to_string(i + 1);
+  out += ", ";
+  out += std::to_string(j + 1);
+  out += ")";
+  return out;
 }
 
 class Reader;
@@ -56,7 +63,9 @@ struct Entry {
   YAML::Node key_node;
   YAML::Node value;
   std::string path;  ///< dotted path used in messages, e.g. observer.edge.kappa
-  int line() const { return value.IsNull() || line_of(value) == 0 ? line_of(key_node) : line_of(value); }
+  int line() const {
+    return value.IsNull() || line_of(value) == 0 ? line_of(key_node) : line_of(value);
+  }
 };
 
 /// A map whose keys have been checked against the allowed ones (unknown and repeated keys are
@@ -374,10 +383,10 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   Scenario s;
   s.source_path = path;
   if (!root.IsMap()) r.fail(root, "a scenario must be a map of keys, got " + shown(root));
-  const MapView top(r, root, "",
-                    {"name", "description", "dimension", "agents", "edges", "leader", "pe_edges",
-                     "motion", "observer", "controller", "sensing", "network", "time_model",
-                     "duration", "seed"});
+  const MapView top(
+      r, root, "",
+      {"name", "description", "dimension", "agents", "edges", "leader", "pe_edges", "motion",
+       "observer", "controller", "sensing", "network", "time_model", "duration", "seed"});
 
   // name defaults to the file's stem.
   if (const Entry* e = top.find("name")) {
@@ -397,9 +406,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   }
   const int d = s.d;
   if (const Entry* e = top.find("motion")) {
-    s.motion = r.choice(*e, {"controlled", "prescribed"}) == "controlled"
-                   ? MotionKind::kControlled
-                   : MotionKind::kPrescribed;
+    s.motion = r.choice(*e, {"controlled", "prescribed"}) == "controlled" ? MotionKind::kControlled
+                                                                          : MotionKind::kPrescribed;
   }
   const bool controlled = s.motion == MotionKind::kControlled;
 
@@ -433,8 +441,9 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
     agent.trajectory = parse_trajectory(r, traj, d);
     if (const Entry* e = m.find("initial")) {
       if (!controlled) {
-        r.fail(*e, prefix + "initial: not allowed with motion: prescribed (the initial state is "
-                            "the trajectory at t = 0)");
+        r.fail(*e, prefix +
+                       "initial: not allowed with motion: prescribed (the initial state is "
+                       "the trajectory at t = 0)");
       }
       Entry ie = *e;
       ie.path = prefix + ie.path;
@@ -484,8 +493,9 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
     }
     const Edge e = spec.edge;
     if (e.i == e.j) {
-      r.fail(line, where + " " + edge_name(e.i, e.j) + " is a self loop (an agent has no bearing "
-                                                       "to itself)");
+      r.fail(line, where + " " + edge_name(e.i, e.j) +
+                       " is a self loop (an agent has no bearing "
+                       "to itself)");
     }
     for (std::size_t q = 0; q < graph_edges.size(); ++q) {
       const Edge& o = graph_edges[q];
@@ -515,8 +525,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   s.pe_edges_auto = pe_e == nullptr || (pe_e->value.IsScalar() && pe_e->value.Scalar() == "auto");
   if (!s.pe_edges_auto) {
     if (!pe_e->value.IsSequence()) {
-      r.fail(*pe_e, "pe_edges must be 'auto' or a list of edges [[i, j], ...], got " +
-                        shown(pe_e->value));
+      r.fail(*pe_e,
+             "pe_edges must be 'auto' or a list of edges [[i, j], ...], got " + shown(pe_e->value));
     }
     for (std::size_t q = 0; q < pe_e->value.size(); ++q) {
       const YAML::Node& item = pe_e->value[q];
@@ -597,9 +607,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
     }
   }
   if (const Entry* e = top.find("time_model")) {
-    s.time_model = r.choice(*e, {"sampled", "continuous"}) == "continuous"
-                       ? TimeModel::kContinuous
-                       : TimeModel::kSampled;
+    s.time_model = r.choice(*e, {"sampled", "continuous"}) == "continuous" ? TimeModel::kContinuous
+                                                                           : TimeModel::kSampled;
   }
   if (const Entry* e = top.find("duration")) s.duration = r.positive(*e);
   if (const Entry* e = top.find("seed")) {
@@ -669,7 +678,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
   try {
     return parse_root(r, root, path);
   } catch (const YAML::Exception& ex) {
-    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1, std::string("malformed scenario: ") + ex.what());
+    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1,
+           std::string("malformed scenario: ") + ex.what());
   }
 }
 

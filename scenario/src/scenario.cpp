@@ -31,8 +31,7 @@ const LinkImpairment& NetworkSpec::link(int from, int to) const {
 
 std::vector<bool> Scenario::pe_flags() const {
   std::vector<bool> flags(edges.size());
-  std::transform(edges.begin(), edges.end(), flags.begin(),
-                 [](const EdgeSpec& e) { return e.pe; });
+  std::transform(edges.begin(), edges.end(), flags.begin(), [](const EdgeSpec& e) { return e.pe; });
   return flags;
 }
 
@@ -54,8 +53,8 @@ std::pair<double, double> period_range(const Scenario& s) {
   double shortest = 0.0, longest = 0.0;
   for (const AgentSpec& a : s.agents) {
     for (const TrajectoryTerm& t : a.trajectory.terms()) {
-      const bool periodic = t.kind == TrajectoryTerm::Kind::kSinusoid ||
-                            t.kind == TrajectoryTerm::Kind::kCircle;
+      const bool periodic =
+          t.kind == TrajectoryTerm::Kind::kSinusoid || t.kind == TrajectoryTerm::Kind::kCircle;
       if (!periodic || t.omega == 0.0) continue;
       const double period = 2.0 * std::numbers::pi / std::abs(t.omega);
       shortest = shortest == 0.0 ? period : std::min(shortest, period);

@@ -32,11 +32,21 @@ std::string quoted(const std::string& text) {
   std::string out = "\"";
   for (const char ch : text) {
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(ch) < 0x20) {
           char esc[8];
@@ -78,7 +88,8 @@ void write_term(std::ostringstream& os, const TrajectoryTerm& t) {
       break;
     case TrajectoryTerm::Kind::kPolynomial: {
       os << "polynomial: [";
-      for (std::size_t k = 0; k < t.coeffs.size(); ++k) os << (k > 0 ? ", " : "") << vec(t.coeffs[k]);
+      for (std::size_t k = 0; k < t.coeffs.size(); ++k)
+        os << (k > 0 ? ", " : "") << vec(t.coeffs[k]);
       os << "]";
       break;
     }
@@ -111,8 +122,8 @@ std::string to_yaml(const Scenario& s) {
   }
   os << "edges:\n";
   for (const EdgeSpec& e : s.edges) {
-    os << "  - {edge: [" << id(e.edge.i) << ", " << id(e.edge.j) << "], estimate: {pbar: "
-       << vec(e.pbar_hat0) << ", vbar: " << vec(e.vbar_hat0) << "}}\n";
+    os << "  - {edge: [" << id(e.edge.i) << ", " << id(e.edge.j)
+       << "], estimate: {pbar: " << vec(e.pbar_hat0) << ", vbar: " << vec(e.vbar_hat0) << "}}\n";
   }
   os << "leader: " << id(s.leader) << "\n";
   if (s.pe_edges_auto) os << "# resolved by the BPE analysis of the motion (pe_edges: auto)\n";
@@ -134,8 +145,8 @@ std::string to_yaml(const Scenario& s) {
   os << "controller: {kp: " << num(s.controller.kp) << ", kv: " << num(s.controller.kv) << "}\n";
   os << "sensing:\n";
   os << "  rate: " << num(s.rate_hz) << "\n";
-  os << "  noise: {sigma: " << num(s.noise_sigma) << ", enabled: " << (s.noise_on ? "true" : "false")
-     << "}\n";
+  os << "  noise: {sigma: " << num(s.noise_sigma)
+     << ", enabled: " << (s.noise_on ? "true" : "false") << "}\n";
   os << "network:\n";
   os << "  sensing: {" << impairment(s.network.sensing) << "}\n";
   os << "  neighbor: {" << impairment(s.network.neighbor) << "}\n";

@@ -17,7 +17,6 @@ namespace {
 
 using test::CompareMatrices;
 using test::kLooseTolerance;
-using test::kTightTolerance;
 
 constexpr int kNumTrials = 200;
 constexpr std::uint32_t kSeed = 20240611;
@@ -126,7 +125,7 @@ struct RiccatiBand {
   // Bounded above and below: positive, and the second half of the record stays inside a band
   // of the first half (no drift to 0 or to infinity), as lem:estimator_ij's proof requires.
   void expect_bounded() const {
-    EXPECT_LE(worst_asymmetry, kTightTolerance * 1e3);
+    EXPECT_LE(worst_asymmetry, kLooseTolerance);
     EXPECT_GT(min_early, 0.0);
     EXPECT_GT(min_late, 0.5 * min_early);
     EXPECT_LT(max_late, 2.0 * max_early);
@@ -312,9 +311,10 @@ TYPED_TEST(EdgeObserverTest, SampledCorrectionIsContractionInInformationNorm) {
       VecD<D> g;
       gauss(g);
       g.normalize();
+      VecD<D> v_true;
+      gauss(v_true);
       VecD<N> x_true;
-      x_true << normal(rng) * g, VecD<D>::Zero();
-      gauss(x_true.template tail<D>());
+      x_true << normal(rng) * g, v_true;  // C x_true = pi_g pbar = 0
       obs.set(x0, M0);
       const double h = std::pow(10.0, log_h(rng));
       obs.correct(g, h);

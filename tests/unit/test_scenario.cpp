@@ -1,6 +1,6 @@
-// Scenario files: the shipped scenarios load and say what they claim (Section VI of the paper, a BPE
-// but not IBR 3-D ring, a 2-D formation), to_yaml round-trips, every kind of bad input is rejected
-// with its reason at its line, and the BPE warnings appear when they should.
+// Scenario files: the shipped scenarios load and say what they claim (Section VI of the paper, a
+// BPE but not IBR 3-D ring, a 2-D formation), to_yaml round-trips, every kind of bad input is
+// rejected with its reason at its line, and the BPE warnings appear when they should.
 
 #include <gtest/gtest.h>
 
@@ -52,7 +52,7 @@ std::string join_warnings(const Scenario& s) {
 
 // --- field-by-field comparison ---------------------------------------------------------------
 
-#define BPE_SAME(field)                                                                    \
+#define BPE_SAME(field) \
   if (!(a.field == b.field)) return ::testing::AssertionFailure() << #field " differs"
 
 ::testing::AssertionResult SameVec(const Vec& a, const Vec& b, const std::string& what) {
@@ -83,11 +83,11 @@ std::string join_warnings(const Scenario& s) {
   BPE_SAME(omega);
   BPE_SAME(phase);
   BPE_SAME(radius);
-  for (const auto& [x, y, what] : {std::tuple{&a.value, &b.value, "value"},
-                                   std::tuple{&a.amplitude, &b.amplitude, "amplitude"},
-                                   std::tuple{&a.center, &b.center, "center"},
-                                   std::tuple{&a.axis1, &b.axis1, "axis1"},
-                                   std::tuple{&a.axis2, &b.axis2, "axis2"}}) {
+  for (const auto& [x, y, what] :
+       {std::tuple{&a.value, &b.value, "value"},
+        std::tuple{&a.amplitude, &b.amplitude, "amplitude"},
+        std::tuple{&a.center, &b.center, "center"}, std::tuple{&a.axis1, &b.axis1, "axis1"},
+        std::tuple{&a.axis2, &b.axis2, "axis2"}}) {
     if (auto r = SameVec(*x, *y, what); !r) return r;
   }
   BPE_SAME(coeffs.size());
@@ -119,7 +119,8 @@ std::string join_warnings(const Scenario& s) {
   BPE_SAME(time_model);
   BPE_SAME(pe_flags());
   BPE_SAME(warnings);
-  if (auto r = SameGains(a.centralized_gains, b.centralized_gains); !r) return r << " (centralized)";
+  if (auto r = SameGains(a.centralized_gains, b.centralized_gains); !r)
+    return r << " (centralized)";
   if (auto r = SameGains(a.edge_gains, b.edge_gains); !r) return r << " (edge)";
   if (auto r = SameLink(a.network.sensing, b.network.sensing); !r) return r << " (sensing)";
   if (auto r = SameLink(a.network.neighbor, b.network.neighbor); !r) return r << " (neighbor)";
@@ -187,8 +188,8 @@ TEST(ShippedScenarios, ToYamlLoadsBackToTheSameScenario) {
   }
 }
 
-// sec:sim: p_1 = [r + r/2 sin(t/f), r + r/2 sin(t/f), 0], p_2 = [0, r, 0], p_3 = 0, p_4 = [r, 0, 0],
-// r = 2 sqrt(2), f = 1/(2 pi).
+// sec:sim: p_1 = [r + r/2 sin(t/f), r + r/2 sin(t/f), 0], p_2 = [0, r, 0], p_3 = 0, p_4 = [r, 0,
+// 0], r = 2 sqrt(2), f = 1/(2 pi).
 void ExpectPaperMotion(const Scenario& s) {
   const double r = 2.0 * std::sqrt(2.0);
   const double f = 1.0 / (2.0 * std::numbers::pi);
@@ -240,8 +241,8 @@ TEST(ShippedScenarios, PaperCentralizedIsSectionVIWithFig2Gains) {
   // Prescribed: the true initial state is the motion at t = 0.
   const double r = 2.0 * std::sqrt(2.0);
   EXPECT_TRUE(CompareMatrices(s.agents[0].p0, Eigen::Vector3d(r, r, 0), kLooseTolerance));
-  EXPECT_TRUE(CompareMatrices(s.agents[0].v0, Eigen::Vector3d(r * std::numbers::pi,
-                                                              r * std::numbers::pi, 0),
+  EXPECT_TRUE(CompareMatrices(s.agents[0].v0,
+                              Eigen::Vector3d(r * std::numbers::pi, r * std::numbers::pi, 0),
                               kLooseTolerance));
 }
 
@@ -313,8 +314,7 @@ TEST(ShippedScenarios, Ring10IsBpeButNotIbr) {
   // BPE over the run (eq:pe_LB), checked at the run's own sample rate.
   const int samples = static_cast<int>(std::lround(s.duration * s.rate_hz)) + 1;
   const double dt = 1.0 / s.rate_hz;
-  EXPECT_GT(bpe_level(s.graph, sample_desired_positions(s, dt, samples), d, dt,
-                      s.analysis.window),
+  EXPECT_GT(bpe_level(s.graph, sample_desired_positions(s, dt, samples), d, dt, s.analysis.window),
             kBpeWarningLevel);
   // The PE edges satisfy Lemma 3 and are PE; some edges are not PE.
   const std::vector<bool> pe = s.pe_flags();
@@ -436,10 +436,10 @@ TEST(ScenarioFile, PerLinkOverridesInheritTheNeighbourDefaults) {
 
 TEST(ScenarioFile, MissingOptionalKeysTakeTheScenarioDefaults) {
   std::string text = kBase;
-  for (const char* key : {"observer:", "  kind:", "  centralized:", "  edge:", "  kappa_o1:",
-                          "  kappa_o2:", "controller:", "sensing:", "  rate:", "  noise:",
-                          "network:", "  sensing:", "  neighbor:", "  links:",
-                          "    - {from:", "time_model:", "duration:", "seed:"}) {
+  for (const char* key :
+       {"observer:", "  kind:", "  centralized:", "  edge:", "  kappa_o1:", "  kappa_o2:",
+        "controller:", "sensing:", "  rate:", "  noise:", "network:", "  sensing:", "  neighbor:",
+        "  links:", "    - {from:", "time_model:", "duration:", "seed:"}) {
     const std::size_t at = text.find(std::string("\n") + key);
     ASSERT_NE(at, std::string::npos) << key;
     text.erase(at + 1, text.find('\n', at + 1) - at);
@@ -487,12 +487,38 @@ TEST(ScenarioFile, MissingFileIsReportedWithoutALine) {
   }
 }
 
+TEST(ScenarioFile, BaseScenarioWithLinksPolynomialAndCircleRoundTrips) {
+  const Scenario s = parse_scenario(kBase, "base.yaml");
+  const Scenario back = parse_scenario(to_yaml(s), "round-trip.yaml");
+  EXPECT_TRUE(SameScenario(s, back)) << to_yaml(s);
+}
+
+TEST(ScenarioFile, FileOnDiskIsReportedWithItsPathAndLine) {
+  const std::string path = (source_dir() / "tests/data/scenarios/unknown-key.yaml").string();
+  try {
+    load_scenario(path);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.file(), path);
+    std::ifstream in(path);
+    std::ostringstream text;
+    text << in.rdbuf();
+    EXPECT_EQ(e.line(), line_in(text.str(), "kapa: 10")) << e.what();
+    EXPECT_NE(e.reason().find("unknown key 'kapa' in observer.edge; allowed keys: kappa, M0, Q, S"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 struct BadInput {
   const char* name;
   std::string from, to;  ///< the mutation of kBase
-  std::string at;        ///< text of kBase whose line the error must name
+  std::string at;        ///< text of kBase whose line the error must name ...
   std::string reason;    ///< part of the message
+  int lines_below = 0;   ///< ... or the line this many below it (a line the mutation added)
 };
+
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
 
 class RejectsBadInput : public ::testing::TestWithParam<BadInput> {};
 
@@ -505,14 +531,15 @@ TEST_P(RejectsBadInput, WithItsReasonAtItsLine) {
     FAIL() << "accepted: " << c.name;
   } catch (const ScenarioError& e) {
     EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
-    EXPECT_EQ(e.line(), line_in(kBase, c.at)) << e.what();
+    EXPECT_EQ(e.line(), line_in(kBase, c.at) + c.lines_below) << e.what();
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     ScenarioFile, RejectsBadInput,
     ::testing::Values(
-        BadInput{"SyntaxError", "  - [2, 3]", "  - [2, 3", "  - [2, 3]", "YAML syntax error"},
+        BadInput{"SyntaxError", "duration: 4", "duration: 4: 5", "duration: 4",
+                 "YAML syntax error"},
         BadInput{"UnknownTopLevelKey", "duration: 4", "durration: 4", "duration: 4",
                  "unknown key 'durration' in the scenario; allowed keys: name, description"},
         BadInput{"UnknownNestedKey", "  kappa_o1: 10", "  kappa_o3: 10", "  kappa_o1: 10",
@@ -520,7 +547,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "kappa_o1, kappa_o2"},
         BadInput{"UnknownKeyInTrajectoryTerm", "omega: 6.28, phase: 0}", "omega: 6.28, phse: 0}",
                  "omega: 6.28, phase: 0}", "unknown key 'phse'"},
-        BadInput{"RepeatedKey", "seed: 1", "seed: 1\nseed: 2", "seed: 1", "repeated"},
+        BadInput{"RepeatedKey", "seed: 1", "seed: 1\nseed: 2", "seed: 1",
+                 "key 'seed' repeated in the scenario (first at line " + base_line("seed: 1"), 1},
         BadInput{"WrongVectorLength", "initial: {p: [-1, 1, 1]}", "initial: {p: [-1, 1]}",
                  "initial: {p: [-1, 1, 1]}", "has 2 components, expected 3 (dimension 3)"},
         BadInput{"WrongVectorLengthInTrajectory", "constant: [0, 2.8, 0]", "constant: [0, 2.8]",
@@ -537,8 +565,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "time_model: sampled", "must be one of sampled, continuous"},
         BadInput{"MissingLeader", "leader: 1\n", "", "name: base",
                  "missing required key 'leader' in the scenario"},
-        BadInput{"MissingInitialInControlledMotion", "    initial: {p: [-1, 1, 1]}\n", "",
-                 "id: 2", "missing required key 'initial' in agent 2"},
+        BadInput{"MissingInitialInControlledMotion", "    initial: {p: [-1, 1, 1]}\n", "", "id: 2",
+                 "missing required key 'initial' in agent 2"},
         BadInput{"MissingTrajectory", "    trajectory:\n      - constant: [0, 2.8, 0]\n", "",
                  "id: 2", "missing required key 'trajectory'"},
         BadInput{"InitialInPrescribedMotion", "motion: controlled", "motion: prescribed",
@@ -552,12 +580,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"SelfLoop", "  - [2, 3]", "  - [2, 2]", "  - [2, 3]", "self loop"},
         BadInput{"RepeatedEdge", "  - [2, 3]", "  - [2, 1]", "  - [2, 3]",
                  "(2, 1) repeats the edge at line " + base_line("  - [1, 2]")},
-        BadInput{"DisconnectedGraph", "  - [2, 3]\n  - [3, 4]\n", "  - [3, 4]\n", "edges:",
-                 "disconnected: agent(s) 3, 4 cannot be reached from agent 1"},
+        BadInput{"DisconnectedGraph",
+                 "  - [2, 3]\n  - [3, 4]\n  - {edge: [1, 4], estimate: {pbar: [0, 0, 0], vbar: [0, "
+                 "0, 0]}}\n",
+                 "  - [3, 4]\n",
+                 "edges:", "disconnected: agent(s) 3, 4 cannot be reached from agent 1"},
         BadInput{"LeaderUnknown", "leader: 1", "leader: 7", "leader: 1",
                  "leader names agent 7, but the agents are 1..4"},
-        BadInput{"NonPositiveControllerGain", "{kp: 5, kv: 2}", "{kp: 0, kv: 2}",
-                 "{kp: 5, kv: 2}", "controller.kp must be positive, got 0"},
+        BadInput{"NonPositiveControllerGain", "{kp: 5, kv: 2}", "{kp: 0, kv: 2}", "{kp: 5, kv: 2}",
+                 "controller.kp must be positive, got 0"},
         BadInput{"NonPositiveObserverGain", "  kappa_o2: 5", "  kappa_o2: -5", "  kappa_o2: 5",
                  "observer.kappa_o2 must be positive"},
         BadInput{"NonPositiveRiccatiGain", "M0: 100,", "M0: 0,", "M0: 100,",

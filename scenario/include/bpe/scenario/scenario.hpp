@@ -27,9 +27,9 @@ struct AgentSpec {
 };
 
 struct EdgeSpec {
-  Edge edge;                  ///< 0-based (i, j)
-  bool pe = false;            ///< runs an edge Riccati observer (owned by agent i)
-  Vec pbar_hat0, vbar_hat0;   ///< initial relative estimate (zero unless given)
+  Edge edge;                 ///< 0-based (i, j)
+  bool pe = false;           ///< runs an edge Riccati observer (owned by agent i)
+  Vec pbar_hat0, vbar_hat0;  ///< initial relative estimate (zero unless given)
 };
 
 /// Emulated impairment of one direction of one link (seconds, probability in [0, 1]).
@@ -78,7 +78,7 @@ struct Scenario {
   double kappa_o1 = 10.0;
   double kappa_o2 = 5.0;
   ControllerGains controller;
-  double rate_hz = 100.0;     ///< sample rate (sampled model), integration/output step (continuous)
+  double rate_hz = 100.0;  ///< sample rate (sampled model), integration/output step (continuous)
   bool noise_on = true;
   double noise_sigma = 0.02;  ///< sec:sim bearing-noise model
   double duration = 10.0;

@@ -1,0 +1,219 @@
+#include "bpe/dds/vehicle.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "bpe/dds/dds_bus.hpp"
+#include "bpe/runtime/agent_node.hpp"
+#include "bpe/runtime/central_estimator.hpp"
+
+namespace bpe::dds {
+namespace {
+
+constexpr std::chrono::milliseconds kPoll{1};
+constexpr double kHeartbeatPeriod = 0.5;  // s
+/// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
+constexpr double kDegradedGrace = 0.05;   // s
+
+}  // namespace
+
+int run_vehicle(const ProcessOptions& o, bool leader_process) {
+  Scenario s = load_scenario_with_overrides(o);
+  s.time_model = TimeModel::kSampled;
+  const int n = s.n();
+  const int id = (leader_process && o.id == 0) ? s.leader : o.id - 1;
+  if (id < 0 || id >= n) {
+    throw std::invalid_argument("--id " + std::to_string(o.id) + " is not an agent of " +
+                                o.scenario + " (1.." + std::to_string(n) + ")");
+  }
+  if (leader_process && id != s.leader) {
+    spdlog::warn("bpe-leader runs agent {}, but the scenario's leader is agent {}", id + 1,
+                 s.leader + 1);
+  }
+  const bool hosts_estimator = leader_process && s.observer == ObserverKind::kCentralized;
+  const std::int64_t K = num_intervals(s);
+  const double h = 1.0 / s.rate_hz;
+  const auto& stop = install_stop_signals();
+
+  // ---- The bus: this agent's sensing, its neighbours' estimates (and its own, which the
+  // estimator sends in centralized scenarios); the estimator reads everything.
+  DdsBusOptions bo;
+  bo.domain = o.domain;
+  bo.partition = o.partition;
+  bo.profile = profile_for(o.mode);
+  bo.name = "agent " + std::to_string(id + 1);
+  std::vector<int> about = s.graph.neighbors(id);
+  about.push_back(id);
+  std::sort(about.begin(), about.end());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  bo.read_sensing = hosts_estimator ? AgentSet::every() : AgentSet::of({id});
+  bo.read_estimate = hosts_estimator ? AgentSet::every() : AgentSet::of(about);
+  bo.read_clock = bo.read_status = true;
+  bo.write_estimate = hosts_estimator ? AgentSet::of(all) : AgentSet::of({id});
+  bo.write_command = true;
+  DdsBus bus(bo);
+
+  const std::uint32_t incarnation = new_incarnation();
+  AgentNode agent(s, id, incarnation);
+  std::optional<CentralEstimator> estimator;
+  if (hosts_estimator) estimator.emplace(s, incarnation);
+
+  // Peers whose loss matters: the neighbours (decentralized), the estimator (centralized), or
+  // every agent (the estimator).
+  std::set<std::int32_t> waited_for;
+  if (hosts_estimator) {
+    for (int i = 0; i < n; ++i) waited_for.insert(i);
+  } else if (s.observer == ObserverKind::kCentralized) {
+    waited_for.insert(kEstimatorId);
+  } else {
+    for (int j : s.graph.neighbors(id)) waited_for.insert(j);
+  }
+  waited_for.erase(id);
+
+  std::map<std::int32_t, std::int32_t> peer_state;
+  std::set<std::int32_t> lost;
+  std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
+  double sensing_wall = 0.0;       // when it came
+  bool finished = false;
+  RunClock clock;
+  BusHandlers handlers;
+  handlers.on_sensing = [&](const SensingMsg& m) {
+    agent.on_sensing(m);
+    if (estimator) estimator->on_sensing(m);
+    if (m.agent == id && m.header.sender == kWorldId && m.tick > sensing_tick) {
+      sensing_tick = m.tick;
+      sensing_wall = wall_seconds();
+    }
+  };
+  handlers.on_estimate = [&](const EstimateMsg& m) {
+    agent.on_estimate(m);
+    if (estimator) estimator->on_estimate(m);
+  };
+  handlers.on_clock = [&](const ClockMsg& m) {
+    if (m.header.sender != kWorldId) return;
+    clock.start(m.t);
+    if (m.state == kClockFinished) finished = true;
+  };
+  handlers.on_status = [&](const StatusMsg& m) { peer_state[m.header.sender] = m.state; };
+
+  std::uint64_t overruns = 0;
+  Periodic heartbeat(kHeartbeatPeriod);
+  auto publish_status = [&](std::int32_t state) {
+    StatusMsg st = agent.status(state);
+    st.overruns = overruns;
+    bus.publish(st);
+    if (estimator) bus.publish(estimator->status(state));
+  };
+  auto handle_lost = [&] {
+    for (std::int32_t p : bus.take_lost()) {
+      const auto it = peer_state.find(p);
+      const bool done = it != peer_state.end() && it->second >= kStateDone;
+      if (waited_for.count(p) && !done && lost.insert(p).second) {
+        spdlog::error("{} lost (liveliness); running on without it",
+                      p == kEstimatorId ? std::string("estimator")
+                                        : "agent " + std::to_string(p + 1));
+      }
+    }
+  };
+  auto publish_agent = [&](const AgentOutput& out) {
+    bus.publish(out.estimate);
+    bus.publish(out.command);
+  };
+  auto publish_estimates = [&](const std::vector<EstimateMsg>& ms) {
+    for (const EstimateMsg& m : ms) bus.publish(m);
+  };
+
+  std::int64_t ka = 0;                 // next tick of the agent
+  std::int64_t ke = estimator ? 0 : K + 1;  // next tick of the estimator
+  bool interrupted = false;
+  if (o.mode == RunMode::kLockstep) {
+    while ((ka <= K || ke <= K) && !finished) {
+      if (stop) {
+        interrupted = true;
+        break;
+      }
+      bus.poll(handlers, kPoll);
+      handle_lost();
+      if (heartbeat.due()) publish_status(clock.started() ? kStateRunning : kStateStarting);
+      bool progress = true;
+      while (progress) {
+        progress = false;
+        if (ke <= K && estimator->ready(ke)) {
+          publish_estimates(estimator->step(ke++));
+          progress = true;
+        }
+        if (ka <= K && agent.ready(ka)) {
+          publish_agent(agent.step(ka++));
+          progress = true;
+        }
+      }
+      // A peer is gone, or the tick's sensing has been in for --dead-timeout: run the tick
+      // with what has arrived, predicting the missing data (no longer bit-reproducible).
+      const double waited = wall_seconds() - sensing_wall;
+      const bool has_sensing = sensing_tick >= std::min(ka, ke);
+      if (has_sensing &&
+          ((!lost.empty() && waited > kDegradedGrace) || waited > o.dead_timeout)) {
+        if (ke <= K && ke <= sensing_tick) {
+          publish_estimates(estimator->step_realtime(ke, static_cast<double>(ke) * h));
+          ++ke;
+        }
+        if (ka <= K && ka <= sensing_tick) {
+          publish_agent(agent.step_realtime(ka, static_cast<double>(ka) * h));
+          ++ka;
+        }
+      }
+    }
+  } else {
+    // Real time: wait for the world's start, then tick at t_k + h/2.
+    std::int64_t last = -1;
+    while (!finished) {
+      if (stop) {
+        interrupted = true;
+        break;
+      }
+      if (!clock.started()) {
+        bus.poll(handlers, std::chrono::milliseconds(20));
+        if (heartbeat.due()) publish_status(kStateStarting);
+        continue;
+      }
+      const double now = clock.now();
+      const auto k = static_cast<std::int64_t>(std::floor(now / h - 0.5));
+      if (k > last && k >= 0) {
+        const std::int64_t kk = std::min(k, K);
+        if (last >= 0 && kk > last + 1) overruns += static_cast<std::uint64_t>(kk - last - 1);
+        if (estimator) publish_estimates(estimator->step_realtime(kk, now));
+        publish_agent(agent.step_realtime(kk, now));
+        last = kk;
+        if (kk >= K) break;
+      }
+      handle_lost();
+      if (heartbeat.due()) publish_status(kStateRunning);
+      const double next = (static_cast<double>(last + 1) + 0.5) * h;
+      const double wait = next - clock.now();
+      if (wait > 0.002) {
+        bus.poll(handlers, std::chrono::milliseconds(std::lround((wait - 0.001) * 1000.0)));
+      } else {
+        bus.poll(handlers, std::chrono::milliseconds(0));
+        std::this_thread::yield();
+      }
+    }
+    ka = last + 1;
+  }
+  publish_status(interrupted ? kStateFailed : kStateDone);
+  bus.flush(std::chrono::milliseconds(2000));
+  spdlog::info("{} at tick {} of {}, {} overrun, {} rejected", interrupted ? "interrupted" : "done",
+               std::min(ka, K + 1), K + 1, overruns, agent.rejected());
+  return interrupted ? 130 : 0;
+}
+
+}  // namespace bpe::dds

@@ -1,0 +1,147 @@
+#include "monitor_report.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace bpe::monitor {
+namespace {
+
+std::string role_name(std::int32_t role) {
+  switch (role) {
+    case kRoleWorld: return "world";
+    case kRoleAgent: return "agent";
+    case kRoleLeader: return "leader";
+    case kRoleMonitor: return "monitor";
+    case kRoleEstimator: return "estimator";
+    default: return "unknown";
+  }
+}
+
+std::string state_name(std::int32_t state) {
+  switch (state) {
+    case kStateStarting: return "starting";
+    case kStateRunning: return "running";
+    case kStateDone: return "done";
+    case kStateFailed: return "failed";
+    default: return "unknown";
+  }
+}
+
+/// Files number agents from 1; other processes by name.
+nlohmann::json process_id(std::int32_t id) {
+  if (id >= 0 && id < kWorldId) return id + 1;
+  switch (id) {
+    case kWorldId: return "world";
+    case kMonitorId: return "monitor";
+    case kEstimatorId: return "estimator";
+    case kLauncherId: return "launcher";
+    default: return id;
+  }
+}
+
+nlohmann::json by_kind(const std::vector<std::uint64_t>& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t k = 0; k < counts.size() && k < static_cast<std::size_t>(kRejectKinds); ++k) {
+    if (counts[k] > 0) j[to_string(static_cast<RejectKind>(k))] = counts[k];
+  }
+  return j;
+}
+
+}  // namespace
+
+void write_network_json(const std::filesystem::path& file, const Scenario& s,
+                        const std::map<std::int32_t, StatusMsg>& last_status,
+                        const std::set<std::int32_t>& lost, const Validator& monitor_validator,
+                        bool lockstep) {
+  nlohmann::json j;
+  j["mode"] = lockstep ? "lockstep" : "realtime";
+  j["rate_hz"] = s.rate_hz;
+  std::uint64_t received = 0, delivered = 0, dropped = 0, rejected = 0, overruns = 0;
+  nlohmann::json processes = nlohmann::json::array();
+  for (const auto& [id, st] : last_status) {
+    nlohmann::json p;
+    p["id"] = process_id(id);
+    p["role"] = role_name(st.role);
+    p["state"] = state_name(st.state);
+    p["lost"] = lost.count(id) > 0;
+    p["tick"] = st.tick;
+    p["overruns"] = st.overruns;
+    p["rejected"] = st.rejected;
+    p["rejected_by_kind"] = by_kind(st.rejected_by_kind);
+    p["received"] = st.received;
+    p["delivered"] = st.delivered;
+    p["dropped"] = st.dropped;
+    nlohmann::json links = nlohmann::json::array();
+    for (const LinkStats& l : st.links) {
+      nlohmann::json e;
+      e["from"] = process_id(l.sender);
+      e["to"] = process_id(id);
+      e["received"] = l.received;
+      e["delivered"] = l.delivered;
+      e["dropped"] = l.dropped;
+      e["rejected"] = l.rejected;
+      e["delivery_ratio"] =
+          l.received > 0 ? static_cast<double>(l.delivered) / static_cast<double>(l.received) : 0.0;
+      const bool from_world = l.sender == kWorldId;
+      const bool agents = l.sender >= 0 && l.sender < s.n() && id >= 0 && id < s.n();
+      const LinkImpairment imp = from_world ? s.network.sensing
+                                            : (agents ? s.network.link(l.sender, id)
+                                                      : s.network.neighbor);
+      e["configured"] = {{"latency", imp.latency}, {"jitter", imp.jitter}, {"loss", imp.loss}};
+      e["latency_s"] = {{"p50", l.latency_p50}, {"p90", l.latency_p90}, {"p99", l.latency_p99},
+                        {"mean", l.latency_mean}};
+      e["aoi_mean_s"] = l.aoi_mean;
+      links.push_back(std::move(e));
+    }
+    p["links"] = std::move(links);
+    processes.push_back(std::move(p));
+    if (id != kMonitorId) {
+      received += st.received;
+      delivered += st.delivered;
+      dropped += st.dropped;
+      rejected += st.rejected;
+      overruns += st.overruns;
+    }
+  }
+  j["processes"] = std::move(processes);
+  nlohmann::json lost_list = nlohmann::json::array();
+  for (std::int32_t id : lost) lost_list.push_back(process_id(id));
+  j["lost"] = std::move(lost_list);
+  const auto& mk = monitor_validator.by_kind();
+  j["monitor_rejected"] = monitor_validator.rejected();
+  j["monitor_rejected_by_kind"] = by_kind(std::vector<std::uint64_t>(mk.begin(), mk.end()));
+  j["totals"] = {{"received", received},
+                 {"delivered", delivered},
+                 {"dropped", dropped},
+                 {"delivery_ratio", received > 0 ? static_cast<double>(delivered) /
+                                                       static_cast<double>(received)
+                                                 : 0.0},
+                 {"rejected", rejected + monitor_validator.rejected()},
+                 {"overruns", overruns}};
+  std::ofstream f(file);
+  if (!f) throw std::runtime_error("cannot write " + file.string());
+  f << j.dump(2) << "\n";
+}
+
+}  // namespace bpe::monitor
+
+// ---- Until bpe::report lands: the CSV of the recorder rows, in a plain layout.
+#ifndef BPE_HAVE_REPORT
+#include <cstdio>
+namespace bpe::monitor {
+void write_outputs(const std::filesystem::path& out, const Scenario& s, const dds::ProcessOptions&,
+                   const std::vector<Row>& rows, const RunSummary&) {
+  std::FILE* f = std::fopen((out / "timeseries.csv").c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write timeseries.csv");
+  std::fprintf(f, "tick,t,err_p,err_v,track_p,track_v\n");
+  for (const Row& r : rows) {
+    std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(r.tick), r.t,
+                 r.err_p, r.err_v, r.track_p, r.track_v);
+  }
+  std::fclose(f);
+  (void)s;
+}
+}  // namespace bpe::monitor
+#endif

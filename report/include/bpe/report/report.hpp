@@ -1,0 +1,53 @@
+#pragma once
+// Outputs of a run, written into one directory:
+//   timeseries.csv  header, then one row per sample: t, err_p, err_v, track_p, track_v (norms over
+//                   all agents of the stacked p^ - p, v^ - v, p - p*, v - v*; tracking 0 in
+//                   observer-only runs), then per agent err_p_<i>, err_v_<i>, track_p_<i>,
+//                   track_v_<i> (agents numbered from 1). Numbers as %.17g: equal runs give
+//                   bit-identical files.
+//   summary.json    settings (seed, time model, rate, noise, the resolved scenario), per metric
+//                   the initial / final values, time to 10% and 1% of the initial value, RMS over
+//                   the last 20% of the run, network statistics when present, warnings.
+//   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
+//                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp and the CSV.
+// Every file is written to a temporary name and renamed into place.
+
+#include <string>
+#include <vector>
+
+#include "bpe/core/integrator.hpp"
+#include "bpe/runtime/recorder.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe::report {
+
+struct ReportOptions {
+  bool plots = true;                ///< run gnuplot (skipped with a warning if it fails)
+  std::string gnuplot = "gnuplot";  ///< program to run
+  std::string producer = "bpe-sim"; ///< recorded in summary.json
+};
+
+/// Extra facts of the run recorded in summary.json.
+struct RunInfo {
+  IntegratorStats integrator;  ///< continuous model
+  std::uint64_t messages = 0;  ///< samples on the bus (sampled model)
+};
+
+struct ReportResult {
+  std::vector<std::string> files;     ///< paths written
+  std::vector<std::string> warnings;  ///< e.g. gnuplot missing
+};
+
+/// The CSV text of rows (n agents).
+std::string timeseries_csv(const std::vector<Row>& rows, int n);
+/// The summary.json text.
+std::string summary_json(const Scenario& s, const RunSummary& summary, const RunInfo& info,
+                         const ReportOptions& opt);
+
+/// Writes every output into dir (created if missing).
+/// @throws std::runtime_error naming the path if a file cannot be written.
+ReportResult write_report(const std::string& dir, const Scenario& s, const std::vector<Row>& rows,
+                          const RunSummary& summary, const RunInfo& info = {},
+                          const ReportOptions& opt = {});
+
+}  // namespace bpe::report

@@ -1,0 +1,111 @@
+// bpe-sim SCENARIO [--out DIR] [--time-model continuous|sampled] [--rate HZ] [--noise on|off]
+//         [--seed N] [--duration S] [--quiet]
+// Runs a scenario in process and writes timeseries.csv, summary.json and plots into DIR.
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <string>
+
+#include "bpe/report/report.hpp"
+#include "bpe/runtime/simulator.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"bpe-sim: in-process simulation of a bearing-only formation scenario"};
+  std::string path, out_dir, time_model, noise;
+  std::optional<double> rate, duration;
+  std::optional<std::uint64_t> seed;
+  bool quiet = false;
+  app.add_option("scenario", path, "scenario YAML file")->required();
+  app.add_option("--out", out_dir, "output directory (default out/<scenario name>)");
+  app.add_option("--time-model", time_model, "continuous or sampled (default: the scenario's)")
+      ->check(CLI::IsMember({"continuous", "sampled"}));
+  app.add_option("--rate", rate, "sample rate in Hz (continuous: output rate and step cap)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--noise", noise, "bearing noise on or off")->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--seed", seed, "seed of every random draw");
+  app.add_option("--duration", duration, "simulated seconds")->check(CLI::PositiveNumber);
+  app.add_flag("--quiet", quiet, "no progress line");
+  CLI11_PARSE(app, argc, argv);
+
+  bpe::Scenario s;
+  try {
+    s = bpe::load_scenario(path);
+  } catch (const bpe::ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), e.what());
+    return 2;
+  }
+  if (!time_model.empty()) {
+    s.time_model = time_model == "continuous" ? bpe::TimeModel::kContinuous
+                                              : bpe::TimeModel::kSampled;
+  }
+  if (rate) s.rate_hz = *rate;
+  if (!noise.empty()) s.noise_on = noise == "on";
+  if (seed) s.seed = *seed;
+  if (duration) s.duration = *duration;
+  if (out_dir.empty()) out_dir = "out/" + s.name;
+  for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+  // Progress line on stderr, rewritten with \r at most ~3 times a second, after the first second.
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto last = start;
+  bool shown = false;
+  const bpe::SimProgress progress = [&](double f) {
+    if (quiet) return;
+    const auto now = Clock::now();
+    if (now - start < std::chrono::seconds(1) || now - last < std::chrono::milliseconds(300)) {
+      return;
+    }
+    last = now;
+    shown = true;
+    std::fprintf(stderr, "\r%s: t = %.2f / %.2f s (%3.0f%%)", s.name.c_str(), f * s.duration,
+                 s.duration, 100.0 * f);
+    std::fflush(stderr);
+  };
+
+  bpe::SimResult result;
+  try {
+    result = bpe::simulate(s, progress);
+  } catch (const std::exception& e) {
+    if (shown) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "%s: simulation failed: %s\n", path.c_str(), e.what());
+    return 1;
+  }
+  if (shown) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+
+  bpe::report::RunInfo info;
+  info.integrator = result.integrator;
+  info.messages = result.messages;
+  bpe::report::ReportResult files;
+  try {
+    files = bpe::report::write_report(out_dir, s, result.rows, result.summary, info);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  for (const std::string& w : result.summary.warnings) {
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
+  for (const std::string& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!quiet) {
+    const auto& m = result.summary.metrics;
+    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall\n", s.name.c_str(),
+                s.time_model == bpe::TimeModel::kContinuous ? "continuous" : "sampled", s.rate_hz,
+                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall);
+    for (const auto& x : m) {
+      if (x.initial == 0.0 && x.final == 0.0) continue;
+      std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),
+                  x.initial, x.final, x.rms_last20);
+    }
+  }
+  std::printf("outputs in %s\n", out_dir.c_str());
+  return 0;
+}

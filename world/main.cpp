@@ -1,0 +1,212 @@
+// bpe-world: the ground truth and the sensors of a distributed run (runtime WorldNode over DDS).
+// Lockstep: tick k+1 starts when every live agent has answered tick k; an agent whose liveliness
+// is lost, or that does not answer within --dead-timeout, is declared dead and no longer waited
+// for. Real time: ticks on the wall clock, each agent's newest command held.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/program.hpp"
+#include "bpe/runtime/world_node.hpp"
+
+namespace {
+
+using bpe::dds::RunMode;
+constexpr std::chrono::milliseconds kPoll{1};
+constexpr double kHeartbeatPeriod = 0.5;  // s
+
+struct Peers {
+  std::map<std::int32_t, std::int32_t> state;  ///< last StatusMsg state per sender
+  bool done(std::int32_t id) const {
+    const auto it = state.find(id);
+    return it != state.end() && it->second >= bpe::kStateDone;
+  }
+};
+
+std::string name_of(std::int32_t id) {
+  if (id == bpe::kMonitorId) return "monitor";
+  if (id == bpe::kEstimatorId) return "estimator";
+  if (id == bpe::kWorldId) return "world";
+  return "agent " + std::to_string(id + 1);
+}
+
+int run(const bpe::dds::ProcessOptions& o) {
+  bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
+  s.time_model = bpe::TimeModel::kSampled;
+  const int n = s.n();
+  const std::int64_t K = bpe::dds::num_intervals(s);
+  const double h = 1.0 / s.rate_hz;
+  const bool centralized = s.observer == bpe::ObserverKind::kCentralized;
+  const auto& stop = bpe::dds::install_stop_signals();
+
+  bpe::dds::DdsBusOptions bo;
+  bo.domain = o.domain;
+  bo.partition = o.partition;
+  bo.profile = bpe::dds::profile_for(o.mode);
+  bo.name = "world";
+  bo.read_command = true;
+  bo.read_status = true;
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  bo.write_sensing = bpe::dds::AgentSet::of(all);
+  bo.write_truth = bo.write_clock = true;
+  bpe::dds::DdsBus bus(bo);
+
+  bpe::WorldNode world(s, bpe::dds::new_incarnation());
+  Peers peers;
+  std::vector<std::int64_t> last_cmd(static_cast<std::size_t>(n), -1);
+  bpe::BusHandlers handlers;
+  handlers.on_command = [&](const bpe::CommandMsg& m) {
+    world.on_command(m);
+    if (m.agent >= 0 && m.agent < n && m.header.sender == m.agent) {
+      auto& t = last_cmd[static_cast<std::size_t>(m.agent)];
+      t = std::max(t, m.tick);
+    }
+  };
+  handlers.on_status = [&](const bpe::StatusMsg& m) { peers.state[m.header.sender] = m.state; };
+
+  // ---- Start: every process of the run must be up (status heard) before tick 0.
+  std::set<std::int32_t> expected;
+  for (int i = 0; i < n; ++i) expected.insert(i);
+  expected.insert(bpe::kMonitorId);
+  if (centralized) expected.insert(bpe::kEstimatorId);
+  bpe::dds::Periodic heartbeat(kHeartbeatPeriod);
+  const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout;
+  for (;;) {
+    if (stop) return 130;
+    if (heartbeat.due()) bus.publish(world.status(bpe::kStateStarting));
+    bus.poll(handlers, std::chrono::milliseconds(20));
+    std::vector<std::string> missing;
+    for (std::int32_t id : expected) {
+      if (!peers.state.count(id)) missing.push_back(name_of(id));
+    }
+    if (missing.empty()) break;
+    if (bpe::dds::wall_seconds() > start_deadline) {
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      spdlog::error("not every process of the run showed up within {} s (missing: {}); check "
+                    "--domain/--partition and CYCLONEDDS_URI of each", o.start_timeout, list);
+      bus.publish(world.status(bpe::kStateFailed));
+      return 2;
+    }
+  }
+  spdlog::info("{} agents, {} ticks at {} Hz, {} mode: starting", n, K + 1, s.rate_hz,
+               o.mode == RunMode::kLockstep ? "lockstep" : "real-time");
+
+  auto declare_dead = [&](int i, const char* why) {
+    if (!world.live(i)) return;
+    world.set_live(i, false);
+    spdlog::error("agent {} declared dead: {}; no longer waited for", i + 1, why);
+  };
+  auto handle_lost = [&] {
+    for (std::int32_t id : bus.take_lost()) {
+      if (id >= 0 && id < n && !peers.done(id)) declare_dead(id, "liveliness lost");
+    }
+  };
+  auto publish = [&](const bpe::WorldOutput& w) {
+    bus.publish(w.truth);
+    for (const bpe::SensingMsg& m : w.sensing) bus.publish(m);
+    bus.publish(w.clock);
+  };
+
+  std::uint64_t overruns = 0;
+  bool interrupted = false;
+  const double t_start = bpe::dds::wall_seconds();
+  if (o.mode == RunMode::kLockstep) {
+    for (std::int64_t k = 0; k <= K && !interrupted; ++k) {
+      publish(world.begin_tick(k));
+      const double wait_start = bpe::dds::wall_seconds();
+      // The last tick too waits for the agents, so that every estimate of tick K is out
+      // before the finish clock.
+      while (!world.ready(k)) {
+        if (stop) {
+          interrupted = true;
+          break;
+        }
+        bus.poll(handlers, kPoll);
+        handle_lost();
+        if (bpe::dds::wall_seconds() - wait_start > o.dead_timeout) {
+          for (int i = 0; i < n; ++i) {
+            if (last_cmd[static_cast<std::size_t>(i)] < k) {
+              declare_dead(i, "no command within --dead-timeout");
+            }
+          }
+        }
+        if (heartbeat.due()) bus.publish(world.status(bpe::kStateRunning));
+      }
+      if (!interrupted && k < K) world.end_tick(k);
+      if (heartbeat.due()) bus.publish(world.status(bpe::kStateRunning));
+    }
+  } else {
+    for (std::int64_t k = 0; k <= K && !interrupted; ++k) {
+      const double t_k = static_cast<double>(k) * h;
+      // Tick k starts at t_k on the wall clock; one that starts after t_{k+1} is overrun (the
+      // truth still advances through every tick, in order).
+      for (;;) {
+        const double now = bpe::dds::wall_seconds() - t_start;
+        const double wait = t_k - now;
+        if (wait <= 0.0) {
+          if (k > 0 && now >= t_k + h) ++overruns;
+          break;
+        }
+        if (stop) {
+          interrupted = true;
+          break;
+        }
+        if (wait > 0.002) {
+          bus.poll(handlers, std::chrono::milliseconds(std::lround((wait - 0.001) * 1000.0)));
+        } else {
+          std::this_thread::yield();
+        }
+      }
+      if (interrupted) break;
+      publish(world.begin_tick(k));
+      bus.poll(handlers, std::chrono::milliseconds(0));
+      handle_lost();
+      if (k < K) world.end_tick_realtime(k);
+      if (heartbeat.due()) {
+        bpe::StatusMsg st = world.status(bpe::kStateRunning);
+        st.overruns = overruns;
+        bus.publish(st);
+      }
+    }
+  }
+  const double elapsed = bpe::dds::wall_seconds() - t_start;
+  bus.publish(world.finish(K + 1));
+  bpe::StatusMsg st = world.status(interrupted ? bpe::kStateFailed : bpe::kStateDone);
+  st.overruns = overruns;
+  bus.publish(st);
+  bus.flush(std::chrono::milliseconds(2000));
+  int dead = 0;
+  for (int i = 0; i < n; ++i) dead += world.live(i) ? 0 : 1;
+  spdlog::info("{} after {} ticks in {:.3f} s ({:.0f} ticks/s), {} overrun, {} dead agent(s), {} "
+               "rejected samples",
+               interrupted ? "interrupted" : "finished", K + 1, elapsed,
+               static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead,
+               world.rejected());
+  return interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bpe-world: ground truth and sensors of a distributed bpe run (one process)"};
+  bpe::dds::ProcessOptions o;
+  bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/false);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    bpe::dds::setup_logging("world", o.quiet);
+    bpe::dds::require_network_config(o);
+    return run(o);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
