@@ -5,6 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
+#include "bpe/report/report.hpp"
+
 namespace bpe::monitor {
 namespace {
 
@@ -50,6 +54,16 @@ nlohmann::json by_kind(const std::vector<std::uint64_t>& counts) {
 }
 
 }  // namespace
+
+void write_outputs(const std::filesystem::path& out, const Scenario& s,
+                   const dds::ProcessOptions& o, const std::vector<Row>& rows,
+                   const RunSummary& summary) {
+  (void)o;
+  report::ReportOptions ro;
+  ro.producer = "bpe-monitor";
+  const report::ReportResult r = report::write_report(out.string(), s, rows, summary, {}, ro);
+  for (const std::string& w : r.warnings) spdlog::warn("{}", w);
+}
 
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
@@ -127,21 +141,3 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
 
 }  // namespace bpe::monitor
 
-// ---- Until bpe::report lands: the CSV of the recorder rows, in a plain layout.
-#ifndef BPE_HAVE_REPORT
-#include <cstdio>
-namespace bpe::monitor {
-void write_outputs(const std::filesystem::path& out, const Scenario& s, const dds::ProcessOptions&,
-                   const std::vector<Row>& rows, const RunSummary&) {
-  std::FILE* f = std::fopen((out / "timeseries.csv").c_str(), "w");
-  if (f == nullptr) throw std::runtime_error("cannot write timeseries.csv");
-  std::fprintf(f, "tick,t,err_p,err_v,track_p,track_v\n");
-  for (const Row& r : rows) {
-    std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(r.tick), r.t,
-                 r.err_p, r.err_v, r.track_p, r.track_v);
-  }
-  std::fclose(f);
-  (void)s;
-}
-}  // namespace bpe::monitor
-#endif

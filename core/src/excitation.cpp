@@ -19,10 +19,10 @@ int window_samples(std::size_t num_samples, double dt, double window) {
   }
   const double ratio = std::round(window / dt);
   if (ratio < 1.0 || ratio + 1.0 > static_cast<double>(num_samples)) {
-    throw std::invalid_argument(
-        "excitation: the record (" + std::to_string(num_samples) + " samples at dt = " +
-        std::to_string(dt) + " s) is shorter than one window of " + std::to_string(window) +
-        " s; lengthen the record or shorten the window");
+    throw std::invalid_argument("excitation: the record (" + std::to_string(num_samples) +
+                                " samples at dt = " + std::to_string(dt) +
+                                " s) is shorter than one window of " + std::to_string(window) +
+                                " s; lengthen the record or shorten the window");
   }
   return static_cast<int>(ratio);
 }

@@ -33,11 +33,16 @@ constexpr double kFacMax = 10.0;
 constexpr double kBeta = 0.04;
 constexpr double kExpo1 = 0.2 - kBeta * 0.75;
 
-// RMS of e_i / (abs_tol + rel_tol max(|y_i|, |z_i|)).
+// RMS of e_i / (abs_tol + rel_tol max(|y_i|, |z_i|)); a loop, so no allocation per step.
 double error_norm(const Vec& e, const Vec& y, const Vec& z, const IntegratorOptions& opt) {
   if (e.size() == 0) return 0.0;
-  const Eigen::ArrayXd scale = opt.abs_tol + opt.rel_tol * y.array().abs().max(z.array().abs());
-  return std::sqrt((e.array() / scale).square().sum() / static_cast<double>(e.size()));
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < e.size(); ++i) {
+    const double scale = opt.abs_tol + opt.rel_tol * std::max(std::abs(y(i)), std::abs(z(i)));
+    const double r = e(i) / scale;
+    sum += r * r;
+  }
+  return std::sqrt(sum / static_cast<double>(e.size()));
 }
 
 // Initial step of HNW II.4 (HINIT): from the size of f and of its change over a trial step.

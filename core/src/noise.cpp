@@ -13,9 +13,8 @@ Vec noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t se
   // w ~ N(0, I_d), component c drawn at index key d + c on the bearing-noise stream.
   Vec w(g.size());
   for (std::uint64_t c = 0; c < d; ++c) {
-    w(static_cast<Eigen::Index>(c)) =
-        standard_normal(seed, static_cast<std::uint64_t>(RandomStream::kBearingNoise), tick,
-                        key * d + c);
+    w(static_cast<Eigen::Index>(c)) = standard_normal(
+        seed, static_cast<std::uint64_t>(RandomStream::kBearingNoise), tick, key * d + c);
   }
   Vec g_m(g.size());
   if (g.size() == 3) {

@@ -33,9 +33,9 @@ void validate(const TrajectoryTerm& term, int d, int index) {
       check_size(term.center, d, index, "center");
       check_size(term.axis1, d, index, "axis1");
       check_size(term.axis2, d, index, "axis2");
-      const double off = std::max({std::abs(term.axis1.norm() - 1.0),
-                                   std::abs(term.axis2.norm() - 1.0),
-                                   std::abs(term.axis1.dot(term.axis2))});
+      const double off =
+          std::max({std::abs(term.axis1.norm() - 1.0), std::abs(term.axis2.norm() - 1.0),
+                    std::abs(term.axis1.dot(term.axis2))});
       if (off > kAxisTolerance) {
         throw std::invalid_argument("trajectory term " + std::to_string(index + 1) +
                                     ": circle axes must be orthonormal (unit length, orthogonal)");

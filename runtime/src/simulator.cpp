@@ -40,12 +40,15 @@ class Progress {
 
 }  // namespace
 
-SimResult simulate(const Scenario& scenario, const SimProgress& progress) {
-  return scenario.time_model == TimeModel::kContinuous ? simulate_continuous(scenario, progress)
-                                                       : simulate_sampled(scenario, progress);
+SimResult simulate(const Scenario& scenario, const SimProgress& progress,
+                   const SimOptions& options) {
+  return scenario.time_model == TimeModel::kContinuous
+             ? simulate_continuous(scenario, progress, options)
+             : simulate_sampled(scenario, progress, options);
 }
 
-SimResult simulate_sampled(const Scenario& s, const SimProgress& progress) {
+SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
+                           const SimOptions& options) {
   const std::int64_t K = num_intervals(s);
   const int n = s.n();
   const bool centralized = s.observer == ObserverKind::kCentralized;
@@ -78,9 +81,30 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress) {
     est_h.on_sensing = [&](const SensingMsg& m) { estimator->on_sensing(m); };
     est_h.on_estimate = [&](const EstimateMsg& m) { estimator->on_estimate(m); };
   }
+  SimResult r;
+  const int d = s.d;
   BusHandlers rec_h;
-  rec_h.on_truth = [&](const TruthMsg& m) { recorder.on_truth(m); };
-  rec_h.on_estimate = [&](const EstimateMsg& m) { recorder.on_estimate(m); };
+  rec_h.on_truth = [&](const TruthMsg& m) {
+    recorder.on_truth(m);
+    if (options.keep_states) {
+      StateSample st;
+      st.t = m.t;
+      st.p = Eigen::Map<const Vec>(m.p.data(), d * n);
+      st.v = Eigen::Map<const Vec>(m.v.data(), d * n);
+      st.p_hat = Vec::Zero(d * n);
+      st.v_hat = Vec::Zero(d * n);
+      r.states.push_back(std::move(st));
+    }
+  };
+  rec_h.on_estimate = [&](const EstimateMsg& m) {
+    recorder.on_estimate(m);
+    const bool own = centralized ? m.header.sender == kEstimatorId : m.header.sender == m.agent;
+    if (options.keep_states && own && static_cast<std::size_t>(m.tick) < r.states.size()) {
+      StateSample& st = r.states[m.tick];
+      st.p_hat.segment(d * m.agent, d) = Eigen::Map<const Vec>(m.p_hat.data(), d);
+      st.v_hat.segment(d * m.agent, d) = Eigen::Map<const Vec>(m.v_hat.data(), d);
+    }
+  };
   rec_h.on_status = [&](const StatusMsg& m) { recorder.on_status(m); };
   const std::chrono::milliseconds no_wait{0};
 
@@ -115,7 +139,6 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress) {
   if (centralized) est_ep->publish(estimator->status(kStateDone));
   rec_ep.poll(rec_h, no_wait);
 
-  SimResult r;
   r.summary = recorder.finish();
   r.rows = recorder.rows();
   r.ticks = static_cast<std::uint64_t>(K + 1);
@@ -123,7 +146,8 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress) {
   return r;
 }
 
-SimResult simulate_continuous(const Scenario& s, const SimProgress& progress) {
+SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
+                              const SimOptions& options) {
   const std::int64_t K = num_intervals(s);
   const int n = s.n();
   const int d = s.d;
@@ -159,6 +183,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress) {
   std::vector<SensingMsg> sensing(n);
   std::vector<EstimateMsg> snaps(n);
   std::vector<EstimateMsg> central;
+  std::vector<StateSample> states;
 
   // Evaluates truth, instantaneous sensing and every node's snapshot at (t, y).
   auto evaluate = [&](double t, const Vec& yy) {
@@ -196,6 +221,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress) {
       v_hat.segment(d * i, d) = Eigen::Map<const Vec>(e.v_hat.data(), d);
     }
     recorder.add(k, t, p, v, p_star, v_star, p_hat, v_hat);
+    if (options.keep_states) states.push_back({t, p, v, p_hat, v_hat});
   };
 
   IntegratorOptions opt;
@@ -214,6 +240,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress) {
   r.summary = recorder.finish();
   r.rows = recorder.rows();
   r.integrator = stats;
+  r.states = std::move(states);
   r.ticks = static_cast<std::uint64_t>(K + 1);
   return r;
 }

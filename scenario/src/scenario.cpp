@@ -82,7 +82,7 @@ MotionAnalysis analyze_motion(const Scenario& s) {
   // Window: the largest period (a full turn of every periodic term), at least 2 s, at most the run.
   const double window = std::min(s.duration, std::max(kMinWindow, longest));
   const int window_intervals =
-      std::clamp(static_cast<int>(std::lround(window / out.dt)), 1, intervals);
+      std::clamp(static_cast<int>(std::ceil(window / out.dt - 1e-9)), 1, intervals);
   out.window = window_intervals * out.dt;
 
   const std::vector<Vec> p = sample_desired_positions(s, out.dt, intervals + 1);

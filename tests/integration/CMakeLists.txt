@@ -1,1 +1,30 @@
-# Integration tests: real processes over Cyclone DDS on loopback.
+# Integration tests: real processes over Cyclone DDS on loopback (label `integration`).
+# Each test uses its own DDS domain id and a partition unique per run; every wait is bounded and
+# every process started is stopped at the end (tests/integration/lib.sh). No timed assertions.
+
+# Bus-level tests (conversion, partitions, liveliness) in one GoogleTest program.
+bpe_add_test(NAME test_dds_bus SOURCES dds_bus_test.cpp LIBS bpe::dds LABELS integration)
+
+# A participant that publishes malformed samples into a run.
+add_executable(bpe-rogue rogue.cpp)
+target_link_libraries(bpe-rogue PRIVATE bpe::dds bpe::warnings)
+
+set(_bpe_it_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+set(_bpe_it_programs bpe-sim bpe-launch bpe-world bpe-agent bpe-leader bpe-monitor bpe-rogue)
+
+# bpe_add_script_test(NAME script DOMAIN d [TIMEOUT s])
+function(bpe_add_script_test NAME SCRIPT DOMAIN TIMEOUT)
+  add_test(NAME ${NAME} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${SCRIPT} ${DOMAIN})
+  set_tests_properties(${NAME} PROPERTIES LABELS integration TIMEOUT ${TIMEOUT}
+                       ENVIRONMENT "${_bpe_it_env}")
+endfunction()
+
+bpe_add_script_test(distributed.lockstep_matches_sim lockstep_matches_sim.sh 31 120)
+bpe_add_script_test(distributed.realtime_converges realtime_converges.sh 32 150)
+bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
+bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
+bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
+bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
+
+# `cmake --build ... --target bpe_integration_programs` builds what the scripts start.
+add_custom_target(bpe_integration_programs DEPENDS ${_bpe_it_programs} test_dds_bus)

@@ -170,7 +170,9 @@ TEST(CentralizedObserver, SampledConvergesOnSectionVI) {
       obs.correct(edge_bearings(obs.graph(), m.p, s6::kD), m.p.head(s6::kD), h, all, true);
       if (k % per_window == 0) {
         const double e = (obs.x() - true_state(k * h)).norm();
-        if (rate >= 50.0) EXPECT_LT(e, kWindowFactor * e_prev) << k * h;
+        if (rate >= 50.0) {
+          EXPECT_LT(e, kWindowFactor * e_prev) << k * h;
+        }
         e_prev = e;
       }
     }

@@ -1,7 +1,5 @@
 // Persistence of excitation of a bearing (def:pe) and of a formation (DefBPE, eq:pe_LB).
 
-#include "bpe/core/excitation.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bpe/core/excitation.hpp"
 #include "bpe/core/geometry.hpp"
 #include "bpe/core/random.hpp"
 #include "compare.hpp"

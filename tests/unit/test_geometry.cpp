@@ -1,8 +1,6 @@
 // Bearing geometry: projections, bearings, the bearing Laplacian (eq:LB), IBR, Lemma 3
 // (lem:necessary) and the pseudo bearing Laplacian (lem:LB_bar).
 
-#include "bpe/core/geometry.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bpe/core/geometry.hpp"
 #include "bpe/core/random.hpp"
 #include "compare.hpp"
 

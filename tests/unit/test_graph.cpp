@@ -1,13 +1,12 @@
 // Graph: incidence matrix, Laplacian (eq:Laplacian), adjacency queries, validation.
 
-#include "bpe/core/graph.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <stdexcept>
 #include <vector>
 
+#include "bpe/core/graph.hpp"
 #include "compare.hpp"
 
 namespace bpe {
@@ -43,8 +42,8 @@ TEST(Graph, IncidenceBarIsKroneckerWithIdentity) {
     ASSERT_EQ(Hbar.cols(), d * g.num_agents());
     for (int k = 0; k < g.num_edges(); ++k) {
       for (int a = 0; a < g.num_agents(); ++a) {
-        EXPECT_TRUE(CompareMatrices(Hbar.block(d * k, d * a, d, d),
-                                    H(k, a) * Mat::Identity(d, d), kTightTolerance));
+        EXPECT_TRUE(CompareMatrices(Hbar.block(d * k, d * a, d, d), H(k, a) * Mat::Identity(d, d),
+                                    kTightTolerance));
       }
     }
   }

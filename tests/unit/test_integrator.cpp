@@ -1,7 +1,5 @@
 // Dormand-Prince 5(4): order, error control, stiff start, landing on t1, determinism, underflow.
 
-#include "bpe/core/integrator.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bpe/core/integrator.hpp"
 #include "compare.hpp"
 
 namespace bpe {

@@ -168,7 +168,8 @@ TEST(BearingNoise, ThreeDimensionalCaseIsTheCrossProductFormOfSecSim) {
   for (int c = 0; c < 3; ++c) w(c) = standard_normal(kSeed, kNoiseStream, tick, key * 3 + c);
   Eigen::Matrix3d w_cross;
   w_cross << 0, -w(2), w(1), w(2), 0, -w(0), -w(1), w(0), 0;
-  const Eigen::Vector3d expected = ((Eigen::Matrix3d::Identity() + sigma * w_cross) * g).normalized();
+  const Eigen::Vector3d expected =
+      ((Eigen::Matrix3d::Identity() + sigma * w_cross) * g).normalized();
   EXPECT_TRUE(test::CompareMatrices(noisy_bearing(g, sigma, kSeed, tick, key), expected,
                                     test::kTightTolerance));
 }

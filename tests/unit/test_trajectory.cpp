@@ -1,7 +1,5 @@
 // Closed-form trajectories: exact derivatives, the term kinds, validation of file-given terms.
 
-#include "bpe/core/trajectory.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bpe/core/trajectory.hpp"
 #include "compare.hpp"
 
 namespace bpe {
@@ -112,8 +111,8 @@ TYPED_TEST(TrajectoryTest, CircleKeepsItsRadiusAndSpeed) {
     const Vec rel = traj.position(t) - circle.center;
     EXPECT_NEAR(rel.norm(), circle.radius, kTightTolerance);
     EXPECT_NEAR(traj.velocity(t).norm(), circle.radius * circle.omega, kTightTolerance);
-    EXPECT_TRUE(CompareMatrices(traj.acceleration(t), -circle.omega * circle.omega * rel,
-                                kTightTolerance));
+    EXPECT_TRUE(
+        CompareMatrices(traj.acceleration(t), -circle.omega * circle.omega * rel, kTightTolerance));
   }
 }
 

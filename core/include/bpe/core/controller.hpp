@@ -12,8 +12,8 @@ struct ControllerGains {
 
 /// u_i = -kp (p^_i - p*_i) - kv (v^_i - v*_i) + u*_i
 template <class V>
-V control(const ControllerGains& k, const V& p_hat, const V& v_hat, const V& p_star, const V& v_star,
-          const V& u_star) {
+V control(const ControllerGains& k, const V& p_hat, const V& v_hat, const V& p_star,
+          const V& v_star, const V& u_star) {
   return -k.kp * (p_hat - p_star) - k.kv * (v_hat - v_star) + u_star;
 }
 

@@ -22,7 +22,8 @@ double pe_level(const std::vector<Vec>& samples, double dt, double window);
 /// (1/T) int L_B(p) >= mu L, computed on range(L) as a generalized eigenvalue. p_samples[k] is the
 /// stacked configuration at k dt. Returns 0 for a disconnected graph. Lies in [0, 1] (L_B <= L).
 /// @throws std::invalid_argument as pe_level; std::domain_error if two neighbours coincide.
-double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt, double window);
+double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                 double window);
 
 /// Per edge: pe_level of its bearing over the record >= threshold.
 std::vector<bool> pe_edges(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,

@@ -18,7 +18,8 @@ Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::RowsAtCompileTime> pr
 
 /// Edge vectors pbar_k = p_i - p_j, stacked (dm), from stacked positions p (dn).
 Vec edge_vectors(const Graph& g, const Eigen::Ref<const Vec>& p, int d);
-/// Unit bearings gbar_k = pbar_k / |pbar_k|, stacked (dm). @throws std::domain_error on |pbar_k| = 0.
+/// Unit bearings gbar_k = pbar_k / |pbar_k|, stacked (dm). @throws std::domain_error on |pbar_k| =
+/// 0.
 Vec edge_bearings(const Graph& g, const Eigen::Ref<const Vec>& p, int d);
 
 /// L_B = Hbar^T diag(pi_{gbar_k}) Hbar (eq:LB), from stacked positions.

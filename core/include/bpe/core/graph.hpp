@@ -16,7 +16,8 @@ struct Edge {
 
 class Graph {
  public:
-  /// @throws std::invalid_argument for n < 2, an index out of range, a self loop or a repeated edge.
+  /// @throws std::invalid_argument for n < 2, an index out of range, a self loop or a repeated
+  /// edge.
   Graph(int n, std::vector<Edge> edges);
 
   int num_agents() const { return n_; }
@@ -24,9 +25,9 @@ class Graph {
   const std::vector<Edge>& edges() const { return edges_; }
   const Edge& edge(int k) const { return edges_[k]; }
 
-  Mat incidence() const;              ///< H, m x n
-  Mat incidence_bar(int d) const;     ///< Hbar = H (x) I_d, dm x dn
-  Mat laplacian(int d) const;         ///< L = Hbar^T Hbar, dn x dn (eq:Laplacian)
+  Mat incidence() const;           ///< H, m x n
+  Mat incidence_bar(int d) const;  ///< Hbar = H (x) I_d, dm x dn
+  Mat laplacian(int d) const;      ///< L = Hbar^T Hbar, dn x dn (eq:Laplacian)
   bool connected() const;
   std::vector<int> neighbors(int a) const;       ///< agents adjacent to a, ascending
   std::vector<int> incident_edges(int a) const;  ///< indices k of edges touching a, ascending

@@ -10,7 +10,8 @@ namespace bpe {
 std::uint64_t hash_u64(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
                        std::uint64_t index);
 /// Uniform in [0, 1).
-double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter, std::uint64_t index);
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
+                 std::uint64_t index);
 /// Standard normal (Box-Muller over the uniform draws at indices 2 index and 2 index + 1 of the
 /// same (seed, stream, counter); so do not mix uniform01 and standard_normal on one stream).
 double standard_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,

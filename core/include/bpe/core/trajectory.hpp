@@ -11,14 +11,14 @@ namespace bpe {
 struct TrajectoryTerm {
   enum class Kind { kConstant, kSinusoid, kCircle, kPolynomial };
   Kind kind = Kind::kConstant;
-  Vec value;                  ///< constant: the value
-  Vec amplitude;              ///< sinusoid: a in a * sin(omega t + phase), per component
-  double omega = 0.0;         ///< sinusoid, circle: angular rate (rad/s)
-  double phase = 0.0;         ///< sinusoid, circle: phase (rad)
-  Vec center;                 ///< circle: center + radius (cos(.) e1 + sin(.) e2)
-  double radius = 0.0;        ///< circle
-  Vec axis1, axis2;           ///< circle: orthonormal plane vectors e1, e2
-  std::vector<Vec> coeffs;    ///< polynomial: sum_k coeffs[k] t^k
+  Vec value;                ///< constant: the value
+  Vec amplitude;            ///< sinusoid: a in a * sin(omega t + phase), per component
+  double omega = 0.0;       ///< sinusoid, circle: angular rate (rad/s)
+  double phase = 0.0;       ///< sinusoid, circle: phase (rad)
+  Vec center;               ///< circle: center + radius (cos(.) e1 + sin(.) e2)
+  double radius = 0.0;      ///< circle
+  Vec axis1, axis2;         ///< circle: orthonormal plane vectors e1, e2
+  std::vector<Vec> coeffs;  ///< polynomial: sum_k coeffs[k] t^k
 };
 
 class Trajectory {

@@ -21,10 +21,10 @@ constexpr int twice(int D) { return D == Eigen::Dynamic ? Eigen::Dynamic : 2 * D
 
 /// Always-on check for programming errors (wrong dimensions, bad indices from our own code):
 /// prints the condition and aborts. Data and input errors throw instead.
-#define BPE_DEMAND(cond)                                                                  \
-  do {                                                                                    \
-    if (!(cond)) {                                                                        \
+#define BPE_DEMAND(cond)                                                                 \
+  do {                                                                                   \
+    if (!(cond)) {                                                                       \
       std::fprintf(stderr, "%s:%d: BPE_DEMAND failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                       \
-    }                                                                                     \
+      std::abort();                                                                      \
+    }                                                                                    \
   } while (0)

@@ -19,8 +19,19 @@
 
 namespace bpe {
 
+/// Stacked truth and estimates (dn each) at one output instant.
+struct StateSample {
+  double t = 0.0;
+  Vec p, v, p_hat, v_hat;
+};
+
+struct SimOptions {
+  bool keep_states = false;  ///< fill SimResult::states (for cross-checks)
+};
+
 struct SimResult {
   std::vector<Row> rows;
+  std::vector<StateSample> states;  ///< only with SimOptions::keep_states
   RunSummary summary;
   IntegratorStats integrator;  ///< continuous model only
   std::uint64_t ticks = 0;     ///< output rows / sampled ticks
@@ -34,10 +45,13 @@ using SimProgress = std::function<void(double fraction)>;
 /// rate, noise and seed. Deterministic: the same scenario gives bit-identical rows.
 /// @throws std::runtime_error if the continuous integration fails (step size underflow) or a
 /// bearing becomes undefined (two agents at the same position).
-SimResult simulate(const Scenario& scenario, const SimProgress& progress = {});
+SimResult simulate(const Scenario& scenario, const SimProgress& progress = {},
+                   const SimOptions& options = {});
 
 /// The two models, directly.
-SimResult simulate_sampled(const Scenario& scenario, const SimProgress& progress = {});
-SimResult simulate_continuous(const Scenario& scenario, const SimProgress& progress = {});
+SimResult simulate_sampled(const Scenario& scenario, const SimProgress& progress = {},
+                           const SimOptions& options = {});
+SimResult simulate_continuous(const Scenario& scenario, const SimProgress& progress = {},
+                              const SimOptions& options = {});
 
 }  // namespace bpe

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# An agent killed with SIGKILL in the middle of a run is reported by the launcher (exit status)
+# and by the monitor (liveliness lost); the other processes keep running and exit 0.
+DOMAIN=${1:-36}
+source "$(dirname "$0")/lib.sh"
+SCEN="$SRC/scenarios/paper-closed-loop.yaml"
+start_bg launch "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 100 --duration 6 \
+  --domain "$DOMAIN" --partition "$PARTITION" --out "$WORK/out" --timeout 60
+# Wait (bounded) for agent 3 to start and for the run to be under way (monitor's first row).
+pid=""
+for _ in $(seq 1 200); do
+  pid=$(sed -n 's/^  started agent-3: pid \([0-9]*\)$/\1/p' "$WORK/launch.out")
+  [ -n "$pid" ] && grep -q "err_p" "$WORK/launch.out" && break
+  sleep 0.1
+done
+[ -n "$pid" ] || { cat "$WORK/launch.out"; fail "agent 3 did not start"; }
+sleep 1.5
+kill -KILL "$pid" || fail "cannot kill agent 3 (pid $pid)"
+wait_bg launch 80
+cat "$WORK/launch.out" | tr '\r' '\n' | grep -v "^t " | tail -20
+[ "$BG_RC" -ne 0 ] || fail "bpe-launch did not report the failure (exit 0)"
+grep -q "agent-3 (pid $pid) FAILED: killed by signal 9" "$WORK/launch.out" ||
+  fail "launcher did not report agent 3 killed"
+grep -q "agent 3 lost" "$WORK/out/logs/monitor.log" "$WORK/launch.out" ||
+  fail "monitor did not report agent 3 lost"
+for p in world monitor leader agent-2 agent-4; do
+  grep -q "  $p: exit code 0" "$WORK/launch.out" || fail "$p did not exit 0"
+done
+python3 - "$WORK/out/network.json" <<'PY' || fail "network.json does not list agent 3 as lost"
+import json, sys
+j = json.load(open(sys.argv[1]))
+print("lost:", j["lost"])
+sys.exit(0 if 3 in j["lost"] else 1)
+PY
+echo OK

@@ -1,0 +1,78 @@
+# Shared by the integration test scripts: paths, a private output directory, bounded waits, and
+# cleanup of every process group a test starts. Source it; then use `start_bg NAME CMD...`,
+# `wait_bg NAME TIMEOUT`, `fail MSG`, `final_metric CSV COLUMN`.
+set -u
+BIN=${BPE_BIN_DIR:?BPE_BIN_DIR not set (run through ctest)}
+SRC=${BPE_SOURCE_DIR:?BPE_SOURCE_DIR not set (run through ctest)}
+export CYCLONEDDS_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
+TEST_NAME=$(basename "$0" .sh)
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/bpe-it-$TEST_NAME.XXXXXX")
+PARTITION="it_${TEST_NAME//-/_}_$$"
+declare -A BG_PID=()
+
+cleanup() {
+  local rc=$?
+  for name in "${!BG_PID[@]}"; do
+    local pid=${BG_PID[$name]}
+    if kill -0 "$pid" 2>/dev/null; then
+      kill -TERM -- "-$pid" 2>/dev/null
+      sleep 1
+      kill -KILL -- "-$pid" 2>/dev/null
+    fi
+  done
+  if [ "$rc" -eq 0 ] && [ -z "${KEEP_WORK:-}" ]; then rm -rf "$WORK"; else echo "work dir kept: $WORK"; fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# start_bg NAME CMD...: runs CMD in its own process group, output in $WORK/NAME.out.
+start_bg() {
+  local name=$1; shift
+  setsid "$@" >"$WORK/$name.out" 2>&1 &
+  BG_PID[$name]=$!
+}
+
+# wait_bg NAME TIMEOUT: waits for NAME at most TIMEOUT seconds; its exit code in $BG_RC.
+wait_bg() {
+  local name=$1 timeout=$2 pid=${BG_PID[$1]} waited=0
+  while kill -0 "$pid" 2>/dev/null; do
+    if [ "$waited" -ge $((timeout * 10)) ]; then
+      echo "--- $name still running after ${timeout}s; its output:"; tail -20 "$WORK/$name.out"
+      fail "$name timed out"
+    fi
+    sleep 0.1; waited=$((waited + 1))
+  done
+  wait "$pid"; BG_RC=$?
+  unset "BG_PID[$name]"
+}
+
+# run_launch NAME TIMEOUT ARGS...: bpe-launch in the background, waited for; exit code in $BG_RC.
+run_launch() {
+  local name=$1 timeout=$2; shift 2
+  start_bg "$name" "$BIN/bpe-launch" "$@" --timeout "$timeout"
+  wait_bg "$name" $((timeout + 20))
+}
+
+# final_metric CSV COLUMN: the value of COLUMN in the last row of CSV.
+final_metric() {
+  python3 - "$1" "$2" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+print(rows[-1][sys.argv[2]])
+PY
+}
+
+# first_metric CSV COLUMN: the value of COLUMN in the first row of CSV.
+first_metric() {
+  python3 - "$1" "$2" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+print(rows[0][sys.argv[2]])
+PY
+}
+
+# less_than A B: succeeds when A < B (floating point).
+less_than() { python3 -c "import sys; sys.exit(0 if float('$1') < float('$2') else 1)"; }
