@@ -6,7 +6,9 @@ function(bpe_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} bpe_test_support GTest::gtest_main bpe::warnings)
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}"
+  # Escape the list separators so every label survives gtest_discover_tests' argument parsing.
+  string(REPLACE ";" "\\;" _labels "${T_LABELS}")
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${_labels}"
                        ENVIRONMENT "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 endfunction()
 

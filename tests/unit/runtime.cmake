@@ -1,1 +1,28 @@
-# tests of the runtime area
+# tests of the runtime area: network emulation, validation, the lockstep tick protocol, the
+# in-memory bus, the simulator's two time models, and the report files.
+set(_rt_libs bpe::runtime bpe::scenario)
+set(_rt_dir ${CMAKE_CURRENT_SOURCE_DIR})
+bpe_add_test(NAME test_runtime_network_emulator
+  SOURCES ${_rt_dir}/test_runtime_network_emulator.cpp LIBS ${_rt_libs} LABELS unit runtime)
+bpe_add_test(NAME test_runtime_validation
+  SOURCES ${_rt_dir}/test_runtime_validation.cpp LIBS ${_rt_libs} LABELS unit runtime)
+bpe_add_test(NAME test_runtime_bus
+  SOURCES ${_rt_dir}/test_runtime_bus.cpp LIBS ${_rt_libs} LABELS unit runtime)
+bpe_add_test(NAME test_runtime_lockstep
+  SOURCES ${_rt_dir}/test_runtime_lockstep.cpp LIBS ${_rt_libs} LABELS unit runtime)
+bpe_add_test(NAME test_sim_convergence
+  SOURCES ${_rt_dir}/test_sim_convergence.cpp LIBS ${_rt_libs} LABELS unit sim)
+bpe_add_test(NAME test_sim_time_models
+  SOURCES ${_rt_dir}/test_sim_time_models.cpp LIBS ${_rt_libs} LABELS unit sim)
+bpe_add_test(NAME test_sim_determinism
+  SOURCES ${_rt_dir}/test_sim_determinism.cpp LIBS ${_rt_libs} bpe::report LABELS unit sim)
+bpe_add_test(NAME test_sim_cross_check
+  SOURCES ${_rt_dir}/test_sim_cross_check.cpp LIBS ${_rt_libs} LABELS unit sim cross_check)
+bpe_add_test(NAME test_report
+  SOURCES ${_rt_dir}/test_report.cpp LIBS ${_rt_libs} bpe::report nlohmann_json::nlohmann_json
+  LABELS unit report)
+foreach(_t test_runtime_network_emulator test_runtime_validation test_runtime_bus
+           test_runtime_lockstep test_sim_convergence test_sim_time_models test_sim_determinism
+           test_sim_cross_check test_report)
+  target_compile_definitions(${_t} PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Benchmarks of the distributed runtime on this machine (documented in
+# docs/benchmarks-distributed.md; measures, decides nothing):
+#   1. lockstep ticks per second for 4, 8, 16 and 32 agent processes (ring scenarios generated
+#      on the fly), as reported by bpe-world (ticks / wall time from tick 0 to the last);
+#   2. real time at 50 Hz: the share of ticks overrun for growing numbers of agent processes,
+#      and the largest number with under 1% overrun;
+#   3. ddsperf ping-pong round trip over the same loopback configuration, as the floor.
+# Usage: bench/distributed.sh [BIN_DIR]   (default build/release/bin; needs bpe-launch & co.)
+# Environment: BENCH_LOCKSTEP_AGENTS="4 8 16 32", BENCH_RT_AGENTS="4 8 16 24 32 40",
+#              BENCH_RT_SECONDS=10, BENCH_DOMAIN=60.
+set -euo pipefail
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+BIN=${1:-${BPE_BIN_DIR:-$SRC/build/release/bin}}
+[ -x "$BIN/bpe-launch" ] || { echo "no $BIN/bpe-launch: build the project first" >&2; exit 2; }
+export CYCLONEDDS_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
+DOMAIN=${BENCH_DOMAIN:-60}
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/bpe-bench.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+
+# ring N RATE DURATION FILE: n vehicles on a ring, each on its own circle (every bearing PE),
+# decentralized observer and controller.
+ring() {
+  python3 - "$@" <<'PY'
+import math, sys
+n, rate, dur, path = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
+R = max(4.0, 1.2 * n / math.pi)  # neighbours about 2.4 apart
+out = [f"name: ring{n}-bench", f'description: "benchmark ring of {n} vehicles"', "dimension: 3",
+       "motion: controlled", "agents:"]
+for i in range(n):
+    a = 2 * math.pi * i / n
+    c = [R * math.cos(a), R * math.sin(a), 1.0 if i % 2 else -1.0]
+    w = 3.0 + 0.37 * (i % 7)
+    out += [f"  - id: {i + 1}",
+            f"    initial: {{p: [{c[0] + 0.6:.4f}, {c[1]:.4f}, {c[2]:.4f}], v: [0, 0, 0]}}",
+            f"    estimate: {{p: [{c[0]:.4f}, {c[1] + 0.3:.4f}, {c[2]:.4f}], v: [0, 0, 0]}}",
+            "    trajectory:",
+            f"      - circle: {{center: [{c[0]:.4f}, {c[1]:.4f}, {c[2]:.4f}], radius: 0.5, omega: {w:.3f}, "
+            f"phase: {0.7 * i:.3f}, axis1: [1, 0, 0], axis2: [0, {0.6 if i % 2 else -0.6}, 0.8]}}"]
+edges = [(i + 1, (i + 1) % n + 1) for i in range(n)]
+out.append("edges:")
+out += [f"  - [{a}, {b}]" for a, b in edges]
+out += ["leader: 1", "pe_edges: [" + ", ".join(f"[{a}, {b}]" for a, b in edges) + "]",
+        "observer:", "  kind: decentralized", "  edge: {kappa: 10, M0: 100, Q: 10, S: 0.01}",
+        "  kappa_o1: 10", "  kappa_o2: 5", "controller: {kp: 5, kv: 2}",
+        "sensing:", f"  rate: {rate}", "  noise: {sigma: 0.02, enabled: true}",
+        "time_model: sampled", f"duration: {dur}", "seed: 1"]
+open(path, "w").write("\n".join(out) + "\n")
+PY
+}
+
+echo "# bpe distributed benchmarks, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+echo "## Lockstep (100 Hz scenario, ticks per second of wall clock)"
+echo
+echo "| agents | ticks | wall s | ticks/s |"
+echo "|---:|---:|---:|---:|"
+for n in ${BENCH_LOCKSTEP_AGENTS:-4 8 16 32}; do
+  ticks=$((n <= 8 ? 4000 : (n <= 16 ? 2000 : 1000)))
+  ring "$n" 100 "$(python3 -c "print($ticks / 100)")" "$WORK/ring$n.yaml"
+  "$BIN/bpe-launch" "$WORK/ring$n.yaml" --mode lockstep --quiet --domain "$DOMAIN" \
+    --partition "bench_ls_$n" --out "$WORK/ls$n" --timeout 600 >"$WORK/ls$n.out" 2>&1 || true
+  line=$(grep -h "finished after" "$WORK/ls$n/logs/world.log" || true)
+  if [ -z "$line" ]; then echo "| $n | failed | | |"; continue; fi
+  python3 - "$n" "$line" <<'PY'
+import re, sys
+m = re.search(r"after (\d+) ticks in ([\d.]+) s \((\d+) ticks/s\)", sys.argv[2])
+print(f"| {sys.argv[1]} | {m.group(1)} | {float(m.group(2)):.2f} | {m.group(3)} |")
+PY
+done
+echo
+RT_S=${BENCH_RT_SECONDS:-10}
+echo "## Real time at 50 Hz ($RT_S s per run; overrun = ticks started after the next tick was due)"
+echo
+echo "| agents | processes | ticks overrun (all processes) | overrun % | final err_p |"
+echo "|---:|---:|---:|---:|---:|"
+best=0
+for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40}; do
+  ring "$n" 50 "$RT_S" "$WORK/rt$n.yaml"
+  "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
+    --partition "bench_rt_$n" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
+  if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | failed | | |"; continue; fi
+  pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" <<'PY'
+import csv, json, sys
+n, secs = int(sys.argv[1]), float(sys.argv[2])
+j = json.load(open(sys.argv[3]))
+over = sum(p["overruns"] for p in j["processes"] if p["role"] in ("agent", "leader", "world"))
+ticks = (n + 1) * (secs * 50 + 1)
+rows = list(csv.DictReader(open(sys.argv[4])))
+pct = 100.0 * over / ticks
+print(f"| {n} | {n + 2} | {over} | {pct:.2f} | {float(rows[-1]['err_p']):.3g} |")
+print(pct, file=sys.stderr)
+PY
+  2>"$WORK/pct")
+  echo "$pct"
+  if python3 -c "import sys; sys.exit(0 if float(open('$WORK/pct').read()) < 1.0 else 1)"; then best=$n; fi
+done
+echo
+echo "Largest number of agent processes at 50 Hz with under 1% of ticks overrun: **$best**"
+echo
+echo "## ddsperf ping-pong over the loopback configuration (the floor)"
+echo
+timeout 12 ddsperf -D 10 -i $DOMAIN pong >"$WORK/pong.out" 2>&1 &
+pong=$!
+sleep 0.5
+timeout 12 ddsperf -D 8 -i $DOMAIN ping >"$WORK/ping.out" 2>&1 || true
+kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true
+grep -E "mean .* 50% .* 99%" "$WORK/ping.out" | tail -3 | sed 's/^/    /'
+echo
+echo "(round-trip times of a 12-byte sample: ping -> pong -> ping, one participant each)"

@@ -1,0 +1,156 @@
+// The lockstep tick protocol (docs/architecture.md): an agent is ready for tick k exactly when
+// its sensing of tick k and every neighbour sample the emulator delivers by k (and does not drop)
+// are in hand; early samples wait, dropped ones are not waited for. And over a long lossy run the
+// delivered fraction and latency of every link match the configured impairment.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+#include "bpe/runtime/agent_node.hpp"
+#include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/simulator.hpp"
+#include "bpe/runtime/world_node.hpp"
+#include "test_runtime_support.hpp"
+
+namespace bpe {
+namespace {
+
+constexpr int kSelf = 1;  // paper-decentralized: neighbours 0 and 2
+constexpr std::int64_t kTicks = 300;
+
+// A neighbour's estimate of tick s (contents do not matter for readiness).
+EstimateMsg neighbor_estimate(const Scenario& s, int j, std::int64_t tick) {
+  EstimateMsg m;
+  m.header = {j, 0, static_cast<std::uint64_t>(tick)};
+  m.agent = j;
+  m.tick = tick;
+  m.t = static_cast<double>(tick) / s.rate_hz;
+  m.p_hat = {1.0 * j, 0.5, 0.0};
+  m.v_hat = {0.0, 0.0, 0.0};
+  m.u = {0.0, 0.0, 0.0};
+  return m;
+}
+
+class LockstepTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    s_ = test::shipped_scenario("paper-decentralized");
+    s_.network.neighbor = {0.05, 0.02, 0.3};  // 5..7 ticks at 100 Hz, 30% lost
+    s_.noise_on = false;
+  }
+  Scenario s_;
+};
+
+// Runs agent kSelf for kTicks with synthetic neighbour estimates. kAsProduced: every sample
+// arrives right after it is made (DDS is faster than the emulated link: all early). kJustInTime:
+// samples arrive as late as possible, at the tick they are due, each sender's in order.
+enum class Arrival { kAsProduced, kJustInTime };
+
+struct LockstepRun {
+  std::vector<AgentOutput> outputs;
+  StatusMsg status;
+  int waited = 0;   // ticks at which the agent had to wait for a due sample
+  int dropped = 0;  // due samples dropped by the emulator, never waited for
+};
+
+LockstepRun run_agent(const Scenario& s, Arrival arrival) {
+  const NetworkEmulator emu(s.network, 1.0 / s.rate_hz, s.seed);
+  WorldNode world(s);
+  AgentNode agent(s, kSelf);
+  LockstepRun run;
+  std::map<int, std::int64_t> given = {{0, -1}, {2, -1}};
+  for (std::int64_t k = 0; k < kTicks; ++k) {
+    const WorldOutput w = world.begin_tick(k);
+    EXPECT_FALSE(agent.ready(k)) << "tick " << k << " without its sensing";
+    agent.on_sensing(w.sensing[kSelf]);
+    if (arrival == Arrival::kJustInTime) {
+      for (int j : {2, 0}) {  // senders in no particular order
+        std::int64_t last_due = given[j];
+        bool needed = false;
+        for (std::int64_t st = given[j] + 1; st < k; ++st) {
+          const LinkDecision dec = emu.neighbor(j, kSelf, st);
+          if (dec.delivery_tick > k) continue;
+          last_due = st;
+          needed = needed || !dec.dropped;
+          if (dec.dropped && dec.delivery_tick == k) ++run.dropped;
+        }
+        if (needed) {
+          EXPECT_FALSE(agent.ready(k)) << "tick " << k << ": a sample of " << j << " is due";
+          ++run.waited;
+        }
+        // Everything up to the newest due stamp, in order (some of it early, some dropped).
+        for (std::int64_t st = given[j] + 1; st <= last_due; ++st) {
+          agent.on_estimate(neighbor_estimate(s, j, st));
+        }
+        given[j] = last_due;
+      }
+    }
+    EXPECT_TRUE(agent.ready(k)) << "tick " << k;
+    if (!agent.ready(k)) break;
+    run.outputs.push_back(agent.step(k));
+    if (arrival == Arrival::kAsProduced) {
+      for (int j : {0, 2}) agent.on_estimate(neighbor_estimate(s, j, k));
+    }
+    world.on_command(run.outputs.back().command);
+    world.end_tick(k);
+  }
+  run.status = agent.status(kStateDone);
+  return run;
+}
+
+TEST_F(LockstepTest, ReadyExactlyWhenEverythingDueAndNotDroppedIsInHand) {
+  const LockstepRun jit = run_agent(s_, Arrival::kJustInTime);
+  EXPECT_GT(jit.waited, kTicks / 2);  // the wait condition was exercised
+  EXPECT_GT(jit.dropped, 30);         // and so was "dropped: not waited for"
+  EXPECT_EQ(jit.status.rejected, 0u);
+  for (const LinkStats& l : jit.status.links) {
+    if (l.sender == kWorldId) continue;
+    // Used exactly at the delivery tick: latency = (delivery - stamp) h, 50 + [0, 20] ms.
+    EXPECT_GE(l.latency_p50, 0.05 - 1e-12);
+    EXPECT_LE(l.latency_p99, 0.07 + 1e-12);
+    EXPECT_NEAR(static_cast<double>(l.dropped) / static_cast<double>(l.received), 0.3, 0.1);
+  }
+}
+
+TEST_F(LockstepTest, ArrivalTimesDoNotChangeTheResult) {
+  // Lockstep over DDS (samples early) and the simulator (samples on time) must agree bit for bit.
+  const LockstepRun early = run_agent(s_, Arrival::kAsProduced);
+  const LockstepRun jit = run_agent(s_, Arrival::kJustInTime);
+  ASSERT_EQ(early.outputs.size(), static_cast<std::size_t>(kTicks));
+  ASSERT_EQ(jit.outputs.size(), static_cast<std::size_t>(kTicks));
+  for (std::int64_t k = 0; k < kTicks; ++k) {
+    EXPECT_EQ(early.outputs[k].estimate.p_hat, jit.outputs[k].estimate.p_hat) << "tick " << k;
+    EXPECT_EQ(early.outputs[k].estimate.v_hat, jit.outputs[k].estimate.v_hat) << "tick " << k;
+    EXPECT_EQ(early.outputs[k].command.u, jit.outputs[k].command.u) << "tick " << k;
+  }
+}
+
+TEST_F(LockstepTest, LongLossyRunDeliversTheConfiguredFraction) {
+  s_.duration = 60.0;
+  s_.noise_on = true;
+  s_.network.neighbor = {0.03, 0.01, 0.2};
+  const SimResult r = simulate_sampled(s_);  // BPE_DEMANDs ready(k) of every node at every tick
+  int links = 0;
+  for (const NodeStats& n : r.summary.nodes) {
+    for (const LinkStats& l : n.last.links) {
+      if (l.sender == kWorldId || n.sender >= s_.n()) continue;
+      ++links;
+      const double kept = static_cast<double>(l.delivered) / static_cast<double>(l.received);
+      // 6000 samples: binomial sd 0.005; within a few % of the configured 0.8.
+      EXPECT_NEAR(kept, 0.8, 0.03) << "link " << l.sender << " -> " << n.sender;
+      EXPECT_EQ(l.delivered + l.dropped, l.received);
+      EXPECT_GE(l.latency_p50, 0.03 - 1e-12);
+      EXPECT_LE(l.latency_p99, 0.04 + 1e-12);
+      EXPECT_GT(l.aoi_mean, 0.03);  // at least the latency
+    }
+  }
+  EXPECT_EQ(links, 2 * s_.graph.num_edges());
+  // Losing 20% of the neighbour data and 30-40 ms of delay still converges (TH-dec).
+  EXPECT_LT(r.summary.metrics[0].final, 0.1 * r.summary.metrics[0].initial);
+}
+
+}  // namespace
+}  // namespace bpe

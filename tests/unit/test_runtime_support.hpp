@@ -1,0 +1,44 @@
+#pragma once
+// Shared helpers of the runtime / simulator / report tests: the shipped scenarios and error
+// statistics over simulated rows.
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "bpe/runtime/recorder.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe::test {
+
+inline std::string source_dir() {
+  const char* dir = std::getenv("BPE_SOURCE_DIR");
+  return dir != nullptr ? dir : BPE_TEST_SOURCE_DIR;
+}
+
+/// One of scenarios/<name>.yaml.
+inline Scenario shipped_scenario(const std::string& name) {
+  return load_scenario(source_dir() + "/scenarios/" + name + ".yaml");
+}
+
+inline const std::vector<std::string>& paper_scenarios() {
+  static const std::vector<std::string> names = {"paper-centralized", "paper-decentralized",
+                                                 "paper-closed-loop"};
+  return names;
+}
+
+/// RMS of a row field over the rows with t >= t0.
+inline double rms_from(const std::vector<Row>& rows, double Row::*field, double t0) {
+  double sum = 0.0;
+  int count = 0;
+  for (const Row& r : rows) {
+    if (r.t >= t0 - 1e-9) {
+      sum += (r.*field) * (r.*field);
+      ++count;
+    }
+  }
+  return count > 0 ? std::sqrt(sum / count) : NAN;
+}
+
+}  // namespace bpe::test
