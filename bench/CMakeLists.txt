@@ -1,1 +1,6 @@
-# Targets of bench/ are added here as they land.
+# Google Benchmark programs (measure only; decisions live in the tests). Not part of ctest.
+find_package(benchmark REQUIRED)
+add_executable(bpe-bench-core bench_core.cpp)
+target_link_libraries(bpe-bench-core PRIVATE bpe::core bpe::runtime bpe::scenario
+                      benchmark::benchmark bpe::warnings)
+target_compile_definitions(bpe-bench-core PRIVATE BPE_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -41,7 +41,6 @@ std::string name_of(std::int32_t id) {
 int run(const bpe::dds::ProcessOptions& o) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
-  const int n = s.n();
   const std::int64_t K = bpe::dds::num_intervals(s);
   const double h = 1.0 / s.rate_hz;
   const auto& stop = bpe::dds::install_stop_signals();
@@ -115,7 +114,9 @@ int run(const bpe::dds::ProcessOptions& o) {
       rejected += st.rejected;
     }
     char buf[512];
-    const double t = rows.empty() ? 0.0 : rows.back().t;
+    // The world's clock; the error norms are of the newest complete row.
+    const double t = std::max(rows.empty() ? 0.0 : rows.back().t,
+                              static_cast<double>(std::max<std::int64_t>(clock_tick, 0)) * h);
     std::snprintf(buf, sizeof buf,
                   "t %6.2f/%.2f s  err_p %.3e  err_v %.3e  track_p %.3e  | delivered %llu/%llu "
                   "(dropped %llu)  rejected %llu  lost %zu",

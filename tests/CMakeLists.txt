@@ -1,15 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# bpe_add_test(NAME name SOURCES ... LIBS ...): one GoogleTest executable, its tests found by ctest.
+# bpe_add_test(NAME name SOURCES ... LIBS ... LABELS ...): one GoogleTest executable, its tests found
+# by ctest. gtest_discover_tests (CMake 3.25) flattens list-valued properties, so the labels are
+# joined into one ("unit-observers": `ctest -L observers` and `ctest -L unit` both match it) and the
+# source and binary folders are compiled in (BPE_SOURCE_DIR_DEFAULT, BPE_BIN_DIR_DEFAULT) besides
+# the BPE_SOURCE_DIR environment variable.
 function(bpe_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} bpe_test_support GTest::gtest_main bpe::warnings)
-  # Escape the list separators so every label survives gtest_discover_tests' argument parsing.
-  string(REPLACE ";" "\\;" _labels "${T_LABELS}")
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${_labels}"
-                       ENVIRONMENT "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR};BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  target_compile_definitions(${T_NAME} PRIVATE BPE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}"
+                             BPE_BIN_DIR_DEFAULT="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  list(JOIN T_LABELS "-" _label)
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${_label}" ENVIRONMENT "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
 add_library(bpe_test_support INTERFACE)

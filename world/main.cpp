@@ -21,6 +21,8 @@ namespace {
 using bpe::dds::RunMode;
 constexpr std::chrono::milliseconds kPoll{1};
 constexpr double kHeartbeatPeriod = 0.5;  // s
+/// Real time: the fraction of the tick after which the world integrates the tick's interval.
+constexpr double kEndOfTick = 0.9;
 
 struct Peers {
   std::map<std::int32_t, std::int32_t> state;  ///< last StatusMsg state per sender
@@ -168,6 +170,14 @@ int run(const bpe::dds::ProcessOptions& o) {
       }
       if (interrupted) break;
       publish(world.begin_tick(k));
+      // The agents answer tick k at t_k + h/2 (dds/vehicle.cpp); integrate [t_k, t_k+1) with
+      // their newest commands as late as possible, at t_k + kEndOfTick h, so that the input of
+      // tick k is held over its own interval as in lockstep.
+      for (;;) {
+        const double wait = t_k + kEndOfTick * h - (bpe::dds::wall_seconds() - t_start);
+        if (wait <= 0.0 || stop) break;
+        bus.poll(handlers, std::chrono::milliseconds(std::max(0L, std::lround(wait * 1000.0))));
+      }
       bus.poll(handlers, std::chrono::milliseconds(0));
       handle_lost();
       if (k < K) world.end_tick_realtime(k);

@@ -83,6 +83,21 @@ void integrate_dopri5(const OdeFunction& f, double t0, double t1, Vec& y, double
   if (h == 0.0) h = initial_step(f, t0, y, k1, t1 - t0, opt, evaluations);
   h = std::min(h, opt.max_step);
 
+  // On failure y keeps the last accepted state (at t_at) and the statistics are still reported.
+  const auto underflow = [&](double t_at, double h_at, double e) {
+    if (stats != nullptr) {
+      stats->steps += steps;
+      stats->rejected += rejected;
+      stats->evaluations += evaluations;
+    }
+    std::ostringstream os;
+    os << "integrate_dopri5: step size underflow at t = " << t_at << " (step " << h_at
+       << ", min_step " << opt.min_step << ", error norm " << e
+       << "): the solution blows up or the problem is too stiff for rel_tol " << opt.rel_tol
+       << ", abs_tol " << opt.abs_tol;
+    throw std::runtime_error(os.str());
+  };
+
   double t = t0;
   double fac_old = 1e-4;  // previous accepted error, for the PI controller
   bool last_rejected = false;
@@ -91,6 +106,7 @@ void integrate_dopri5(const OdeFunction& f, double t0, double t1, Vec& y, double
     const double remaining = t1 - t;
     const bool lands = h >= remaining || remaining - h < opt.min_step;
     const double h_try = lands ? remaining : h;
+    if (!lands && (h_try < opt.min_step || t + h_try == t)) underflow(t, h_try, 0.0);
 
     ys = y + h_try * a21 * k1;
     f(t + c2 * h_try, ys, k2);
@@ -128,14 +144,7 @@ void integrate_dopri5(const OdeFunction& f, double t0, double t1, Vec& y, double
       const double h_new = h_try / std::min(1.0 / kFacMin, fac11 / kSafety);
       ++rejected;
       last_rejected = true;
-      if (h_new < opt.min_step) {
-        std::ostringstream os;
-        os << "integrate_dopri5: step size underflow at t = " << t << " (step " << h_new
-           << " < min_step " << opt.min_step << ", error norm " << e
-           << "): the solution blows up or the problem is too stiff for rel_tol " << opt.rel_tol
-           << ", abs_tol " << opt.abs_tol;
-        throw std::runtime_error(os.str());
-      }
+      if (h_new < opt.min_step) underflow(t, h_new, e);
       h = h_new;
     }
   }

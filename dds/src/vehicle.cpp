@@ -22,7 +22,7 @@ namespace {
 constexpr std::chrono::milliseconds kPoll{1};
 constexpr double kHeartbeatPeriod = 0.5;  // s
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
-constexpr double kDegradedGrace = 0.05;   // s
+constexpr double kDegradedGrace = 0.2;    // s
 
 }  // namespace
 
@@ -81,6 +81,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   waited_for.erase(id);
 
   std::map<std::int32_t, std::int32_t> peer_state;
+  std::map<std::int32_t, std::int64_t> newest_estimate;  // newest tick heard from each peer
+  for (std::int32_t p : waited_for) newest_estimate[p] = -1;
   std::set<std::int32_t> lost;
   std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
   double sensing_wall = 0.0;       // when it came
@@ -98,6 +100,11 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   handlers.on_estimate = [&](const EstimateMsg& m) {
     agent.on_estimate(m);
     if (estimator) estimator->on_estimate(m);
+    const bool own = m.header.sender == m.agent || m.header.sender == kEstimatorId;
+    if (own && waited_for.count(m.header.sender)) {
+      auto& t = newest_estimate[m.header.sender];
+      t = std::max(t, m.tick);
+    }
   };
   handlers.on_clock = [&](const ClockMsg& m) {
     if (m.header.sender != kWorldId) return;
@@ -157,12 +164,18 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
           progress = true;
         }
       }
-      // A peer is gone, or the tick's sensing has been in for --dead-timeout: run the tick
-      // with what has arrived, predicting the missing data (no longer bit-reproducible).
+      // A peer is gone: run the tick once its sensing and the newest estimates of the live
+      // peers are in, predicting the lost one. Or nothing came for --dead-timeout: run with what
+      // has arrived. Either way the run is no longer bit-reproducible, as expected after a loss.
+      const std::int64_t k_next = std::min(ka, ke);
+      const bool has_sensing = sensing_tick >= k_next;
+      bool live_in = true;
+      for (std::int32_t p : waited_for) {
+        if (lost.count(p) == 0 && newest_estimate[p] < k_next - 1) live_in = false;
+      }
       const double waited = wall_seconds() - sensing_wall;
-      const bool has_sensing = sensing_tick >= std::min(ka, ke);
-      if (has_sensing &&
-          ((!lost.empty() && waited > kDegradedGrace) || waited > o.dead_timeout)) {
+      if (has_sensing && ((!lost.empty() && (live_in || waited > kDegradedGrace)) ||
+                          waited > o.dead_timeout)) {
         if (ke <= K && ke <= sensing_tick) {
           publish_estimates(estimator->step_realtime(ke, static_cast<double>(ke) * h));
           ++ke;

@@ -280,7 +280,12 @@ class AgentImpl final : public AgentNode::Impl {
 
   void decentralized_tick(std::int64_t k, double t, double dt, VecDd& p_hat, VecDd& v_hat) {
     // Neighbours' newest estimates predicted to t_k.
-    std::vector<VecDd> pj(nbrs_.size()), vj(nbrs_.size()), uj(nbrs_.size());
+    std::vector<VecDd>& pj = scratch_p_;
+    std::vector<VecDd>& vj = scratch_v_;
+    std::vector<VecDd>& uj = scratch_u_;
+    pj.resize(nbrs_.size());
+    vj.resize(nbrs_.size());
+    uj.resize(nbrs_.size());
     for (std::size_t q = 0; q < nbrs_.size(); ++q) {
       if (inboxes_[q].has()) predict_msg(inboxes_[q].newest(), t, d_, pj[q], vj[q], uj[q]);
     }
@@ -488,6 +493,7 @@ class AgentImpl final : public AgentNode::Impl {
   std::deque<std::pair<std::int64_t, VecDd>> u_hist_;
   detail::LinkCounter world_link_;
   std::map<std::int64_t, SensingMsg> sensing_;
+  std::vector<VecDd> scratch_p_, scratch_v_, scratch_u_;  ///< neighbours predicted to t_k
   VecDd u_prev_;
   VecDd fix_;
   std::int64_t fix_tick_ = -1;

@@ -13,20 +13,53 @@ Recorder::Recorder(const Scenario& scenario)
       d_(scenario.d),
       controlled_(scenario.motion == MotionKind::kControlled),
       centralized_(scenario.observer == ObserverKind::kCentralized),
-      newest_(scenario.n()) {}
+      newest_p_hat_(Vec::Zero(scenario.d * scenario.n())),
+      newest_v_hat_(Vec::Zero(scenario.d * scenario.n())),
+      newest_tick_(scenario.n(), -1) {}
 
 namespace {
 
-bool valid_truth(const TruthMsg& m, std::size_t dn) {
-  return m.header.sender == kWorldId && m.p.size() == dn && m.v.size() == dn &&
-         m.p_star.size() == dn && m.v_star.size() == dn;
-}
+// Ticks further ahead than this are not buffered (a sample from a confused or hostile sender).
+constexpr std::int64_t kMaxLookahead = 1 << 12;
 
 }  // namespace
 
+Recorder::Pending* Recorder::pending(std::int64_t k) {
+  if (k < next_tick_ || k >= next_tick_ + kMaxLookahead) return nullptr;
+  const auto idx = static_cast<std::size_t>(k - next_tick_);
+  while (window_.size() <= idx) {
+    if (!spare_.empty()) {
+      window_.push_back(std::move(spare_.back()));
+      spare_.pop_back();
+    } else {
+      window_.emplace_back();
+    }
+    Pending& pd = window_.back();
+    const int dn = d_ * n_;
+    pd.has_truth = false;
+    pd.count = 0;
+    pd.have.assign(n_, 0);
+    pd.p_hat.setZero(dn);
+    pd.v_hat.setZero(dn);
+  }
+  return &window_[idx];
+}
+
 void Recorder::on_truth(const TruthMsg& m) {
-  if (!valid_truth(m, static_cast<std::size_t>(d_ * n_)) || m.tick < next_tick_) return;
-  truths_.insert_or_assign(m.tick, m);
+  const auto dn = static_cast<std::size_t>(d_ * n_);
+  if (m.header.sender != kWorldId || m.p.size() != dn || m.v.size() != dn ||
+      m.p_star.size() != dn || m.v_star.size() != dn) {
+    return;
+  }
+  Pending* pd = pending(m.tick);
+  if (pd == nullptr) return;
+  const auto len = static_cast<Eigen::Index>(dn);
+  pd->has_truth = true;
+  pd->t = m.t;
+  pd->p = Eigen::Map<const Vec>(m.p.data(), len);
+  pd->v = Eigen::Map<const Vec>(m.v.data(), len);
+  pd->p_star = Eigen::Map<const Vec>(m.p_star.data(), len);
+  pd->v_star = Eigen::Map<const Vec>(m.v_star.data(), len);
   try_emit();
 }
 
@@ -35,14 +68,22 @@ void Recorder::on_estimate(const EstimateMsg& m) {
   const bool from_right = centralized_ ? m.header.sender == kEstimatorId
                                        : (m.header.sender == m.agent);
   const auto d = static_cast<std::size_t>(d_);
-  if (!from_right || m.agent < 0 || m.agent >= n_ || m.p_hat.size() != d || m.v_hat.size() != d ||
-      m.tick < next_tick_) {
+  if (!from_right || m.agent < 0 || m.agent >= n_ || m.p_hat.size() != d || m.v_hat.size() != d) {
     return;
   }
-  if (newest_[m.agent].agent < 0 || m.tick >= newest_[m.agent].tick) newest_[m.agent] = m;
-  auto [it, inserted] = estimates_.try_emplace(m.tick);
-  if (inserted) it->second.resize(n_);
-  it->second[m.agent] = m;
+  if (m.tick >= newest_tick_[m.agent]) {
+    newest_tick_[m.agent] = m.tick;
+    newest_p_hat_.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.p_hat.data(), d_);
+    newest_v_hat_.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.v_hat.data(), d_);
+  }
+  Pending* pd = pending(m.tick);
+  if (pd == nullptr) return;
+  pd->p_hat.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.p_hat.data(), d_);
+  pd->v_hat.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.v_hat.data(), d_);
+  if (!pd->have[m.agent]) {
+    pd->have[m.agent] = 1;
+    ++pd->count;
+  }
   try_emit();
 }
 
@@ -54,33 +95,16 @@ void Recorder::on_status(const StatusMsg& m) {
 }
 
 void Recorder::try_emit() {
-  while (true) {
-    auto t = truths_.find(next_tick_);
-    auto e = estimates_.find(next_tick_);
-    if (t == truths_.end() || e == estimates_.end()) return;
-    std::vector<const EstimateMsg*> est(n_);
-    for (int i = 0; i < n_; ++i) {
-      if (e->second[i].agent < 0) return;
-      est[i] = &e->second[i];
-    }
-    emit(next_tick_, t->second, est);
-    truths_.erase(t);
-    estimates_.erase(e);
+  while (!window_.empty() && window_.front().has_truth && window_.front().count == n_) {
+    emit(next_tick_, window_.front());
+    spare_.push_back(std::move(window_.front()));
+    window_.pop_front();
     ++next_tick_;
   }
 }
 
-void Recorder::emit(std::int64_t k, const TruthMsg& truth,
-                    const std::vector<const EstimateMsg*>& est) {
-  const int dn = d_ * n_;
-  Vec p_hat(dn), v_hat(dn);
-  for (int i = 0; i < n_; ++i) {
-    p_hat.segment(d_ * i, d_) = Eigen::Map<const Vec>(est[i]->p_hat.data(), d_);
-    v_hat.segment(d_ * i, d_) = Eigen::Map<const Vec>(est[i]->v_hat.data(), d_);
-  }
-  add(k, truth.t, Eigen::Map<const Vec>(truth.p.data(), dn),
-      Eigen::Map<const Vec>(truth.v.data(), dn), Eigen::Map<const Vec>(truth.p_star.data(), dn),
-      Eigen::Map<const Vec>(truth.v_star.data(), dn), p_hat, v_hat);
+void Recorder::emit(std::int64_t k, const Pending& pd) {
+  add(k, pd.t, pd.p, pd.v, pd.p_star, pd.v_star, pd.p_hat, pd.v_hat);
 }
 
 void Recorder::add(std::int64_t tick, double t, const Vec& p, const Vec& v, const Vec& p_star,
@@ -152,29 +176,26 @@ MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& 
 }
 
 RunSummary Recorder::finish() {
-  // Complete pending ticks with the newest estimate of each agent.
-  for (auto& [k, truth] : truths_) {
-    if (k < next_tick_) continue;
-    std::vector<const EstimateMsg*> est(n_);
-    bool any_missing = false, all_known = true;
-    auto e = estimates_.find(k);
+  // Complete pending ticks with the newest estimate of each agent that is missing.
+  for (Pending& pd : window_) {
+    const std::int64_t k = next_tick_;
+    ++next_tick_;
+    if (!pd.has_truth) continue;
+    bool all_known = true;
     for (int i = 0; i < n_; ++i) {
-      if (e != estimates_.end() && e->second[i].agent >= 0) {
-        est[i] = &e->second[i];
-      } else if (newest_[i].agent >= 0) {
-        est[i] = &newest_[i];
-        any_missing = true;
-      } else {
+      if (pd.have[i]) continue;
+      if (newest_tick_[i] < 0) {
         all_known = false;
+        break;
       }
+      pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
+      pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
     }
     if (!all_known) continue;
-    if (any_missing) ++incomplete_;
-    emit(k, truth, est);
-    next_tick_ = k + 1;
+    if (pd.count < n_) ++incomplete_;
+    emit(k, pd);
   }
-  truths_.clear();
-  estimates_.clear();
+  window_.clear();
 
   RunSummary s;
   s.metrics.push_back(summarize_metric(rows_, "err_p", &Row::err_p));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
@@ -55,11 +56,11 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   Progress report(progress);
 
   InMemoryBus bus;
-  Bus& world_ep = bus.endpoint();
-  std::vector<Bus*> agent_ep;
+  InMemoryBus::Endpoint& world_ep = bus.endpoint();
+  std::vector<InMemoryBus::Endpoint*> agent_ep;
   for (int i = 0; i < n; ++i) agent_ep.push_back(&bus.endpoint());
-  Bus* est_ep = centralized ? &bus.endpoint() : nullptr;
-  Bus& rec_ep = bus.endpoint();
+  InMemoryBus::Endpoint* est_ep = centralized ? &bus.endpoint() : nullptr;
+  InMemoryBus::Endpoint& rec_ep = bus.endpoint();
 
   WorldNode world(s);
   std::vector<AgentNode> agents;
@@ -68,6 +69,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   std::optional<CentralEstimator> estimator;
   if (centralized) estimator.emplace(s);
   Recorder recorder(s);
+  recorder.reserve(static_cast<std::size_t>(K + 1));
 
   BusHandlers world_h;
   world_h.on_command = [&](const CommandMsg& m) { world.on_command(m); };
@@ -110,20 +112,20 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
 
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {
-    const WorldOutput w = world.begin_tick(k);
-    world_ep.publish(w.truth);
-    for (const SensingMsg& m : w.sensing) world_ep.publish(m);
+    WorldOutput w = world.begin_tick(k);
+    world_ep.publish_moved(std::move(w.truth));
+    for (SensingMsg& m : w.sensing) world_ep.publish_moved(std::move(m));
     if (centralized) {
       est_ep->poll(est_h, no_wait);
       BPE_DEMAND(estimator->ready(k));
-      for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
+      for (EstimateMsg& m : estimator->step(k)) est_ep->publish_moved(std::move(m));
     }
     for (int i = 0; i < n; ++i) {
       agent_ep[i]->poll(agent_h[i], no_wait);
       BPE_DEMAND(agents[i].ready(k));
-      const AgentOutput o = agents[i].step(k);
-      agent_ep[i]->publish(o.estimate);
-      agent_ep[i]->publish(o.command);
+      AgentOutput o = agents[i].step(k);
+      agent_ep[i]->publish_moved(std::move(o.estimate));
+      agent_ep[i]->publish_moved(std::move(o.command));
     }
     rec_ep.poll(rec_h, no_wait);
     world_ep.poll(world_h, no_wait);
@@ -140,7 +142,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   rec_ep.poll(rec_h, no_wait);
 
   r.summary = recorder.finish();
-  r.rows = recorder.rows();
+  r.rows = recorder.take_rows();
   r.ticks = static_cast<std::uint64_t>(K + 1);
   r.messages = bus.published();
   return r;
@@ -162,6 +164,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
   std::optional<CentralEstimator> estimator;
   if (centralized) estimator.emplace(s);
   Recorder recorder(s);
+  recorder.reserve(static_cast<std::size_t>(K + 1));
 
   // Global state: world | agent 0 | ... | agent n-1 | central observer.
   std::vector<int> offset(n + 2);
@@ -238,7 +241,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
 
   SimResult r;
   r.summary = recorder.finish();
-  r.rows = recorder.rows();
+  r.rows = recorder.take_rows();
   r.integrator = stats;
   r.states = std::move(states);
   r.ticks = static_cast<std::uint64_t>(K + 1);

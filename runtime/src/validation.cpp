@@ -6,7 +6,7 @@ namespace bpe {
 
 namespace {
 
-enum Topic : int { kSensing = 0, kEstimate = 1, kCommand = 2, kTruth = 3 };
+enum Topic : int { kSensing = 0, kEstimate = 1, kCommand = 2, kTruth = 3, kTopics = 4 };
 
 bool finite(const std::vector<double>& v) {
   for (double x : v) {
@@ -41,7 +41,8 @@ Validator::Validator(const Scenario& scenario, std::int32_t self)
     : scenario_(&scenario),
       self_(self),
       n_(scenario.n()),
-      d_(static_cast<std::size_t>(scenario.d)) {}
+      d_(static_cast<std::size_t>(scenario.d)),
+      last_seq_(static_cast<std::size_t>((scenario.n() + 4) * kTopics)) {}
 
 bool Validator::known(std::int32_t id) const {
   return is_agent(id) || id == kWorldId || id == kMonitorId || id == kEstimatorId ||
@@ -66,16 +67,15 @@ CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
 }
 
 bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h) {
-  auto [it, inserted] = last_seq_.try_emplace({sender, topic}, h.incarnation, h.seq);
-  if (inserted) return true;
-  auto& [incarnation, seq] = it->second;
-  if (incarnation != h.incarnation) {  // a restarted sender starts its sequence afresh
-    incarnation = h.incarnation;
-    seq = h.seq;
+  // Only known senders get here: agents 0..n-1, then kWorldId .. kLauncherId.
+  const int slot = is_agent(sender) ? sender : n_ + (sender - kWorldId);
+  Seq& s = last_seq_[static_cast<std::size_t>(slot * kTopics + topic)];
+  if (!s.seen || s.incarnation != h.incarnation) {  // a restarted sender starts afresh
+    s = {true, h.incarnation, h.seq};
     return true;
   }
-  if (h.seq <= seq) return false;
-  seq = h.seq;
+  if (h.seq <= s.seq) return false;
+  s.seq = h.seq;
   return true;
 }
 
@@ -115,7 +115,7 @@ CheckResult Validator::check(const SensingMsg& m) {
     if (m.fix_tick > m.tick) return reject(RejectKind::kBadIndex, s);
   }
   if (is_agent(self_) && m.agent != self_) return {Verdict::kIgnore};
-  if (!sequence_ok(s, kSensing * 4096 + m.agent, m.header)) {
+  if (!sequence_ok(s, kSensing, m.header)) {
     return reject(RejectKind::kStaleSequence, s);
   }
   return {};
@@ -157,7 +157,7 @@ CheckResult Validator::check(const EstimateMsg& m) {
     if (s == kEstimatorId) return {Verdict::kIgnore};
   }
   // One sequence per sender and topic; the estimator's per-agent messages share its sequence.
-  if (!sequence_ok(s, kEstimate * 4096, m.header)) {
+  if (!sequence_ok(s, kEstimate, m.header)) {
     return reject(RejectKind::kStaleSequence, s);
   }
   return {};
@@ -170,7 +170,7 @@ CheckResult Validator::check(const CommandMsg& m) {
   if (m.agent != s) return reject(RejectKind::kBadIndex, s);
   RejectKind kind{};
   if (!vec_ok(m.u, d_, kind)) return reject(kind, s);
-  if (!sequence_ok(s, kCommand * 4096, m.header)) return reject(RejectKind::kStaleSequence, s);
+  if (!sequence_ok(s, kCommand, m.header)) return reject(RejectKind::kStaleSequence, s);
   return {};
 }
 
@@ -185,7 +185,7 @@ CheckResult Validator::check(const TruthMsg& m) {
       !vec_ok(m.v_star, dn, kind)) {
     return reject(kind, s);
   }
-  if (!sequence_ok(s, kTruth * 4096, m.header)) return reject(RejectKind::kStaleSequence, s);
+  if (!sequence_ok(s, kTruth, m.header)) return reject(RejectKind::kStaleSequence, s);
   return {};
 }
 

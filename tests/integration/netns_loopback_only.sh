@@ -10,7 +10,7 @@ if ! unshare -n true 2>/dev/null; then
 fi
 start_bg launch unshare -n bash -c '
   ip link set lo up || exit 90
-  ifaces=$(ls /sys/class/net | tr "\n" " ")
+  ifaces=$(ip -o link show | awk -F": " "{print \$2}" | tr "\n" " ")
   [ "$ifaces" = "lo " ] || { echo "unexpected interfaces: $ifaces"; exit 91; }
   exec "$0" "$@"' "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 3 --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --quiet --timeout 90

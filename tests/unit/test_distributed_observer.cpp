@@ -255,14 +255,14 @@ class SampledCascade {
 
  private:
   struct Message {
-    VecDd p, v, u;
+    VecDd p = VecDd::Zero(), v = VecDd::Zero(), u = VecDd::Zero();
     std::vector<VecDd> pbar, vbar;  // per edge, owned edges only
   };
   // The input held over [t, t + h): the mean prescribed acceleration (see
   // test_centralized_observer.cpp).
   Vec input(double t) const { return (s6::motion(t + h_).v - s6::motion(t).v) / h_; }
   void publish() {
-    sent_.assign(s6::kN, Message{});
+    sent_.resize(s6::kN);
     for (int a = 0; a < s6::kN; ++a) {
       Message& msg = sent_[a];
       msg.p = agents_[a].p_hat();

@@ -59,6 +59,7 @@ struct LockstepRun {
 LockstepRun run_agent(const Scenario& s, Arrival arrival) {
   const NetworkEmulator emu(s.network, 1.0 / s.rate_hz, s.seed);
   WorldNode world(s);
+  for (int i = 0; i < s.n(); ++i) world.set_live(i, i == kSelf);  // the others are synthetic
   AgentNode agent(s, kSelf);
   LockstepRun run;
   std::map<int, std::int64_t> given = {{0, -1}, {2, -1}};
@@ -141,7 +142,9 @@ TEST_F(LockstepTest, LongLossyRunDeliversTheConfiguredFraction) {
       const double kept = static_cast<double>(l.delivered) / static_cast<double>(l.received);
       // 6000 samples: binomial sd 0.005; within a few % of the configured 0.8.
       EXPECT_NEAR(kept, 0.8, 0.03) << "link " << l.sender << " -> " << n.sender;
-      EXPECT_EQ(l.delivered + l.dropped, l.received);
+      // Every sample is delivered or dropped, but for those still in flight at the end.
+      EXPECT_LE(l.delivered + l.dropped, l.received);
+      EXPECT_LE(l.received - (l.delivered + l.dropped), 4u);  // at most 40 ms of samples
       EXPECT_GE(l.latency_p50, 0.03 - 1e-12);
       EXPECT_LE(l.latency_p99, 0.04 + 1e-12);
       EXPECT_GT(l.aoi_mean, 0.03);  // at least the latency

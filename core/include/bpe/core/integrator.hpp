@@ -25,7 +25,10 @@ struct IntegratorStats {
 };
 
 /// Advances y from t0 to t1 (t1 > t0). `h` carries the step size from one call to the next
-/// (0 on the first call picks one). Deterministic for the same inputs.
+/// (0 on the first call picks one). Deterministic for the same inputs. Every evaluation of f is at
+/// a time in [t0, t1]; the last step ends at t1 exactly.
+/// @throws std::runtime_error when the step falls below min_step (or below the resolution of t):
+/// y then holds the last accepted state.
 void integrate_dopri5(const OdeFunction& f, double t0, double t1, Vec& y, double& h,
                       const IntegratorOptions& opt, IntegratorStats* stats = nullptr);
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <deque>
 #include <memory>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -25,6 +26,11 @@ class InMemoryBus {
     void publish(const TruthMsg& m) override;
     void publish(const ClockMsg& m) override;
     void publish(const StatusMsg& m) override;
+    /// Moves the sample onto the bus instead of copying it (in-process callers).
+    template <class M>
+    void publish_moved(M&& m) {
+      bus_->deliver(std::make_shared<const Sample>(std::forward<M>(m)));
+    }
     /// Hands over everything queued (including what handlers publish meanwhile to this
     /// endpoint); the timeout is ignored (nothing can arrive while we would wait).
     int poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) override;

@@ -4,10 +4,12 @@
 // (which feeds it the samples it reads from DDS).
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "bpe/core/types.hpp"
 #include "bpe/runtime/messages.hpp"
 #include "bpe/scenario/scenario.hpp"
 
@@ -64,20 +66,34 @@ class Recorder {
            const Vec& v_star, const Vec& p_hat, const Vec& v_hat);
 
   const std::vector<Row>& rows() const { return rows_; }
+  /// Moves the rows out (after finish()).
+  std::vector<Row> take_rows() { return std::move(rows_); }
+  /// Expected number of rows (saves reallocation).
+  void reserve(std::size_t rows) { rows_.reserve(rows); }
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
   /// then computes the summary. Call once at the end.
   RunSummary finish();
 
  private:
+  /// What is known of one tick so far.
+  struct Pending {
+    bool has_truth = false;
+    double t = 0.0;
+    Vec p, v, p_star, v_star, p_hat, v_hat;  ///< dn each
+    std::vector<char> have;                  ///< per agent: estimate in hand
+    int count = 0;
+  };
+  Pending* pending(std::int64_t k);
   void try_emit();
-  void emit(std::int64_t k, const TruthMsg& truth, const std::vector<const EstimateMsg*>& est);
+  void emit(std::int64_t k, const Pending& pd);
 
   const Scenario* scenario_;
   int n_, d_;
   bool controlled_, centralized_;
-  std::map<std::int64_t, TruthMsg> truths_;
-  std::map<std::int64_t, std::vector<EstimateMsg>> estimates_;  ///< per tick, per agent (agent -1: none)
-  std::vector<EstimateMsg> newest_;                            ///< per agent
+  std::deque<Pending> window_;  ///< ticks next_tick_, next_tick_ + 1, ...
+  std::vector<Pending> spare_;  ///< recycled storage
+  Vec newest_p_hat_, newest_v_hat_;
+  std::vector<std::int64_t> newest_tick_;  ///< per agent, -1: none yet
   std::map<std::int32_t, NodeStats> nodes_;
   std::vector<Row> rows_;
   std::int64_t next_tick_ = 0;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "bpe/runtime/messages.hpp"
 #include "bpe/scenario/scenario.hpp"
@@ -76,8 +77,13 @@ class Validator {
   std::array<std::uint64_t, kRejectKinds> by_kind_{};
   std::uint64_t total_ = 0;
   std::map<std::int32_t, std::uint64_t> by_sender_;
-  /// (sender, topic) -> (incarnation, last seq).
-  std::map<std::pair<std::int32_t, int>, std::pair<std::uint32_t, std::uint64_t>> last_seq_;
+  /// Per (sender slot, topic): incarnation and last seq; slots: agents, then the processes.
+  struct Seq {
+    bool seen = false;
+    std::uint32_t incarnation = 0;
+    std::uint64_t seq = 0;
+  };
+  std::vector<Seq> last_seq_;
 };
 
 }  // namespace bpe

@@ -1,0 +1,122 @@
+// bpe::report: the CSV layout and exact numbers, the summary figures and summary.json, the
+// files written (atomically, plots by gnuplot).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "bpe/report/report.hpp"
+#include "bpe/runtime/simulator.hpp"
+#include "test_runtime_support.hpp"
+
+namespace bpe {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<Row> decay_rows(int n, double rate, double duration) {
+  std::vector<Row> rows;
+  for (int k = 0; k <= static_cast<int>(duration * rate); ++k) {
+    Row r;
+    r.tick = k;
+    r.t = k / rate;
+    r.err_p = std::exp(-r.t);  // 10% at ln 10, 1% at ln 100
+    r.err_v = 2.0;
+    r.err_p_i.assign(n, r.err_p / std::sqrt(n));
+    r.err_v_i.assign(n, 2.0 / std::sqrt(n));
+    r.track_p_i.assign(n, 0.0);
+    r.track_v_i.assign(n, 0.0);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(Report, SummaryFiguresOfAnExponentialDecay) {
+  const double rate = 1000.0;
+  const auto rows = decay_rows(2, rate, 10.0);
+  const MetricSummary m = summarize_metric(rows, "err_p", &Row::err_p);
+  EXPECT_DOUBLE_EQ(m.initial, 1.0);
+  EXPECT_NEAR(m.t_10pct, std::log(10.0), 1.0 / rate);
+  EXPECT_NEAR(m.t_1pct, std::log(100.0), 1.0 / rate);
+  // RMS of e^{-t} over [8, 10]: sqrt((e^{-16} - e^{-20}) / 4).
+  EXPECT_NEAR(m.rms_last20, std::sqrt((std::exp(-16.0) - std::exp(-20.0)) / 4.0), 1e-6);
+  const MetricSummary c = summarize_metric(rows, "err_v", &Row::err_v);
+  EXPECT_DOUBLE_EQ(c.rms_last20, 2.0);
+  EXPECT_EQ(c.t_10pct, -1.0);  // never reached
+}
+
+TEST(Report, CsvHasTheDocumentedColumnsAndRoundTripsNumbersExactly) {
+  const int n = 3;
+  auto rows = decay_rows(n, 10.0, 1.0);
+  rows[3].err_p = 0.1 + 0.2;  // not representable in few digits
+  const std::string csv = report::timeseries_csv(rows, n);
+  std::istringstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "t,err_p,err_v,track_p,track_v,err_p_1,err_v_1,track_p_1,track_v_1,err_p_2,err_v_2,"
+            "track_p_2,track_v_2,err_p_3,err_v_3,track_p_3,track_v_3");
+  std::string line;
+  std::size_t count = 0;
+  while (std::getline(in, line)) {
+    std::vector<double> values;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) values.push_back(std::strtod(cell.c_str(), nullptr));
+    ASSERT_EQ(values.size(), 5u + 4u * n);
+    EXPECT_EQ(values[0], rows[count].t);
+    EXPECT_EQ(values[1], rows[count].err_p);  // bit for bit through %.17g
+    EXPECT_EQ(values[5], rows[count].err_p_i[0]);
+    ++count;
+  }
+  EXPECT_EQ(count, rows.size());
+}
+
+TEST(Report, WritesEveryFileWithTheRunSettings) {
+  Scenario s = test::shipped_scenario("paper-closed-loop-lossy");
+  s.duration = 2.0;
+  s.seed = 42;
+  const SimResult r = simulate(s);
+  const fs::path dir = fs::path(::testing::TempDir()) / "bpe_test_report";
+  fs::remove_all(dir);
+  const report::ReportResult out = report::write_report(dir.string(), s, r.rows, r.summary);
+  EXPECT_TRUE(fs::exists(dir / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  }
+  std::ifstream f(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["settings"]["seed"], 42);
+  EXPECT_EQ(j["settings"]["time_model"], "sampled");
+  EXPECT_EQ(j["settings"]["rate_hz"], s.rate_hz);
+  EXPECT_EQ(j["metrics"]["err_p"]["initial"], r.summary.metrics[0].initial);
+  EXPECT_TRUE(j["metrics"]["track_p"].contains("t_10pct"));
+  EXPECT_TRUE(j["metrics"]["track_p"].contains("rms_last20"));
+  ASSERT_TRUE(j.contains("network"));
+  EXPECT_EQ(j["network"].size(), static_cast<std::size_t>(s.n() + 1));  // agents + world
+  // The resolved scenario is there and loads to the same run.
+  const Scenario again =
+      parse_scenario(j["resolved_scenario_yaml"].get<std::string>(), "summary.json");
+  EXPECT_EQ(again.seed, 42u);
+  EXPECT_EQ(again.n(), s.n());
+  // Plots: gnuplot (pngcairo) is a declared dependency; each PNG starts with the PNG signature.
+  if (out.warnings.empty()) {
+    for (const char* png : {"errors.png", "tracking.png", "agents.png"}) {
+      std::ifstream p(dir / png, std::ios::binary);
+      char sig[4] = {};
+      p.read(sig, 4);
+      EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
+    }
+  } else {
+    ADD_FAILURE() << out.warnings.front();
+  }
+}
+
+}  // namespace
+}  // namespace bpe
