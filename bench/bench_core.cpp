@@ -59,9 +59,7 @@ void BM_CentralizedStep(benchmark::State& state) {
     benchmark::DoNotOptimize(obs.x().data());
   }
   state.counters["agents"] = n;
-  state.counters["per_agent_us"] = benchmark::Counter(
-      static_cast<double>(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
-                                          benchmark::Counter::kInvert);
+  state.SetItemsProcessed(state.iterations() * n);  // agent-steps per second
 }
 BENCHMARK(BM_CentralizedStep)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 
@@ -114,9 +112,7 @@ void BM_DecentralizedStep(benchmark::State& state) {
     benchmark::DoNotOptimize(p_hat.data());
   }
   state.counters["agents"] = n;
-  state.counters["per_agent_us"] = benchmark::Counter(
-      static_cast<double>(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
-                                          benchmark::Counter::kInvert);
+  state.SetItemsProcessed(state.iterations() * n);  // agent-steps per second
 }
 BENCHMARK(BM_DecentralizedStep)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 

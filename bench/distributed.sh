@@ -58,7 +58,7 @@ echo "|---:|---:|---:|---:|"
 for n in ${BENCH_LOCKSTEP_AGENTS:-4 8 16 32}; do
   ticks=$((n <= 8 ? 4000 : (n <= 16 ? 2000 : 1000)))
   ring "$n" 100 "$(python3 -c "print($ticks / 100)")" "$WORK/ring$n.yaml"
-  "$BIN/bpe-launch" "$WORK/ring$n.yaml" --mode lockstep --quiet --domain "$DOMAIN" \
+  "$BIN/bpe-launch" "$WORK/ring$n.yaml" --mode lockstep --domain "$DOMAIN" \
     --partition "bench_ls_$n" --out "$WORK/ls$n" --timeout 600 >"$WORK/ls$n.out" 2>&1 || true
   line=$(grep -h "finished after" "$WORK/ls$n/logs/world.log" || true)
   if [ -z "$line" ]; then echo "| $n | failed | | |"; continue; fi

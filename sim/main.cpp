@@ -42,8 +42,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!time_model.empty()) {
-    s.time_model = time_model == "continuous" ? bpe::TimeModel::kContinuous
-                                              : bpe::TimeModel::kSampled;
+    s.time_model =
+        time_model == "continuous" ? bpe::TimeModel::kContinuous : bpe::TimeModel::kSampled;
   }
   if (rate) s.rate_hz = *rate;
   if (!noise.empty()) s.noise_on = noise == "on";

@@ -19,10 +19,12 @@
 namespace {
 
 using bpe::dds::RunMode;
-constexpr std::chrono::milliseconds kPoll{1};
+constexpr std::chrono::milliseconds kPoll{5};
 constexpr double kHeartbeatPeriod = 0.5;  // s
 /// Real time: the fraction of the tick after which the world integrates the tick's interval.
 constexpr double kEndOfTick = 0.9;
+/// Lockstep: one ClockMsg every this many ticks.
+constexpr std::int64_t kLockstepClockEvery = 50;
 
 struct Peers {
   std::map<std::int32_t, std::int32_t> state;  ///< last StatusMsg state per sender
@@ -112,10 +114,14 @@ int run(const bpe::dds::ProcessOptions& o) {
       if (id >= 0 && id < n && !peers.done(id)) declare_dead(id, "liveliness lost");
     }
   };
+  // Lockstep needs the clock only to start, to show progress and to finish (the sensing of a
+  // tick is what an agent waits for), so it goes out every kLockstepClockEvery ticks there.
   auto publish = [&](const bpe::WorldOutput& w) {
     bus.publish(w.truth);
     for (const bpe::SensingMsg& m : w.sensing) bus.publish(m);
-    bus.publish(w.clock);
+    if (o.mode == RunMode::kRealtime || w.clock.tick % kLockstepClockEvery == 0) {
+      bus.publish(w.clock);
+    }
   };
 
   std::uint64_t overruns = 0;

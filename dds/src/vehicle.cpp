@@ -19,7 +19,7 @@
 namespace bpe::dds {
 namespace {
 
-constexpr std::chrono::milliseconds kPoll{1};
+constexpr std::chrono::milliseconds kPoll{5};
 constexpr double kHeartbeatPeriod = 0.5;  // s
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
 constexpr double kDegradedGrace = 0.2;    // s

@@ -31,8 +31,9 @@ void write_atomically(const fs::path& path, const std::string& text) {
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " +
-                                   ec.message());
+  if (ec)
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " +
+                             ec.message());
 }
 
 const char* time_model_name(TimeModel m) {
@@ -81,8 +82,8 @@ std::string plot_script(const fs::path& dir, const Scenario& s, bool controlled)
   if (controlled) {
     g << "set output " << gp_string((dir / "tracking.png").string()) << "\n"
       << "set title " << gp_string(s.name + ": tracking errors") << " noenhanced\n"
-      << "plot " << csv << " using 1:(pos($4)) with lines lw 2 title '|p - p^*|', \\\n     "
-      << csv << " using 1:(pos($5)) with lines lw 2 title '|v - v^*|'\n";
+      << "plot " << csv << " using 1:(pos($4)) with lines lw 2 title '|p - p^*|', \\\n     " << csv
+      << " using 1:(pos($5)) with lines lw 2 title '|v - v^*|'\n";
   }
   const int n = s.n();
   const int cols = n <= 4 ? 2 : 3;
@@ -139,20 +140,20 @@ std::string summary_json(const Scenario& s, const RunSummary& summary, const Run
   j["producer"] = opt.producer;
   j["scenario"] = s.name;
   j["source"] = s.source_path;
-  j["settings"] = {{"seed", s.seed},
-                   {"time_model", time_model_name(s.time_model)},
-                   {"rate_hz", s.rate_hz},
-                   {"noise", s.noise_on},
-                   {"noise_sigma", s.noise_sigma},
-                   {"duration", s.duration},
-                   {"observer", s.observer == ObserverKind::kCentralized ? "centralized"
-                                                                         : "decentralized"},
-                   {"motion", s.motion == MotionKind::kControlled ? "controlled" : "prescribed"}};
+  j["settings"] = {
+      {"seed", s.seed},
+      {"time_model", time_model_name(s.time_model)},
+      {"rate_hz", s.rate_hz},
+      {"noise", s.noise_on},
+      {"noise_sigma", s.noise_sigma},
+      {"duration", s.duration},
+      {"observer", s.observer == ObserverKind::kCentralized ? "centralized" : "decentralized"},
+      {"motion", s.motion == MotionKind::kControlled ? "controlled" : "prescribed"}};
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const MetricSummary& m : summary.metrics) {
-    metrics[m.name] = {{"initial", number(m.initial)},       {"final", number(m.final)},
-                       {"max", number(m.max)},               {"t_10pct", number(m.t_10pct)},
-                       {"t_1pct", number(m.t_1pct)},         {"rms_last20", number(m.rms_last20)}};
+    metrics[m.name] = {{"initial", number(m.initial)}, {"final", number(m.final)},
+                       {"max", number(m.max)},         {"t_10pct", number(m.t_10pct)},
+                       {"t_1pct", number(m.t_1pct)},   {"rms_last20", number(m.rms_last20)}};
   }
   j["metrics"] = metrics;
   if (s.time_model == TimeModel::kContinuous) {
@@ -215,8 +216,8 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
   const bool controlled = s.motion == MotionKind::kControlled;
   write_atomically(dir / "plots.gp", plot_script(dir, s, controlled));
   r.files.push_back((dir / "plots.gp").string());
-  const std::string cmd = opt.gnuplot + " " + quote(dir / "plots.gp") + " > " +
-                          quote(dir / "gnuplot.log") + " 2>&1";
+  const std::string cmd =
+      opt.gnuplot + " " + quote(dir / "plots.gp") + " > " + quote(dir / "gnuplot.log") + " 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     r.warnings.push_back("gnuplot failed (exit " + std::to_string(rc) + "), see " +

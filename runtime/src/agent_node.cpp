@@ -121,7 +121,10 @@ class AgentImpl final : public AgentNode::Impl {
     log_reject(r, m.header.sender, "sensing");
     if (r.verdict != Verdict::kAccept) return;
     if (m.tick <= last_tick_) return;  // too late to be used
-    world_link_.received();
+    // Link statistics count samples: each bearing and the fix.
+    for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
+      world_link_.received();
+    }
     sensing_.insert_or_assign(m.tick, m);
   }
 
@@ -192,6 +195,7 @@ class AgentImpl final : public AgentNode::Impl {
           }
         }
       }
+      if (m.has_fix) world_link_.delivered(static_cast<double>(m.tick - m.fix_tick) * h_);
       if (m.has_fix && m.fix_tick > fix_tick_) {
         fix_ = to_vec<D>(m.fix_p, d_);
         fix_tick_ = m.fix_tick;

@@ -70,7 +70,9 @@ class CentralEstimator::Impl {
     const CheckResult r = val_.check(m);
     log_reject(r, m.header.sender, "sensing");
     if (r.verdict != Verdict::kAccept || m.tick <= last_tick_) return;
-    world_link_.received();
+    for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
+      world_link_.received();
+    }
     sensing_[m.agent].insert_or_assign(m.tick, m);
   }
 
@@ -123,6 +125,7 @@ class CentralEstimator::Impl {
             gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
           }
         }
+        if (msg.has_fix) world_link_.delivered(static_cast<double>(msg.tick - msg.fix_tick) * h_);
         if (msg.has_fix && msg.fix_tick > fix_tick) {
           fix_ok = true;
           fix_tick = msg.fix_tick;

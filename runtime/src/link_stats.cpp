@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <utility>
 
 namespace bpe::detail {
 
@@ -37,6 +39,13 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
   return s;
 }
 
+bool Inbox::queued(std::int64_t stamp) const {
+  for (const Entry& e : queue_) {
+    if (e.msg.tick == stamp) return true;
+  }
+  return false;
+}
+
 void Inbox::receive(const EstimateMsg& m) {
   counter_.received();
   const LinkDecision dec = decide_(m.tick);
@@ -44,13 +53,16 @@ void Inbox::receive(const EstimateMsg& m) {
     counter_.dropped();
     return;
   }
-  if (m.tick <= checked_ || queue_.count(m.tick) > 0) return;  // already handled (duplicate)
-  queue_.emplace(m.tick, Entry{m, dec});
+  if (m.tick <= checked_ || queued(m.tick)) return;  // already handled (duplicate)
+  // Keep ascending stamps; samples of one sender normally arrive in order (append).
+  auto it = queue_.end();
+  while (it != queue_.begin() && std::prev(it)->msg.tick > m.tick) --it;
+  queue_.insert(it, Entry{m, dec});
 }
 
 bool Inbox::ready(std::int64_t k) const {
   for (std::int64_t s = checked_ + 1; s < k; ++s) {
-    if (queue_.count(s) > 0) continue;
+    if (queued(s)) continue;
     const LinkDecision dec = decide_(s);
     if (!dec.dropped && dec.delivery_tick <= k) return false;
   }
@@ -60,25 +72,28 @@ bool Inbox::ready(std::int64_t k) const {
 void Inbox::accept(EstimateMsg&& m, double latency) {
   counter_.delivered(latency);
   if (!has_ || m.tick > newest_.tick) {  // an older sample overtaken by a newer one is stale
-    newest_ = std::move(m);
+    std::swap(newest_, m);                // keeps the storage of both for reuse
     has_ = true;
   }
 }
 
 bool Inbox::take_due(std::int64_t k) {
   const std::int64_t before = has_ ? newest_.tick : -1;
-  for (auto it = queue_.begin(); it != queue_.end();) {
-    if (it->second.dec.delivery_tick <= k) {
-      const double latency = static_cast<double>(it->second.dec.delivery_tick - it->first) * h_;
-      accept(std::move(it->second.msg), latency);
-      it = queue_.erase(it);
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < queue_.size(); ++q) {
+    Entry& e = queue_[q];
+    if (e.dec.delivery_tick <= k) {
+      const double latency = static_cast<double>(e.dec.delivery_tick - e.msg.tick) * h_;
+      accept(std::move(e.msg), latency);
     } else {
-      ++it;
+      if (kept != q) std::swap(queue_[kept], e);
+      ++kept;
     }
   }
+  queue_.resize(kept);
   while (checked_ + 1 < k) {
     const std::int64_t s = checked_ + 1;
-    if (queue_.count(s) > 0) break;
+    if (queued(s)) break;
     const LinkDecision dec = decide_(s);
     if (!dec.dropped && dec.delivery_tick > k) break;
     checked_ = s;
@@ -88,15 +103,19 @@ bool Inbox::take_due(std::int64_t k) {
 
 bool Inbox::take_arrived(double now) {
   const std::int64_t before = has_ ? newest_.tick : -1;
-  for (auto it = queue_.begin(); it != queue_.end();) {
-    if (it->second.dec.arrival_time <= now) {
-      accept(std::move(it->second.msg), now - static_cast<double>(it->first) * h_);
-      checked_ = std::max(checked_, it->first);
-      it = queue_.erase(it);
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < queue_.size(); ++q) {
+    Entry& e = queue_[q];
+    if (e.dec.arrival_time <= now) {
+      const std::int64_t stamp = e.msg.tick;
+      accept(std::move(e.msg), now - static_cast<double>(stamp) * h_);
+      checked_ = std::max(checked_, stamp);
     } else {
-      ++it;
+      if (kept != q) std::swap(queue_[kept], e);
+      ++kept;
     }
   }
+  queue_.resize(kept);
   return has_ && newest_.tick != before;
 }
 

@@ -4,8 +4,8 @@
 
 #include <cstdint>
 #include <functional>
-#include <utility>
 #include <map>
+#include <utility>
 #include <vector>
 
 #include "bpe/runtime/messages.hpp"
@@ -74,7 +74,8 @@ class Inbox {
     EstimateMsg msg;
     LinkDecision dec;
   };
-  std::map<std::int64_t, Entry> queue_;
+  std::vector<Entry> queue_;  ///< ascending stamp (samples of one sender arrive in order)
+  bool queued(std::int64_t stamp) const;
   std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
   bool has_ = false;
   EstimateMsg newest_;

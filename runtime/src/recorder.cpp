@@ -65,8 +65,8 @@ void Recorder::on_truth(const TruthMsg& m) {
 
 void Recorder::on_estimate(const EstimateMsg& m) {
   // Decentralized: each agent's own estimate; centralized: the estimator's.
-  const bool from_right = centralized_ ? m.header.sender == kEstimatorId
-                                       : (m.header.sender == m.agent);
+  const bool from_right =
+      centralized_ ? m.header.sender == kEstimatorId : (m.header.sender == m.agent);
   const auto d = static_cast<std::size_t>(d_);
   if (!from_right || m.agent < 0 || m.agent >= n_ || m.p_hat.size() != d || m.v_hat.size() != d) {
     return;

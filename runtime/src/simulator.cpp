@@ -17,8 +17,10 @@ namespace {
 std::int64_t num_intervals(const Scenario& s) {
   const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
   if (K < 1) {
-    throw std::invalid_argument("duration " + std::to_string(s.duration) + " s is shorter than one "
-                                "sample interval at " + std::to_string(s.rate_hz) + " Hz");
+    throw std::invalid_argument("duration " + std::to_string(s.duration) +
+                                " s is shorter than one "
+                                "sample interval at " +
+                                std::to_string(s.rate_hz) + " Hz");
   }
   return K;
 }
@@ -192,7 +194,8 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
   auto evaluate = [&](double t, const Vec& yy) {
     world.truth_at(t, yy.segment(0, world.state_size()), p, v);
     for (int i = 0; i < n; ++i) sensing[i] = world.sense_at(i, t, p, noise_tick);
-    if (centralized) central = estimator->snapshot(t, yy.segment(offset[n + 1], estimator->state_size()));
+    if (centralized)
+      central = estimator->snapshot(t, yy.segment(offset[n + 1], estimator->state_size()));
     for (int i = 0; i < n; ++i) {
       snaps[i] = agents[i].snapshot(t, yy.segment(offset[i + 1], agents[i].state_size()),
                                     centralized ? &central[i] : nullptr);

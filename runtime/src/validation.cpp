@@ -25,14 +25,22 @@ double norm(const std::vector<double>& v) {
 
 const char* to_string(RejectKind kind) {
   switch (kind) {
-    case RejectKind::kUnknownSender: return "unknown sender";
-    case RejectKind::kWrongRole: return "sender may not publish this topic";
-    case RejectKind::kNonFinite: return "non-finite number";
-    case RejectKind::kWrongLength: return "vector of wrong length";
-    case RejectKind::kNotUnitBearing: return "bearing not a unit vector";
-    case RejectKind::kNotNeighbor: return "not a neighbour / edge not owned by the sender";
-    case RejectKind::kBadIndex: return "agent or edge index out of range";
-    case RejectKind::kStaleSequence: return "sequence number not increasing";
+    case RejectKind::kUnknownSender:
+      return "unknown sender";
+    case RejectKind::kWrongRole:
+      return "sender may not publish this topic";
+    case RejectKind::kNonFinite:
+      return "non-finite number";
+    case RejectKind::kWrongLength:
+      return "vector of wrong length";
+    case RejectKind::kNotUnitBearing:
+      return "bearing not a unit vector";
+    case RejectKind::kNotNeighbor:
+      return "not a neighbour / edge not owned by the sender";
+    case RejectKind::kBadIndex:
+      return "agent or edge index out of range";
+    case RejectKind::kStaleSequence:
+      return "sequence number not increasing";
   }
   return "?";
 }

@@ -31,6 +31,7 @@ WorldNode::WorldNode(const Scenario& scenario, std::uint32_t incarnation)
       live_(scenario.n(), true),
       pending_bearings_(scenario.n()) {
   BPE_DEMAND(static_cast<int>(scenario.agents.size()) == n_);
+  for (int i = 0; i < n_; ++i) neighbors_.push_back(scenario.graph.neighbors(i));
   for (int i = 0; i < n_; ++i) {
     p_.segment(d_ * i, d_) = scenario.agents[i].p0;
     v_.segment(d_ * i, d_) = scenario.agents[i].v0;
@@ -42,19 +43,37 @@ BearingSample WorldNode::measure(int i, int j, std::int64_t k) const {
   b.neighbor = j;
   b.tick = k;
   b.t = static_cast<double>(k) * h_;
-  const Vec pij = p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_);  // g_ij = p_ij / |p_ij|, eq:eij
-  const double r = pij.norm();
+  // g_ij = p_ij / |p_ij| (eq:eij); at most 3 entries on the stack for d <= 3.
+  using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+  SmallVec g;
+  if (d_ <= 3) {
+    g = p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_);
+  }
+  const Vec pij_large = d_ > 3 ? Vec(p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_)) : Vec();
+  const double r = d_ <= 3 ? g.norm() : pij_large.norm();
   if (!(r > 0.0)) return b;  // undefined bearing: no sample (g left empty)
-  const Vec g = pij / r;
   const double sigma = scenario_->noise_on ? scenario_->noise_sigma : 0.0;
-  b.g = to_std(noisy_bearing(g, sigma, scenario_->seed, static_cast<std::uint64_t>(k),
-                             static_cast<std::uint64_t>(i * n_ + j)));
+  const auto key = static_cast<std::uint64_t>(i * n_ + j);
+  if (d_ <= 3) {
+    g /= r;
+    if (sigma == 0.0) {
+      b.g.assign(g.data(), g.data() + d_);
+    } else {
+      b.g = to_std(noisy_bearing(g, sigma, scenario_->seed, static_cast<std::uint64_t>(k), key));
+    }
+    return b;
+  }
+  const Vec g_large = pij_large / r;
+  b.g = to_std(noisy_bearing(g_large, sigma, scenario_->seed, static_cast<std::uint64_t>(k), key));
   return b;
 }
 
 WorldOutput WorldNode::begin_tick(std::int64_t k) {
-  BPE_DEMAND(k == tick_ + 1);
+  BPE_DEMAND(k > tick_);
   tick_ = k;
+  if (scenario_->motion == MotionKind::kControlled) {
+    while (state_tick_ < k) integrate_interval();  // real time: ticks skipped
+  }
   const double t = static_cast<double>(k) * h_;
   if (scenario_->motion == MotionKind::kPrescribed) {
     for (int i = 0; i < n_; ++i) {
@@ -74,9 +93,8 @@ WorldOutput WorldNode::begin_tick(std::int64_t k) {
   out.truth.v_star = to_std(v_star);
 
   // Sample every sensor at t_k; the emulator decides when (and whether) each sample arrives.
-  const Graph& g = scenario_->graph;
   for (int i = 0; i < n_; ++i) {
-    for (int j : g.neighbors(i)) {
+    for (int j : neighbors_[i]) {
       const LinkDecision dec = emulator_.sensing(i, j, k);
       if (dec.dropped) continue;
       BearingSample b = measure(i, j, k);
@@ -87,7 +105,8 @@ WorldOutput WorldNode::begin_tick(std::int64_t k) {
   {
     const int l = scenario_->leader;
     const LinkDecision dec = emulator_.sensing(l, l, k);
-    if (!dec.dropped) pending_fix_.push_back({dec.delivery_tick, k, to_std(p_.segment(d_ * l, d_))});
+    if (!dec.dropped)
+      pending_fix_.push_back({dec.delivery_tick, k, to_std(p_.segment(d_ * l, d_))});
   }
 
   out.sensing.resize(n_);
@@ -143,11 +162,16 @@ void WorldNode::end_tick(std::int64_t k) {
 void WorldNode::end_tick_realtime(std::int64_t k) {
   BPE_DEMAND(k == tick_);
   if (scenario_->motion != MotionKind::kControlled) return;  // prescribed: played at begin_tick
-  // eq:double integrator, exact over [t_k, t_k+1) with u held (zero-order hold).
+  if (state_tick_ == k) integrate_interval();
+}
+
+void WorldNode::integrate_interval() {
+  // eq:double integrator, exact over [t_s, t_s+1) with u held (zero-order hold).
   for (int i = 0; i < n_; ++i) {
     p_.segment(d_ * i, d_) += h_ * v_.segment(d_ * i, d_) + 0.5 * h_ * h_ * u_[i];
     v_.segment(d_ * i, d_) += h_ * u_[i];
   }
+  ++state_tick_;
 }
 
 ClockMsg WorldNode::finish(std::int64_t k) {
@@ -229,7 +253,7 @@ SensingMsg WorldNode::sense_at(int agent, double t, const Vec& p, std::int64_t n
   m.tick = noise_tick;
   m.t = t;
   const double sigma = scenario_->noise_on ? scenario_->noise_sigma : 0.0;
-  for (int j : scenario_->graph.neighbors(agent)) {
+  for (int j : neighbors_[agent]) {
     const Vec pij = p.segment(d_ * j, d_) - p.segment(d_ * agent, d_);
     const double r = pij.norm();
     if (!(r > 0.0)) {

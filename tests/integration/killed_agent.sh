@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # An agent killed with SIGKILL in the middle of a run is reported by the launcher (exit status)
-# and by the monitor (liveliness lost); the other processes keep running and exit 0.
+# and by the monitor (liveliness lost); the other processes keep running and exit 0. First in
+# real time, then in lockstep (the world declares the agent dead and stops waiting for it, its
+# neighbours predict it).
 DOMAIN=${1:-36}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
@@ -32,4 +34,26 @@ j = json.load(open(sys.argv[1]))
 print("lost:", j["lost"])
 sys.exit(0 if 3 in j["lost"] else 1)
 PY
+
+# ---- Lockstep: a long run (many ticks), agent 3 killed once it is under way.
+start_bg launch2 "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 200 \
+  --domain "$DOMAIN" --partition "${PARTITION}_ls" --out "$WORK/out2" --timeout 90
+pid=""
+for _ in $(seq 1 200); do
+  pid=$(sed -n 's/^  started agent-3: pid \([0-9]*\)$/\1/p' "$WORK/launch2.out")
+  [ -n "$pid" ] && grep -q "starting" "$WORK/out2/logs/world.log" 2>/dev/null && break
+  sleep 0.1
+done
+[ -n "$pid" ] || { cat "$WORK/launch2.out"; fail "lockstep: agent 3 did not start"; }
+sleep 1
+kill -KILL "$pid" || fail "lockstep: cannot kill agent 3 (pid $pid)"
+wait_bg launch2 110
+grep -q "agent 3 declared dead" "$WORK/out2/logs/world.log" || fail "lockstep: world did not declare agent 3 dead"
+grep -q "finished after" "$WORK/out2/logs/world.log" || fail "lockstep: the world did not finish"
+grep -q "agent-3 (pid $pid) FAILED: killed by signal 9" "$WORK/launch2.out" ||
+  fail "lockstep: launcher did not report agent 3 killed"
+for p in world monitor leader agent-2 agent-4; do
+  grep -q "  $p: exit code 0" "$WORK/launch2.out" || fail "lockstep: $p did not exit 0"
+done
+grep -h "declared dead\|finished after" "$WORK/out2/logs/world.log"
 echo OK

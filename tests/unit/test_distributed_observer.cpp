@@ -178,6 +178,55 @@ TEST(DistributedObserverInnovation, EqualsRowsOfMatrixForm) {
   }
 }
 
+// The network's error dynamics in the sampled tick protocol, edge estimates exact: each agent
+// steps with its neighbours' estimates one sample old, predicted to t_k with the double-integrator
+// model (p^_j + h v^_j; inputs exact). This is one linear map of the stacked error (delta_p,
+// delta_v). On Section VI with the Fig. 3 gains it is stable up to h = 0.5 s (it loses stability
+// near 0.6 s, docs/math.md), and at 50 Hz and faster its decay rate is that of the continuous
+// eq:delta_unforce, max Re eig(A - Lambda (Lbar_B + C1) [I 0]), within 5 %.
+TEST(DistributedObserverNetwork, SampledErrorDynamicsWithDelayedNeighboursStable) {
+  constexpr int D = s6::kD, n = s6::kN, N = 2 * D * n;
+  const Graph g = s6::graph();
+  const std::vector<bool> pe = s6::pe_edges();
+  const Vec gbar = edge_bearings(g, s6::motion(0.0).p, D);  // non-PE bearings are constant
+  const Mat Lbar = pseudo_bearing_laplacian(g, gbar, D, pe) + leader_selector(n, D, 0);
+  Mat A = Mat::Zero(N, N);
+  A.topLeftCorner(D * n, D * n) = -kKappaO1 * Lbar;
+  A.topRightCorner(D * n, D * n).setIdentity();
+  A.bottomLeftCorner(D * n, D * n) = -kKappaO2 * Lbar;
+  const double continuous_rate = -A.eigenvalues().real().maxCoeff();
+  ASSERT_GT(continuous_rate, 0.0);
+  for (double h : {1e-3, 0.01, 0.02, 0.05, 0.1, 0.5}) {
+    SCOPED_TRACE(h);
+    Mat T(N, N);
+    for (int c = 0; c < N; ++c) {
+      const Vec z = Vec::Unit(N, c);  // per agent a: (delta_p_a, delta_v_a)
+      for (int a = 0; a < n; ++a) {
+        DistributedObserver<D> obs(D, kKappaO1, kKappaO2, z.segment<D>(2 * D * a),
+                                   z.segment<D>(2 * D * a + D));
+        DistributedObserver<D>::Innovation inn(D);
+        for (int k : g.incident_edges(a)) {
+          const Edge& e = g.edge(k);
+          const int j = e.i == a ? e.j : e.i;
+          const MatD<D> sigma =
+              pe[k] ? MatD<D>(MatD<D>::Identity()) : MatD<D>(projection(gbar.segment<D>(D * k)));
+          inn.add_edge(sigma, VecD<D>::Zero(),
+                       z.segment<D>(2 * D * j) + h * z.segment<D>(2 * D * j + D));
+        }
+        if (a == 0) inn.add_leader_fix(VecD<D>::Zero());
+        obs.step(h, inn, VecD<D>::Zero());
+        T.col(c).segment<D>(2 * D * a) = obs.p_hat();
+        T.col(c).segment<D>(2 * D * a + D) = obs.v_hat();
+      }
+    }
+    const double rho = T.eigenvalues().cwiseAbs().maxCoeff();
+    EXPECT_LT(rho, 1.0);
+    if (h <= 0.02) {
+      EXPECT_NEAR(-std::log(rho) / h, continuous_rate, 0.05 * continuous_rate);
+    }
+  }
+}
+
 // The decentralized cascade of TH-dec in the sampled tick protocol (docs/architecture.md): edge
 // observers on the PE edges (1,2), (1,4) run by their tail, neighbour estimates one sample old
 // predicted to the current time with the double-integrator model, Fig. 3 gains.

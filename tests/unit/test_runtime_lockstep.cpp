@@ -129,6 +129,39 @@ TEST_F(LockstepTest, ArrivalTimesDoNotChangeTheResult) {
   }
 }
 
+TEST_F(LockstepTest, RealTimeStepUsesOnlySamplesArrivedByNow) {
+  // Real time: never waits; a sample is used once stamp time + emulated delay <= now.
+  const NetworkEmulator emu(s_.network, 1.0 / s_.rate_hz, s_.seed);
+  const double h = 1.0 / s_.rate_hz;
+  WorldNode world(s_);
+  AgentNode agent(s_, kSelf);
+  std::uint64_t expected_delivered = 0;
+  for (std::int64_t k = 0; k < kTicks; ++k) {
+    const WorldOutput w = world.begin_tick(k);
+    agent.on_sensing(w.sensing[kSelf]);
+    const double now = static_cast<double>(k) * h + 0.5 * h;  // mid-tick wall clock
+    agent.step_realtime(k, now);
+    for (int j : {0, 2}) {
+      agent.on_estimate(neighbor_estimate(s_, j, k));  // sent at once, arrives late (emulated)
+      for (std::int64_t st = 0; st <= k; ++st) {
+        const LinkDecision dec = emu.neighbor(j, kSelf, st);
+        // Arrived during (now_{k-1}, now_k]: counted as delivered at step k (received before).
+        if (!dec.dropped && dec.arrival_time <= now && dec.arrival_time > now - h && st < k) {
+          ++expected_delivered;
+        }
+      }
+    }
+    world.end_tick_realtime(k);
+  }
+  const StatusMsg st = agent.status(kStateDone);
+  EXPECT_EQ(st.delivered, expected_delivered);
+  for (const LinkStats& l : st.links) {
+    if (l.sender == kWorldId) continue;
+    EXPECT_GE(l.latency_p50, 0.05);  // never used before its emulated arrival
+    EXPECT_LE(l.latency_p99, 0.07 + h);
+  }
+}
+
 TEST_F(LockstepTest, LongLossyRunDeliversTheConfiguredFraction) {
   s_.duration = 60.0;
   s_.noise_on = true;

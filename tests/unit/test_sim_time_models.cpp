@@ -46,8 +46,7 @@ TEST_P(SampledVsContinuous, SampledErrorWithinTargetOfContinuous) {
     const double continuous = rms_err_p(s, TimeModel::kContinuous, target.rate_hz);
     const double ratio = sampled / continuous;
     std::printf("%s at %g Hz: rms err_p sampled %.5g, continuous %.5g, ratio %.3f (target <= %g)\n",
-                GetParam().c_str(), target.rate_hz, sampled, continuous, ratio,
-                target.max_ratio);
+                GetParam().c_str(), target.rate_hz, sampled, continuous, ratio, target.max_ratio);
     EXPECT_GT(continuous, 0.0);
     const bool known_miss = GetParam() == "paper-closed-loop" && target.rate_hz == 20.0;
     EXPECT_LE(ratio, known_miss ? kClosedLoop20HzEnvelope : target.max_ratio)

@@ -22,9 +22,9 @@
 namespace bpe::report {
 
 struct ReportOptions {
-  bool plots = true;                ///< run gnuplot (skipped with a warning if it fails)
-  std::string gnuplot = "gnuplot";  ///< program to run
-  std::string producer = "bpe-sim"; ///< recorded in summary.json
+  bool plots = true;                 ///< run gnuplot (skipped with a warning if it fails)
+  std::string gnuplot = "gnuplot";   ///< program to run
+  std::string producer = "bpe-sim";  ///< recorded in summary.json
 };
 
 /// Extra facts of the run recorded in summary.json.

@@ -50,8 +50,8 @@ class CentralEstimator {
   std::vector<EstimateMsg> snapshot(double t, const Eigen::Ref<const Vec>& y_c) const;
   /// dy_c/dt: instantaneous bearings of every agent (sensing[i] from world sense_at) and the
   /// inputs u (dn) of every agent.
-  void derivative(double t, const Eigen::Ref<const Vec>& y_c, const std::vector<SensingMsg>& sensing,
-                  const Vec& u, Eigen::Ref<Vec> dy_c) const;
+  void derivative(double t, const Eigen::Ref<const Vec>& y_c,
+                  const std::vector<SensingMsg>& sensing, const Vec& u, Eigen::Ref<Vec> dy_c) const;
 
   class Impl;
 

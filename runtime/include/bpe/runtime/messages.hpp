@@ -10,7 +10,7 @@
 namespace bpe {
 
 struct Header {
-  std::int32_t sender = -1;       ///< agent id, or kWorldId / kMonitorId / kLauncherId
+  std::int32_t sender = -1;  ///< agent id, or kWorldId / kMonitorId / kLauncherId
   std::uint32_t incarnation = 0;
   std::uint64_t seq = 0;
 };
@@ -54,9 +54,9 @@ struct SensingMsg {
   std::int64_t tick = 0;
   double t = 0.0;
   std::vector<BearingSample> bearings;
-  bool has_fix = false;        ///< leader only: a position fix arrives at this tick
-  std::int64_t fix_tick = 0;   ///< measurement tick of the fix
-  std::vector<double> fix_p;   ///< d entries
+  bool has_fix = false;       ///< leader only: a position fix arrives at this tick
+  std::int64_t fix_tick = 0;  ///< measurement tick of the fix
+  std::vector<double> fix_p;  ///< d entries
 };
 
 /// Relative estimate of an edge owned by the sender (its tail i runs the edge observer).
@@ -118,20 +118,20 @@ struct LinkStats {
   double latency_p90 = 0.0;
   double latency_p99 = 0.0;
   double latency_mean = 0.0;
-  double aoi_mean = 0.0;        ///< mean age of information, seconds
+  double aoi_mean = 0.0;  ///< mean age of information, seconds
 };
 
 /// Heartbeat and counters of every process.
 struct StatusMsg {
   Header header;
-  std::int32_t role = 0;    ///< kRoleWorld, kRoleAgent, kRoleLeader, kRoleMonitor, kRoleEstimator
-  std::int32_t state = 0;   ///< kStateStarting, kStateRunning, kStateDone, kStateFailed
-  std::int64_t tick = 0;    ///< last tick completed
-  std::uint64_t rejected = 0;  ///< samples rejected by validation (all kinds, all senders)
-  std::uint64_t overruns = 0;  ///< real-time ticks overrun
-  std::uint64_t received = 0;  ///< neighbour samples received (before emulated loss)
-  std::uint64_t delivered = 0; ///< neighbour samples delivered (after emulated loss)
-  std::uint64_t dropped = 0;   ///< neighbour samples dropped by the emulated loss
+  std::int32_t role = 0;   ///< kRoleWorld, kRoleAgent, kRoleLeader, kRoleMonitor, kRoleEstimator
+  std::int32_t state = 0;  ///< kStateStarting, kStateRunning, kStateDone, kStateFailed
+  std::int64_t tick = 0;   ///< last tick completed
+  std::uint64_t rejected = 0;   ///< samples rejected by validation (all kinds, all senders)
+  std::uint64_t overruns = 0;   ///< real-time ticks overrun
+  std::uint64_t received = 0;   ///< neighbour samples received (before emulated loss)
+  std::uint64_t delivered = 0;  ///< neighbour samples delivered (after emulated loss)
+  std::uint64_t dropped = 0;    ///< neighbour samples dropped by the emulated loss
   /// Rejections per kind, indexed by bpe::RejectKind (validation.hpp); kRejectKinds entries.
   std::vector<std::uint64_t> rejected_by_kind;
   std::vector<LinkStats> links;  ///< incoming links, ascending sender

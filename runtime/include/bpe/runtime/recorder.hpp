@@ -26,13 +26,13 @@ struct Row {
 
 /// Summary figures of one metric's time series.
 struct MetricSummary {
-  std::string name;          ///< err_p, err_v, track_p, track_v
-  double initial = 0.0;      ///< value of the first row
-  double final = 0.0;        ///< value of the last row
+  std::string name;      ///< err_p, err_v, track_p, track_v
+  double initial = 0.0;  ///< value of the first row
+  double final = 0.0;    ///< value of the last row
   double max = 0.0;
-  double t_10pct = -1.0;     ///< first time after which it stays below 10% of initial (-1: never)
-  double t_1pct = -1.0;      ///< same for 1%
-  double rms_last20 = 0.0;   ///< RMS over the last 20% of the run (by time)
+  double t_10pct = -1.0;    ///< first time after which it stays below 10% of initial (-1: never)
+  double t_1pct = -1.0;     ///< same for 1%
+  double rms_last20 = 0.0;  ///< RMS over the last 20% of the run (by time)
 };
 
 /// Network statistics of one process, as its last StatusMsg reported them.
@@ -43,9 +43,9 @@ struct NodeStats {
 };
 
 struct RunSummary {
-  std::vector<MetricSummary> metrics;   ///< err_p, err_v, track_p, track_v in this order
-  std::vector<NodeStats> nodes;         ///< ascending sender; empty if no status was recorded
-  std::uint64_t incomplete_rows = 0;    ///< rows completed at finish() with stale estimates
+  std::vector<MetricSummary> metrics;  ///< err_p, err_v, track_p, track_v in this order
+  std::vector<NodeStats> nodes;        ///< ascending sender; empty if no status was recorded
+  std::uint64_t incomplete_rows = 0;   ///< rows completed at finish() with stale estimates
   std::vector<std::string> warnings;
 };
 

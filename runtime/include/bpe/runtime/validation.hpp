@@ -17,13 +17,14 @@ namespace bpe {
 
 enum class RejectKind : int {
   kUnknownSender = 0,  ///< header.sender is no agent and no known process
-  kWrongRole,          ///< known sender, but it may not publish this topic (e.g. sensing not from the world)
-  kNonFinite,          ///< a NaN or infinity anywhere
-  kWrongLength,        ///< a vector without d (or dn) entries
-  kNotUnitBearing,     ///< | |g| - 1 | > kUnitTolerance
-  kNotNeighbor,        ///< bearing to a non-neighbour, or an edge estimate not owned by the sender
-  kBadIndex,           ///< agent or edge index out of range, or agent != sender
-  kStaleSequence,      ///< seq not increasing within the sender's incarnation (duplicate, replay)
+  kWrongRole,       ///< known sender, but it may not publish this topic (e.g. sensing not from the
+                    ///< world)
+  kNonFinite,       ///< a NaN or infinity anywhere
+  kWrongLength,     ///< a vector without d (or dn) entries
+  kNotUnitBearing,  ///< | |g| - 1 | > kUnitTolerance
+  kNotNeighbor,     ///< bearing to a non-neighbour, or an edge estimate not owned by the sender
+  kBadIndex,        ///< agent or edge index out of range, or agent != sender
+  kStaleSequence,   ///< seq not increasing within the sender's incarnation (duplicate, replay)
 };
 inline constexpr int kRejectKinds = 8;
 const char* to_string(RejectKind kind);

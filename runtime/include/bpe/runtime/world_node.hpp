@@ -24,9 +24,9 @@ namespace bpe {
 
 /// What the world publishes at the start of tick k.
 struct WorldOutput {
-  TruthMsg truth;                  ///< TruthMsg(k): p, v, p*, v* at t_k
-  std::vector<SensingMsg> sensing; ///< SensingMsg(i, k), i = 0..n-1
-  ClockMsg clock;                  ///< ClockMsg(k), state kClockRunning
+  TruthMsg truth;                   ///< TruthMsg(k): p, v, p*, v* at t_k
+  std::vector<SensingMsg> sensing;  ///< SensingMsg(i, k), i = 0..n-1
+  ClockMsg clock;                   ///< ClockMsg(k), state kClockRunning
 };
 
 class WorldNode {
@@ -34,7 +34,8 @@ class WorldNode {
   /// Keeps a pointer to `scenario`, which must outlive it.
   explicit WorldNode(const Scenario& scenario, std::uint32_t incarnation = 0);
 
-  /// Starts tick k (k = 0, 1, ... in order): the truth at t_k, the sensing due at tick k.
+  /// Starts tick k (increasing; lockstep: 0, 1, 2, ...): the truth at t_k, the sensing due at
+  /// tick k. Real time may skip ticks: the skipped intervals are integrated with the inputs held.
   WorldOutput begin_tick(std::int64_t k);
   /// A command from an agent (validated; invalid ones are counted and dropped).
   void on_command(const CommandMsg& m);
@@ -76,6 +77,7 @@ class WorldNode {
 
  private:
   BearingSample measure(int i, int j, std::int64_t k) const;
+  void integrate_interval();  ///< [t_s, t_s+1) with u_ held, s = state_tick_
 
   const Scenario* scenario_;
   std::uint32_t incarnation_;
@@ -84,10 +86,12 @@ class WorldNode {
   NetworkEmulator emulator_;
   Validator validator_;
   Vec p_, v_;
-  std::vector<Vec> u_;             ///< newest command per agent
+  std::vector<Vec> u_;                ///< newest command per agent
   std::vector<std::int64_t> u_tick_;  ///< tick of the newest command per agent (-1 none)
   std::vector<bool> live_;
+  std::vector<std::vector<int>> neighbors_;  ///< per agent, ascending
   std::int64_t tick_ = -1;
+  std::int64_t state_tick_ = 0;  ///< controlled: p_, v_ are the truth at t_{state_tick_}
   /// Sensing measured but not yet delivered: per agent, (delivery tick, sample).
   std::vector<std::vector<std::pair<std::int64_t, BearingSample>>> pending_bearings_;
   struct PendingFix {
