@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "bpe/dds/dds_bus.hpp"
@@ -30,6 +31,7 @@ using bpe::dds::RunMode;
 constexpr double kLinePeriod = 0.5;        // s between live status lines
 constexpr double kHeartbeatPeriod = 0.5;   // s
 constexpr double kDrainTimeout = 3.0;      // s to collect the last samples after the finish clock
+constexpr std::chrono::milliseconds kBatchPeriod{5};
 
 std::string name_of(std::int32_t id) {
   if (id == bpe::kMonitorId) return "monitor";
@@ -52,7 +54,9 @@ int run(const bpe::dds::ProcessOptions& o) {
   bo.partition = o.partition;
   bo.profile = bpe::dds::profile_for(o.mode);
   bo.name = "monitor";
-  bo.read_truth = bo.read_status = bo.read_clock = true;
+  bo.read_truth = bo.read_clock = true;
+  bo.read_status = bpe::dds::AgentSet::every();
+  bo.write_status = {bpe::kMonitorId};
   bo.read_estimate = bpe::dds::AgentSet::every();
   bpe::dds::DdsBus bus(bo);
 
@@ -144,7 +148,11 @@ int run(const bpe::dds::ProcessOptions& o) {
       interrupted = true;
       break;
     }
-    bus.poll(handlers, std::chrono::milliseconds(10));
+    // The monitor has no deadline: take what has come in batches (the readers keep every
+    // sample), instead of waking for each one.
+    if (bus.poll(handlers, std::chrono::milliseconds(0)) == 0) {
+      std::this_thread::sleep_for(kBatchPeriod);
+    }
     for (std::int32_t id : bus.take_lost()) {
       const auto it = last_status.find(id);
       const bool done = it != last_status.end() && it->second.state >= bpe::kStateDone;

@@ -20,7 +20,7 @@ namespace {
 
 using bpe::dds::RunMode;
 constexpr std::chrono::milliseconds kPoll{5};
-constexpr double kHeartbeatPeriod = 0.5;  // s
+constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
 /// Real time: the fraction of the tick after which the world integrates the tick's interval.
 constexpr double kEndOfTick = 0.9;
 /// Lockstep: one ClockMsg every this many ticks.
@@ -56,7 +56,8 @@ int run(const bpe::dds::ProcessOptions& o) {
   bo.profile = bpe::dds::profile_for(o.mode);
   bo.name = "world";
   bo.read_command = true;
-  bo.read_status = true;
+  bo.read_status = bpe::dds::AgentSet::every();
+  bo.write_status = {bpe::kWorldId};
   std::vector<int> all(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
   bo.write_sensing = bpe::dds::AgentSet::of(all);
@@ -168,11 +169,7 @@ int run(const bpe::dds::ProcessOptions& o) {
           interrupted = true;
           break;
         }
-        if (wait > 0.002) {
-          bus.poll(handlers, std::chrono::milliseconds(std::lround((wait - 0.001) * 1000.0)));
-        } else {
-          std::this_thread::yield();
-        }
+        if (wait > 0.0002) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
       }
       if (interrupted) break;
       publish(world.begin_tick(k));
@@ -181,8 +178,8 @@ int run(const bpe::dds::ProcessOptions& o) {
       // tick k is held over its own interval as in lockstep.
       for (;;) {
         const double wait = t_k + kEndOfTick * h - (bpe::dds::wall_seconds() - t_start);
-        if (wait <= 0.0 || stop) break;
-        bus.poll(handlers, std::chrono::milliseconds(std::max(0L, std::lround(wait * 1000.0))));
+        if (wait <= 0.0002 || stop) break;
+        std::this_thread::sleep_for(std::chrono::duration<double>(wait));
       }
       bus.poll(handlers, std::chrono::milliseconds(0));
       handle_lost();

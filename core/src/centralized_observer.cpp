@@ -74,9 +74,8 @@ void CentralizedObserver::predict(double h, const Vec& u) {
   x_.head(dn) += h * x_.tail(dn) + (0.5 * h * h) * u;
   x_.tail(dn) += h * u;
   // M <- F M F^T + S_d (see EdgeObserver::predict).
-  M_.topLeftCorner(dn, dn) +=
-      h * (M_.topRightCorner(dn, dn) + M_.bottomLeftCorner(dn, dn)) +
-      (h * h) * M_.bottomRightCorner(dn, dn);
+  M_.topLeftCorner(dn, dn) += h * (M_.topRightCorner(dn, dn) + M_.bottomLeftCorner(dn, dn)) +
+                              (h * h) * M_.bottomRightCorner(dn, dn);
   M_.topRightCorner(dn, dn) += h * M_.bottomRightCorner(dn, dn);
   M_.bottomLeftCorner(dn, dn) += h * M_.bottomRightCorner(dn, dn);
   const double s = gains_.s;
@@ -95,10 +94,10 @@ void CentralizedObserver::correct(const Vec& gbar, const Vec& p_leader, double h
   BPE_DEMAND(h > 0.0 && p_leader.size() == d);
   BPE_DEMAND(static_cast<int>(edge_ok.size()) == graph_.num_edges());
   const Mat Cp = output_matrix(gbar, edge_ok, fix_ok);
-  const Mat CM = Cp * M_.topRows(dn);           // C M
-  const Mat Sc = CM.leftCols(dn) * Cp;          // C M C^T
+  const Mat CM = Cp * M_.topRows(dn);   // C M
+  const Mat Sc = CM.leftCols(dn) * Cp;  // C M C^T
   const Mat I_dn = Mat::Identity(dn, dn);
-  Vec innovation = -Cp * x_.head(dn);           // y - C x
+  Vec innovation = -Cp * x_.head(dn);  // y - C x
   if (fix_ok) innovation.segment(d * leader_, d) += p_leader;
   // State with R_x = (kappa q h)^{-1} I; rows of lost samples are zero in C and in y - C x.
   const double r_x = 1.0 / (gains_.kappa * gains_.q * h);

@@ -3,8 +3,7 @@
 namespace bpe {
 
 template <int D>
-DistributedObserver<D>::Innovation::Innovation(int d)
-    : Dm(MatDd::Zero(d, d)), b(VecDd::Zero(d)) {
+DistributedObserver<D>::Innovation::Innovation(int d) : Dm(MatDd::Zero(d, d)), b(VecDd::Zero(d)) {
   BPE_DEMAND(d >= 1 && (D == Eigen::Dynamic || d == D));
 }
 
@@ -14,7 +13,8 @@ void DistributedObserver<D>::Innovation::add_edge(const MatDd& sigma_k,
                                                   const VecDd& p_hat_j) {
   BPE_DEMAND(sigma_k.rows() == Dm.rows() && sigma_k.cols() == Dm.cols());
   BPE_DEMAND(signed_pbar_hat.size() == b.size() && p_hat_j.size() == b.size());
-  // eq:estimator_pi: sigma_k (s_ak pbar^_k - (p^_a - p^_j)) = sigma_k (s_ak pbar^_k + p^_j) - sigma_k p^_a.
+  // eq:estimator_pi: sigma_k (s_ak pbar^_k - (p^_a - p^_j)) = sigma_k (s_ak pbar^_k + p^_j) -
+  // sigma_k p^_a.
   Dm += sigma_k;
   b.noalias() += sigma_k * (signed_pbar_hat + p_hat_j);
 }

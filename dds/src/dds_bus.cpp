@@ -2,7 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
+#include <tuple>
+#include <type_traits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -32,13 +35,15 @@ const dds_topic_descriptor_t* descriptor(TopicKind kind) {
 }
 
 bool per_agent(TopicKind kind) {
-  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate;
+  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate ||
+         kind == TopicKind::kStatus;
 }
 
 const char* short_name(TopicKind kind) {
   switch (kind) {
     case TopicKind::kSensing: return "sensing";
     case TopicKind::kEstimate: return "estimate";
+    case TopicKind::kStatus: return "status";
     default: return "";
   }
 }
@@ -57,11 +62,23 @@ Entity make_group(bool publisher, dds_entity_t participant, const std::vector<st
 
 }  // namespace
 
+/// Seconds a sample may wait for its sender's previous one (DdsBus::Impl::reorder).
+constexpr double kHoldBack = 0.05;
+
 struct ReaderSlot {
   TopicKind kind;
   Entity subscriber;
   Entity reader;
   Entity condition;
+  bool all = false;  ///< reads every agent's partition (wildcard)
+  /// Next seq expected per (sender, incarnation), for reordering.
+  std::map<std::pair<std::int32_t, std::uint32_t>, std::uint64_t> next_seq;
+};
+
+template <class Msg>
+struct Held {
+  double arrival;
+  Msg m;
 };
 
 struct WriterSlot {
@@ -90,26 +107,30 @@ class DdsBus::Impl {
     shared_publisher = make_group(true, participant.get(), {options.partition},
                                   "dds_create_publisher(" + options.partition + ")");
     waitset = Entity(dds_create_waitset(participant.get()), "dds_create_waitset");
+    if (!options.wake_on.empty()) {
+      wake_waitset = Entity(dds_create_waitset(participant.get()), "dds_create_waitset(wake)");
+    }
 
     add_reader(TopicKind::kSensing, options.read_sensing);
     add_reader(TopicKind::kEstimate, options.read_estimate);
     if (options.read_command) add_reader(TopicKind::kCommand, AgentSet::every());
     if (options.read_truth) add_reader(TopicKind::kTruth, AgentSet::every());
     if (options.read_clock) add_reader(TopicKind::kClock, AgentSet::every());
-    if (options.read_status) add_reader(TopicKind::kStatus, AgentSet::every());
+    add_reader(TopicKind::kStatus, options.read_status);
 
     for (int i : options.write_sensing.ids) writer(TopicKind::kSensing, i);
     for (int i : options.write_estimate.ids) writer(TopicKind::kEstimate, i);
     if (options.write_command) writer(TopicKind::kCommand, -1);
     if (options.write_truth) writer(TopicKind::kTruth, -1);
     if (options.write_clock) writer(TopicKind::kClock, -1);
-    if (options.write_status) writer(TopicKind::kStatus, -1);
+    for (std::int32_t id : options.write_status) writer(TopicKind::kStatus, id);
   }
 
   ~Impl() {
     // Children before the participant (the participant's deletion would take them anyway).
     readers.clear();
     for (auto& m : writers) m.clear();
+    wake_waitset.reset();
     waitset.reset();
     shared_publisher.reset();
     for (auto& t : topics) t.reset();
@@ -132,7 +153,7 @@ class DdsBus::Impl {
     }
     const std::string what = std::string(topic_name(kind)) + " reader";
     ReaderSlot slot{kind, make_group(false, participant.get(), parts, what + " subscriber"), {},
-                    {}};
+                    {}, per_agent(kind) && set.all && kind != TopicKind::kStatus, {}};
     Qos q = reader_qos(kind, options.profile);
     slot.reader = Entity(dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(),
                                            q.get(), nullptr),
@@ -140,6 +161,12 @@ class DdsBus::Impl {
     slot.condition = Entity(dds_create_readcondition(slot.reader.get(), DDS_ANY_STATE),
                             "dds_create_readcondition(" + std::string(topic_name(kind)) + ")");
     check(dds_waitset_attach(waitset.get(), slot.condition.get(), 0), "dds_waitset_attach");
+    if (wake_waitset && std::find(options.wake_on.begin(), options.wake_on.end(), kind) !=
+                            options.wake_on.end()) {
+      // A condition may be attached to several waitsets.
+      check(dds_waitset_attach(wake_waitset.get(), slot.condition.get(), 0),
+            "dds_waitset_attach(wake)");
+    }
     readers.push_back(std::move(slot));
   }
 
@@ -197,11 +224,61 @@ class DdsBus::Impl {
       if (n < kTakeBatch) break;
     }
     counters[index(slot.kind)].taken += received.size();
+    // dds_take returns samples grouped by instance, not in the order they were written; the
+    // receivers check that each sender's seq increases, so restore the sender's order.
+    std::stable_sort(received.begin(), received.end(), [](const Msg& a, const Msg& b) {
+      return std::tie(a.header.sender, a.header.incarnation, a.header.seq) <
+             std::tie(b.header.sender, b.header.incarnation, b.header.seq);
+    });
+    if constexpr (std::is_same_v<Msg, SensingMsg> || std::is_same_v<Msg, EstimateMsg>) {
+      // A reader of every agent's partition gets one sender's samples through several writers
+      // (one per partition), which DDS does not order among themselves: hold a sample back until
+      // its predecessor is in (bounded by kHoldBack).
+      if (slot.all) received = reorder(slot, std::move(received));
+    }
     if (handler) {
       for (const Msg& m : received) handler(m);
     }
     return handler ? static_cast<int>(received.size()) : 0;
   }
+
+  template <class Msg>
+  std::vector<Msg> reorder(ReaderSlot& slot, std::vector<Msg> fresh) {
+    auto& held = held_of<Msg>();
+    const double now = dds_time() * 1e-9;
+    for (Msg& m : fresh) held.push_back({now, std::move(m)});
+    std::stable_sort(held.begin(), held.end(), [](const auto& a, const auto& b) {
+      return std::tie(a.m.header.sender, a.m.header.incarnation, a.m.header.seq) <
+             std::tie(b.m.header.sender, b.m.header.incarnation, b.m.header.seq);
+    });
+    std::vector<Msg> out;
+    std::vector<Held<Msg>> keep;
+    for (Held<Msg>& x : held) {
+      const auto key = std::make_pair(x.m.header.sender, x.m.header.incarnation);
+      auto it = slot.next_seq.find(key);
+      const bool in_order = it == slot.next_seq.end() || x.m.header.seq <= it->second;
+      if (in_order || now - x.arrival > kHoldBack) {
+        std::uint64_t& next = slot.next_seq[key];
+        next = std::max(next, x.m.header.seq + 1);
+        out.push_back(std::move(x.m));
+      } else {
+        keep.push_back(std::move(x));
+      }
+    }
+    held = std::move(keep);
+    return out;
+  }
+
+  template <class Msg>
+  auto& held_of() {
+    if constexpr (std::is_same_v<Msg, SensingMsg>) {
+      return held_sensing;
+    } else {
+      return held_estimate;
+    }
+  }
+
+  bool holding() const { return !held_sensing.empty() || !held_estimate.empty(); }
 
   int take_all(const BusHandlers& h) {
     int total = 0;
@@ -221,9 +298,12 @@ class DdsBus::Impl {
   int poll(const BusHandlers& h, std::chrono::milliseconds timeout) {
     int n = take_all(h);
     if (n > 0 || timeout.count() <= 0 || readers.empty()) return n;
-    const dds_return_t rc = dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(timeout.count()));
+    // Samples held back for reordering are released by time: do not sleep past that.
+    const auto wait = holding() ? std::min<std::int64_t>(timeout.count(), 5) : timeout.count();
+    const dds_entity_t ws = (wake_waitset && !wake_all) ? wake_waitset.get() : waitset.get();
+    const dds_return_t rc = dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(wait));
     check(rc, "dds_waitset_wait");
-    if (rc == 0) return 0;
+    if (rc == 0 && !holding()) return 0;
     return take_all(h);
   }
 
@@ -252,11 +332,15 @@ class DdsBus::Impl {
   Entity participant;
   std::array<Entity, kTopicKinds> topics;
   Entity shared_publisher;
-  Entity waitset;
+  Entity waitset;       ///< every read condition
+  Entity wake_waitset;  ///< those of options.wake_on (if any)
+  bool wake_all = false;
   std::vector<ReaderSlot> readers;
   std::array<std::map<int, WriterSlot>, kTopicKinds> writers;
   std::array<TopicCounters, kTopicKinds> counters{};
   std::vector<std::int32_t> lost;
+  std::vector<Held<SensingMsg>> held_sensing;
+  std::vector<Held<EstimateMsg>> held_estimate;
 };
 
 DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
@@ -267,11 +351,15 @@ void DdsBus::publish(const EstimateMsg& m) { impl_->write(TopicKind::kEstimate, 
 void DdsBus::publish(const CommandMsg& m) { impl_->write(TopicKind::kCommand, -1, m); }
 void DdsBus::publish(const TruthMsg& m) { impl_->write(TopicKind::kTruth, -1, m); }
 void DdsBus::publish(const ClockMsg& m) { impl_->write(TopicKind::kClock, -1, m); }
-void DdsBus::publish(const StatusMsg& m) { impl_->write(TopicKind::kStatus, -1, m); }
+void DdsBus::publish(const StatusMsg& m) {
+  impl_->write(TopicKind::kStatus, m.header.sender, m);
+}
 
 int DdsBus::poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) {
   return impl_->poll(handlers, timeout);
 }
+
+void DdsBus::wake_on_everything(bool on) { impl_->wake_all = on; }
 
 std::vector<std::int32_t> DdsBus::take_lost() { return std::exchange(impl_->lost, {}); }
 

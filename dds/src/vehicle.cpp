@@ -20,9 +20,11 @@ namespace bpe::dds {
 namespace {
 
 constexpr std::chrono::milliseconds kPoll{5};
-constexpr double kHeartbeatPeriod = 0.5;  // s
+constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
 constexpr double kDegradedGrace = 0.2;    // s
+/// Real time: shorter waits than this are not slept.
+constexpr double kMinSleep = 0.0002;      // s
 
 }  // namespace
 
@@ -58,16 +60,6 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
   bo.read_sensing = hosts_estimator ? AgentSet::every() : AgentSet::of({id});
   bo.read_estimate = hosts_estimator ? AgentSet::every() : AgentSet::of(about);
-  bo.read_clock = bo.read_status = true;
-  bo.write_estimate = hosts_estimator ? AgentSet::of(all) : AgentSet::of({id});
-  bo.write_command = true;
-  DdsBus bus(bo);
-
-  const std::uint32_t incarnation = new_incarnation();
-  AgentNode agent(s, id, incarnation);
-  std::optional<CentralEstimator> estimator;
-  if (hosts_estimator) estimator.emplace(s, incarnation);
-
   // Peers whose loss matters: the neighbours (decentralized), the estimator (centralized), or
   // every agent (the estimator).
   std::set<std::int32_t> waited_for;
@@ -79,6 +71,21 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     for (int j : s.graph.neighbors(id)) waited_for.insert(j);
   }
   waited_for.erase(id);
+  bo.read_clock = true;
+  bo.read_status = AgentSet::of(std::vector<int>(waited_for.begin(), waited_for.end()));
+  bo.write_status = {id};
+  if (hosts_estimator) bo.write_status.push_back(kEstimatorId);
+  bo.write_estimate = hosts_estimator ? AgentSet::of(all) : AgentSet::of({id});
+  bo.write_command = true;
+  if (o.mode == RunMode::kLockstep && !hosts_estimator) {
+    bo.wake_on = {TopicKind::kSensing, TopicKind::kClock, TopicKind::kStatus};
+  }
+  DdsBus bus(bo);
+
+  const std::uint32_t incarnation = new_incarnation();
+  AgentNode agent(s, id, incarnation);
+  std::optional<CentralEstimator> estimator;
+  if (hosts_estimator) estimator.emplace(s, incarnation);
 
   std::map<std::int32_t, std::int32_t> peer_state;
   std::map<std::int32_t, std::int64_t> newest_estimate;  // newest tick heard from each peer
@@ -174,6 +181,9 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         if (lost.count(p) == 0 && newest_estimate[p] < k_next - 1) live_in = false;
       }
       const double waited = wall_seconds() - sensing_wall;
+      // The tick's sensing is in but the node is not ready: what it still waits for is a
+      // neighbour's estimate, so wake for those too until the tick has run.
+      bus.wake_on_everything(has_sensing && ka <= K && ka <= sensing_tick);
       if (has_sensing && ((!lost.empty() && (live_in || waited > kDegradedGrace)) ||
                           waited > o.dead_timeout)) {
         if (ke <= K && ke <= sensing_tick) {
@@ -211,14 +221,12 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       }
       handle_lost();
       if (heartbeat.due()) publish_status(kStateRunning);
+      // Sleep to the next tick, then take what came meanwhile (the readers keep it): one
+      // wake-up per tick, whatever the traffic.
       const double next = (static_cast<double>(last + 1) + 0.5) * h;
       const double wait = next - clock.now();
-      if (wait > 0.002) {
-        bus.poll(handlers, std::chrono::milliseconds(std::lround((wait - 0.001) * 1000.0)));
-      } else {
-        bus.poll(handlers, std::chrono::milliseconds(0));
-        std::this_thread::yield();
-      }
+      if (wait > kMinSleep) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      bus.poll(handlers, std::chrono::milliseconds(0));
     }
     ka = last + 1;
   }

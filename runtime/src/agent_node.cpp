@@ -125,7 +125,26 @@ class AgentImpl final : public AgentNode::Impl {
     for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
       world_link_.received();
     }
-    sensing_.insert_or_assign(m.tick, m);
+    // Keep what the tick needs, in fixed-size vectors (no copy of the message itself).
+    auto it = std::find_if(sensing_.begin(), sensing_.end(),
+                           [&](const Sensed& x) { return x.tick >= m.tick; });
+    if (it == sensing_.end() || it->tick != m.tick) {
+      Sensed fresh;
+      if (!spare_sensed_.empty()) {
+        fresh = std::move(spare_sensed_.back());
+        spare_sensed_.pop_back();
+      }
+      it = sensing_.insert(it, std::move(fresh));
+    }
+    Sensed& x = *it;
+    x.tick = m.tick;
+    x.bearings.clear();
+    for (const BearingSample& b : m.bearings) {
+      x.bearings.push_back({b.neighbor, b.tick, to_vec<D>(b.g, d_)});
+    }
+    x.has_fix = m.has_fix;
+    x.fix_tick = m.fix_tick;
+    if (m.has_fix) x.fix = to_vec<D>(m.fix_p, d_);
   }
 
   void on_estimate(const EstimateMsg& m) override {
@@ -142,7 +161,10 @@ class AgentImpl final : public AgentNode::Impl {
   }
 
   bool ready(std::int64_t k) const override {
-    if (sensing_.count(k) == 0) return false;
+    if (std::none_of(sensing_.begin(), sensing_.end(),
+                     [&](const Sensed& x) { return x.tick == k; })) {
+      return false;
+    }
     for (const auto& in : inboxes_) {
       if (!in.ready(k)) return false;
     }
@@ -183,13 +205,14 @@ class AgentImpl final : public AgentNode::Impl {
   }
 
   void consume_sensing(std::int64_t k) {
-    for (auto it = sensing_.begin(); it != sensing_.end() && it->first <= k;) {
-      const SensingMsg& m = it->second;
-      for (const BearingSample& b : m.bearings) {
+    std::size_t used = 0;
+    for (; used < sensing_.size() && sensing_[used].tick <= k; ++used) {
+      const Sensed& m = sensing_[used];
+      for (const SensedBearing& b : m.bearings) {
         world_link_.delivered(static_cast<double>(m.tick - b.tick) * h_);
         for (Nbr& nb : nbrs_) {
           if (nb.j == b.neighbor && b.tick > nb.g_tick) {
-            nb.g_last = to_vec<D>(b.g, d_);
+            nb.g_last = b.g;
             nb.g_tick = b.tick;
             nb.g_fresh = true;
           }
@@ -197,12 +220,13 @@ class AgentImpl final : public AgentNode::Impl {
       }
       if (m.has_fix) world_link_.delivered(static_cast<double>(m.tick - m.fix_tick) * h_);
       if (m.has_fix && m.fix_tick > fix_tick_) {
-        fix_ = to_vec<D>(m.fix_p, d_);
+        fix_ = m.fix;
         fix_tick_ = m.fix_tick;
         fix_fresh_ = true;
       }
-      it = sensing_.erase(it);
     }
+    for (std::size_t q = 0; q < used; ++q) spare_sensed_.push_back(std::move(sensing_[q]));
+    sensing_.erase(sensing_.begin(), sensing_.begin() + static_cast<std::ptrdiff_t>(used));
   }
 
   AgentOutput step(std::int64_t k, bool realtime, double now) override {
@@ -496,7 +520,20 @@ class AgentImpl final : public AgentNode::Impl {
   std::optional<DistributedObserver<D>> dist_;
   std::deque<std::pair<std::int64_t, VecDd>> u_hist_;
   detail::LinkCounter world_link_;
-  std::map<std::int64_t, SensingMsg> sensing_;
+  // Sensing received and not yet used, ascending tick; storage recycled through spare_sensed_.
+  struct SensedBearing {
+    int neighbor;
+    std::int64_t tick;
+    VecDd g;
+  };
+  struct Sensed {
+    std::int64_t tick = 0;
+    std::vector<SensedBearing> bearings;
+    bool has_fix = false;
+    std::int64_t fix_tick = 0;
+    VecDd fix;
+  };
+  std::vector<Sensed> sensing_, spare_sensed_;
   std::vector<VecDd> scratch_p_, scratch_v_, scratch_u_;  ///< neighbours predicted to t_k
   VecDd u_prev_;
   VecDd fix_;

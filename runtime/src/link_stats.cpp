@@ -9,11 +9,14 @@ namespace bpe::detail {
 
 namespace {
 
-// Nearest-rank percentile of sorted values.
-double percentile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+// Nearest-rank percentile (selection, O(N): heartbeats recompute it over the whole run).
+double percentile(std::vector<double>& values, double q) {
+  if (values.empty()) return 0.0;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
+  const auto nth = values.begin() +
+                   static_cast<std::ptrdiff_t>(std::clamp<std::size_t>(rank, 1, values.size()) - 1);
+  std::nth_element(values.begin(), nth, values.end());
+  return *nth;
 }
 
 }  // namespace
@@ -26,14 +29,13 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
   s.dropped = dropped_;
   s.rejected = rejected;
   if (!latencies_.empty()) {
-    std::vector<double> sorted = latencies_;
-    std::sort(sorted.begin(), sorted.end());
-    s.latency_p50 = percentile(sorted, 0.50);
-    s.latency_p90 = percentile(sorted, 0.90);
-    s.latency_p99 = percentile(sorted, 0.99);
+    std::vector<double> values = latencies_;
+    s.latency_p50 = percentile(values, 0.50);
+    s.latency_p90 = percentile(values, 0.90);
+    s.latency_p99 = percentile(values, 0.99);
     double sum = 0.0;
-    for (double x : sorted) sum += x;
-    s.latency_mean = sum / static_cast<double>(sorted.size());
+    for (double x : latencies_) sum += x;  // in arrival order: the same sum on every run
+    s.latency_mean = sum / static_cast<double>(latencies_.size());
   }
   if (aoi_count_ > 0) s.aoi_mean = aoi_sum_ / static_cast<double>(aoi_count_);
   return s;
@@ -55,9 +57,16 @@ void Inbox::receive(const EstimateMsg& m) {
   }
   if (m.tick <= checked_ || queued(m.tick)) return;  // already handled (duplicate)
   // Keep ascending stamps; samples of one sender normally arrive in order (append).
+  Entry e;
+  if (!spare_.empty()) {
+    e = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  e.msg = m;  // copy-assignment reuses the vectors' capacity
+  e.dec = dec;
   auto it = queue_.end();
   while (it != queue_.begin() && std::prev(it)->msg.tick > m.tick) --it;
-  queue_.insert(it, Entry{m, dec});
+  queue_.insert(it, std::move(e));
 }
 
 bool Inbox::ready(std::int64_t k) const {
@@ -72,7 +81,7 @@ bool Inbox::ready(std::int64_t k) const {
 void Inbox::accept(EstimateMsg&& m, double latency) {
   counter_.delivered(latency);
   if (!has_ || m.tick > newest_.tick) {  // an older sample overtaken by a newer one is stale
-    std::swap(newest_, m);                // keeps the storage of both for reuse
+    std::swap(newest_, m);               // keeps the storage of both for reuse
     has_ = true;
   }
 }
@@ -85,6 +94,7 @@ bool Inbox::take_due(std::int64_t k) {
     if (e.dec.delivery_tick <= k) {
       const double latency = static_cast<double>(e.dec.delivery_tick - e.msg.tick) * h_;
       accept(std::move(e.msg), latency);
+      spare_.push_back(std::move(e));
     } else {
       if (kept != q) std::swap(queue_[kept], e);
       ++kept;
@@ -109,6 +119,7 @@ bool Inbox::take_arrived(double now) {
     if (e.dec.arrival_time <= now) {
       const std::int64_t stamp = e.msg.tick;
       accept(std::move(e.msg), now - static_cast<double>(stamp) * h_);
+      spare_.push_back(std::move(e));
       checked_ = std::max(checked_, stamp);
     } else {
       if (kept != q) std::swap(queue_[kept], e);

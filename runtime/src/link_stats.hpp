@@ -75,6 +75,7 @@ class Inbox {
     LinkDecision dec;
   };
   std::vector<Entry> queue_;  ///< ascending stamp (samples of one sender arrive in order)
+  std::vector<Entry> spare_;  ///< recycled entries: copying into them reuses their capacity
   bool queued(std::int64_t stamp) const;
   std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
   bool has_ = false;

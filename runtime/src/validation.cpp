@@ -104,6 +104,8 @@ CheckResult Validator::check(const SensingMsg& m) {
   if (!known(s)) return reject(RejectKind::kUnknownSender, s);
   if (s != kWorldId) return reject(RejectKind::kWrongRole, s);
   if (!is_agent(m.agent)) return reject(RejectKind::kBadIndex, s);
+  // Another agent's sensing: not this receiver's to check (every reader gets every sample).
+  if (is_agent(self_) && m.agent != self_) return {Verdict::kIgnore};
   if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
   RejectKind kind{};
   for (const auto& b : m.bearings) {
@@ -122,7 +124,6 @@ CheckResult Validator::check(const SensingMsg& m) {
     if (!vec_ok(m.fix_p, d_, kind)) return reject(kind, s);
     if (m.fix_tick > m.tick) return reject(RejectKind::kBadIndex, s);
   }
-  if (is_agent(self_) && m.agent != self_) return {Verdict::kIgnore};
   if (!sequence_ok(s, kSensing, m.header)) {
     return reject(RejectKind::kStaleSequence, s);
   }
@@ -135,6 +136,18 @@ CheckResult Validator::check(const EstimateMsg& m) {
   if (!is_agent(s) && s != kEstimatorId) return reject(RejectKind::kWrongRole, s);
   if (!is_agent(m.agent) || (is_agent(s) && m.agent != s)) {
     return reject(RejectKind::kBadIndex, s);
+  }
+  // Relevance for the receiver first: samples for others are not this receiver's to check.
+  if (is_agent(self_)) {
+    if (s == self_) return {Verdict::kIgnore};  // own sample looped back by the bus
+    const bool centralized = scenario_->observer == ObserverKind::kCentralized;
+    if (centralized) {
+      if (s != kEstimatorId || m.agent != self_) return {Verdict::kIgnore};
+    } else if (s == kEstimatorId || scenario_->graph.find_edge(self_, s) < 0) {
+      return {Verdict::kIgnore};
+    }
+  } else if (self_ == kEstimatorId) {
+    if (s == kEstimatorId) return {Verdict::kIgnore};
   }
   RejectKind kind{};
   if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
@@ -151,18 +164,6 @@ CheckResult Validator::check(const EstimateMsg& m) {
       return reject(RejectKind::kNotNeighbor, s);
     }
     if (!vec_ok(e.pbar, d_, kind) || !vec_ok(e.vbar, d_, kind)) return reject(kind, s);
-  }
-  // Relevance for the receiver.
-  if (is_agent(self_)) {
-    if (s == self_) return {Verdict::kIgnore};  // own sample looped back by the bus
-    const bool centralized = scenario_->observer == ObserverKind::kCentralized;
-    if (centralized) {
-      if (s != kEstimatorId || m.agent != self_) return {Verdict::kIgnore};
-    } else if (s == kEstimatorId || scenario_->graph.find_edge(self_, s) < 0) {
-      return {Verdict::kIgnore};
-    }
-  } else if (self_ == kEstimatorId) {
-    if (s == kEstimatorId) return {Verdict::kIgnore};
   }
   // One sequence per sender and topic; the estimator's per-agent messages share its sequence.
   if (!sequence_ok(s, kEstimate, m.header)) {

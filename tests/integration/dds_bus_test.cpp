@@ -105,13 +105,12 @@ TEST(DdsBus, ReportsALostStatusWriter) {
   DdsBusOptions o;
   o.domain = test_domain();
   o.partition = unique_partition("lost");
-  o.read_status = true;
-  o.write_status = false;
+  o.read_status = AgentSet::every();
   DdsBus watcher(o);
   {
     DdsBusOptions po = o;
-    po.read_status = false;
-    po.write_status = true;
+    po.read_status = AgentSet::none();
+    po.write_status = {5};
     DdsBus peer(po);
     StatusMsg s;
     s.header = {5, 1, 1};

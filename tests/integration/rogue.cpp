@@ -39,7 +39,6 @@ int main(int argc, char** argv) {
     bo.profile = mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
     bo.name = "rogue";
     bo.read_estimate = bpe::dds::AgentSet::every();
-    bo.write_status = false;
     bpe::dds::DdsBus bus(bo);
 
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -69,8 +69,8 @@ struct DenseReferenceConfig {
   std::vector<bool> pe_edge;  ///< per edge; decentralized modes only
   /// Observer-only modes: the true motion. Closed loop: the desired motion (p*, v*, u*).
   MotionFunction motion;
-  Vec p0, v0;          ///< closed loop: initial true state (dn); ignored otherwise
-  Vec p_hat0, v_hat0;  ///< initial estimates (dn)
+  Vec p0, v0;                ///< closed loop: initial true state (dn); ignored otherwise
+  Vec p_hat0, v_hat0;        ///< initial estimates (dn)
   Vec pbar_hat0, vbar_hat0;  ///< initial relative estimates (dm, PE entries used); empty = 0
   /// RK4 schedule: `stiff_step` up to `stiff_until` (the edge Riccati gain ~ kappa q m0 at start),
   /// `step` afterwards. Each output interval is split into equal steps no longer than these.
@@ -202,8 +202,8 @@ class DenseReference {
       // eq:observer, riccati.
       const Mat K = G.kappa * M * C.transpose() * Q;
       dy.segment(o, nx) = A * x + B * u + K * (y_out - C * x);
-      const Mat dM = A * M + M * A.transpose() - M * C.transpose() * Q * C * M +
-                     G.s * Mat::Identity(nx, nx);
+      const Mat dM =
+          A * M + M * A.transpose() - M * C.transpose() * Q * C * M + G.s * Mat::Identity(nx, nx);
       Eigen::Map<Mat>(dy.data() + o + nx, nx, nx) = dM;
       return;
     }
@@ -223,9 +223,9 @@ class DenseReference {
     // eq:observer_ij (implicit output 0), relativeM.
     const Mat Kbar = G.kappa * Mbar * Cbar.transpose() * Qbar;
     dy.segment(oe, ne) = Abar * xbar + Bbar * ubar - Kbar * Cbar * xbar;
-    Eigen::Map<Mat>(dy.data() + oe + ne, ne, ne) =
-        Abar * Mbar + Mbar * Abar.transpose() - Mbar * Cbar.transpose() * Qbar * Cbar * Mbar +
-        G.s * Mat::Identity(ne, ne);
+    Eigen::Map<Mat>(dy.data() + oe + ne, ne, ne) = Abar * Mbar + Mbar * Abar.transpose() -
+                                                   Mbar * Cbar.transpose() * Qbar * Cbar * Mbar +
+                                                   G.s * Mat::Identity(ne, ne);
     // eq:dist_observer: Sigmabar = diag(sigma_k), sigma_k = I on PE edges, pi otherwise;
     // pbar^ = 0 on non-PE edges.
     Mat Sigma = Pi;
@@ -237,9 +237,7 @@ class DenseReference {
   }
 
  private:
-  bool centralized() const {
-    return cfg_.mode == DenseReferenceConfig::Mode::kCentralizedObserver;
-  }
+  bool centralized() const { return cfg_.mode == DenseReferenceConfig::Mode::kCentralizedObserver; }
   bool closed_loop() const {
     return cfg_.mode == DenseReferenceConfig::Mode::kDecentralizedClosedLoop;
   }

@@ -60,8 +60,8 @@ class ContinuousCentral {
           const test::StackedMotion m = s6::motion(t);
           Vec dx;
           Mat dM;
-          obs_.derivative(x(s), M(s), edge_bearings(obs_.graph(), m.p, s6::kD),
-                          m.p.head(s6::kD), m.a, dx, dM);
+          obs_.derivative(x(s), M(s), edge_bearings(obs_.graph(), m.p, s6::kD), m.p.head(s6::kD),
+                          m.a, dx, dM);
           ds.resize(s.size());
           ds << dx, dM.reshaped();
         },
@@ -243,7 +243,8 @@ TEST(CentralizedObserver, SampledCorrectionIsContractionInInformationNorm) {
     const double h = std::pow(10.0, -3.0 + 3.0 * trial / kNumTrials);
     obs.correct(gbar, m.p.head(s6::kD), h, all, true);
     const Vec e0 = x0 - x_true, e1 = obs.x() - x_true;
-    EXPECT_LE(e1.dot(obs.M().ldlt().solve(e1)), e0.dot(M0.ldlt().solve(e0)) * (1 + kLooseTolerance));
+    EXPECT_LE(e1.dot(obs.M().ldlt().solve(e1)),
+              e0.dot(M0.ldlt().solve(e0)) * (1 + kLooseTolerance));
   }
 }
 

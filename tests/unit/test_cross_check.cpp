@@ -146,10 +146,9 @@ class AssembledDecentralized {
     Vec u(dn_);
     for (int a = 0; a < n_; ++a) {
       u.segment<D>(D * a) =
-          closed_loop()
-              ? control(cfg_.controller, p_hat(a), v_hat(a), VecDd(m.p.segment<D>(D * a)),
-                        VecDd(m.v.segment<D>(D * a)), VecDd(m.a.segment<D>(D * a)))
-              : VecDd(m.a.segment<D>(D * a));
+          closed_loop() ? control(cfg_.controller, p_hat(a), v_hat(a), VecDd(m.p.segment<D>(D * a)),
+                                  VecDd(m.v.segment<D>(D * a)), VecDd(m.a.segment<D>(D * a)))
+                        : VecDd(m.a.segment<D>(D * a));
     }
     if (closed_loop()) dy.head(2 * dn_) << y.segment(dn_, dn_), u;
     const Vec gbar = edge_bearings(cfg_.graph, p, D);
@@ -162,8 +161,7 @@ class AssembledDecentralized {
       EdgeObserver<D>::State dx;
       EdgeObserver<D>::Cov dM;
       obs.derivative(y.segment<2 * D>(oe), y.segment<4 * D * D>(oe + 2 * D).reshaped(2 * D, 2 * D),
-                     gbar.segment<D>(D * k),
-                     u.segment<D>(D * e.i) - u.segment<D>(D * e.j), dx, dM);
+                     gbar.segment<D>(D * k), u.segment<D>(D * e.i) - u.segment<D>(D * e.j), dx, dM);
       dy.segment(oe, kEdgeSize) << dx, dM.reshaped();
     }
     // Distributed observers.
@@ -284,8 +282,8 @@ TEST(CrossCheck, ContinuousDecentralizedCascadeConvergesOnSectionVI) {
   const double e0 = (out.front().p_hat - out.front().p).norm();
   for (size_t i = 1; i < out.size(); ++i) {
     const double e = (out[i].p_hat - out[i].p).norm() + (out[i].v_hat - out[i].v).norm();
-    const double e_prev = (out[i - 1].p_hat - out[i - 1].p).norm() +
-                          (out[i - 1].v_hat - out[i - 1].v).norm();
+    const double e_prev =
+        (out[i - 1].p_hat - out[i - 1].p).norm() + (out[i - 1].v_hat - out[i - 1].v).norm();
     EXPECT_LT(e, 0.7 * e_prev) << out[i].t;
   }
   EXPECT_LT((out.back().p_hat - out.back().p).norm(), 5e-2 * e0);

@@ -116,7 +116,8 @@ TYPED_TEST(DistributedObserverTest, SampledStepConvergesToContinuousFlowAsStepSh
   const VecD<D> p0 = VecD<D>::Constant(0.2), v0 = VecD<D>::LinSpaced(-1.0, 1.0),
                 u = VecD<D>::Constant(0.4);
   // z = (p, v, 1), z' = [A_cl w; 0 0] z with w = (kappa_o1 b, u + kappa_o2 b).
-  Eigen::Matrix<double, 2 * D + 1, 2 * D + 1> Az = Eigen::Matrix<double, 2 * D + 1, 2 * D + 1>::Zero();
+  Eigen::Matrix<double, 2 * D + 1, 2 * D + 1> Az =
+      Eigen::Matrix<double, 2 * D + 1, 2 * D + 1>::Zero();
   Az.template topLeftCorner<2 * D, 2 * D>() = closed_loop_matrix<D>(Dm);
   Az.template block<D, 1>(0, 2 * D) = kKappaO1 * inn.b;
   Az.template block<D, 1>(D, 2 * D) = u + kKappaO2 * inn.b;
@@ -172,8 +173,8 @@ TEST(DistributedObserverInnovation, EqualsRowsOfMatrixForm) {
                    p_hat.segment<D>(D * j));
     }
     if (a == 0) inn.add_leader_fix(m.p.head<D>());
-    EXPECT_TRUE(CompareMatrices(inn.evaluate(p_hat.segment<D>(D * a)),
-                                expected.segment<D>(D * a), kLooseTolerance))
+    EXPECT_TRUE(CompareMatrices(inn.evaluate(p_hat.segment<D>(D * a)), expected.segment<D>(D * a),
+                                kLooseTolerance))
         << a;
   }
 }

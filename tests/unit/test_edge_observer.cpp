@@ -29,9 +29,7 @@ struct RotatingEdge {
   double a = 2.0;
   double w = 2.0 * M_PI;
   VecD<D> pbar(double t) const { return planar(a * std::cos(w * t), a * std::sin(w * t)); }
-  VecD<D> vbar(double t) const {
-    return planar(-a * w * std::sin(w * t), a * w * std::cos(w * t));
-  }
+  VecD<D> vbar(double t) const { return planar(-a * w * std::sin(w * t), a * w * std::cos(w * t)); }
   VecD<D> ubar(double t) const { return -w * w * pbar(t); }
   VecD<D> g(double t) const { return pbar(t).normalized(); }
   static VecD<D> planar(double x, double y) {
@@ -184,7 +182,9 @@ TYPED_TEST(EdgeObserverTest, ConvergesOnPersistentlyExcitingBearing) {
   ContinuousEdge<D, RotatingEdge<D>> sys(obs, truth);
   Vec y = sys.pack(obs.x(), obs.M());
   double h = 0.0;
-  auto error = [&](double t) { return (sys.x(y) - true_state<D>(truth.pbar(t), truth.vbar(t))).norm(); };
+  auto error = [&](double t) {
+    return (sys.x(y) - true_state<D>(truth.pbar(t), truth.vbar(t))).norm();
+  };
   const double e0 = error(0.0);
   std::vector<double> e_at;
   for (int w = 0; w < 4; ++w) {
@@ -209,7 +209,7 @@ TYPED_TEST(EdgeObserverTest, DoesNotConvergeAlongConstantBearing) {
   const VecD<D> dp = sys.x(y).head(D) - truth.pbar(kEnd);
   const double along0 = std::abs(truth.g0.dot(VecD<D>::Zero() - truth.pbar(0.0)));
   const double along = std::abs(truth.g0.dot(dp));
-  EXPECT_GT(along, 0.5 * along0);                                // persists
+  EXPECT_GT(along, 0.5 * along0);                                       // persists
   EXPECT_LT((dp - truth.g0.dot(dp) * truth.g0).norm(), 1e-3 * along0);  // the rest converges
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // Centralized Riccati observer of thm:centralize over the stacked state x = (p, v) in R^{2dn}:
 //   eq:observer: x' = A x + B u + K (y - C x), K = kappa M C^T Q, C = [L_B(p) + C1, 0],
-//   y = C x = C1 p (because L_B(p) p = 0), i.e. the leader's fix in the leader's block, 0 elsewhere;
-//   riccati:     M' = A M + M A^T - M C^T Q C M + S.
+//   y = C x = C1 p (because L_B(p) p = 0), i.e. the leader's fix in the leader's block, 0
+//   elsewhere; riccati:     M' = A M + M A^T - M C^T Q C M + S.
 // L_B is built from the bearings the observer is given (measured, possibly noisy).
 //
 // Sampled model: the same continuous-discrete pair as EdgeObserver (docs/math.md): exact

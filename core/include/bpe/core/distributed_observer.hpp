@@ -44,8 +44,8 @@ class DistributedObserver {
                   VecDd& dp, VecDd& dv) const;
   /// Sampled model: one sample interval h with u held and the innovation from data predicted to
   /// the end of the interval; stable for every h with the paper's gains.
-  ///   p+ = (I + h (kappa_o1 + h kappa_o2) D)^{-1} (p + h v + h^2/2 u + h (kappa_o1 + h kappa_o2) b)
-  ///   v+ = v + h u + h kappa_o2 (b - D p+)
+  ///   p+ = (I + h (kappa_o1 + h kappa_o2) D)^{-1} (p + h v + h^2/2 u + h (kappa_o1 + h kappa_o2)
+  ///   b) v+ = v + h u + h kappa_o2 (b - D p+)
   void step(double h, const Innovation& inn, const VecDd& u);
 
   const VecDd& p_hat() const;

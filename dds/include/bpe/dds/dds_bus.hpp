@@ -2,8 +2,8 @@
 // bpe::Bus over Cyclone DDS: one participant per process, one topic per message type (qos.hpp).
 //
 // Partitions keep the traffic linear in the number of agents: within the run's partition P,
-// SensingMsg for agent i travels in "P.sensing.i" and EstimateMsg about agent i in
-// "P.estimate.i"; every other topic in "P". A process reads the sensing and estimates of the
+// SensingMsg for agent i travels in "P.sensing.i", EstimateMsg about agent i in "P.estimate.i"
+// and the StatusMsg of sender s in "P.status.s"; every other topic in "P". A process reads the sensing and estimates of the
 // agents it names (or all of them, through the wildcard "P.sensing.*"). Different runs on one
 // domain are isolated by P.
 //
@@ -41,12 +41,20 @@ struct DdsBusOptions {
   // What this process reads.
   AgentSet read_sensing;   ///< by SensingMsg::agent
   AgentSet read_estimate;  ///< by EstimateMsg::agent
-  bool read_command = false, read_truth = false, read_clock = false, read_status = false;
+  bool read_command = false, read_truth = false, read_clock = false;
+  /// StatusMsg by header.sender (an agent id, or kWorldId, kMonitorId, kEstimatorId).
+  AgentSet read_status;
 
   // What this process writes. Writers named here are created up front, so that discovery is
   // done by the time the run starts; any other is created at its first publish.
   AgentSet write_sensing, write_estimate;
-  bool write_command = false, write_truth = false, write_clock = false, write_status = true;
+  bool write_command = false, write_truth = false, write_clock = false;
+  /// Status writers by header.sender (created at first publish otherwise).
+  std::vector<std::int32_t> write_status;
+
+  /// Topics whose arrival ends the wait of poll() (empty: every topic read). A lockstep agent
+  /// needs to wake only for its sensing: the neighbour estimates it uses were sent before it.
+  std::vector<TopicKind> wake_on;
 };
 
 /// Samples moved per topic, for statistics.
@@ -77,9 +85,12 @@ class DdsBus final : public Bus {
 
   int poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) override;
 
+  /// Until reset, poll() wakes on every topic read, whatever options.wake_on says.
+  void wake_on_everything(bool on);
+
   /// Senders (StatusMsg header.sender) whose status writer was lost since the last call: its
   /// liveliness lease expired (process killed, network cut) or it was deleted (process exited).
-  /// Needs read_status. Filled by poll().
+  /// Only for the senders in read_status. Filled by poll().
   std::vector<std::int32_t> take_lost();
 
   /// Waits until every sample written so far is acknowledged by every matched reader, or
