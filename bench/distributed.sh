@@ -18,26 +18,32 @@ DOMAIN=${BENCH_DOMAIN:-60}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/bpe-bench.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 
-# ring N RATE DURATION FILE: n vehicles on a ring, each on its own circle (every bearing PE),
-# decentralized observer and controller.
+# ring N RATE DURATION FILE: n vehicles on a ring with chords, each on its own circle (every
+# bearing PE), decentralized observer on the prescribed motion. It measures throughput, not
+# accuracy: the motions are not tuned for the observer.
 ring() {
   python3 - "$@" <<'PY'
 import math, sys
 n, rate, dur, path = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
 R = max(4.0, 1.2 * n / math.pi)  # neighbours about 2.4 apart
 out = [f"name: ring{n}-bench", f'description: "benchmark ring of {n} vehicles"', "dimension: 3",
-       "motion: controlled", "agents:"]
+       "motion: prescribed", "agents:"]
 for i in range(n):
     a = 2 * math.pi * i / n
     c = [R * math.cos(a), R * math.sin(a), 1.0 if i % 2 else -1.0]
     w = 3.0 + 0.37 * (i % 7)
     out += [f"  - id: {i + 1}",
-            f"    initial: {{p: [{c[0] + 0.6:.4f}, {c[1]:.4f}, {c[2]:.4f}], v: [0, 0, 0]}}",
             f"    estimate: {{p: [{c[0]:.4f}, {c[1] + 0.3:.4f}, {c[2]:.4f}], v: [0, 0, 0]}}",
             "    trajectory:",
             f"      - circle: {{center: [{c[0]:.4f}, {c[1]:.4f}, {c[2]:.4f}], radius: 0.5, omega: {w:.3f}, "
             f"phase: {0.7 * i:.3f}, axis1: [1, 0, 0], axis2: [0, {0.6 if i % 2 else -0.6}, 0.8]}}"]
-edges = [(i + 1, (i + 1) % n + 1) for i in range(n)]
+# A ring with chords to the second neighbour: 2n edges, every vehicle with four neighbours.
+edges = []
+for i in range(n):
+    for k in (1, 2):
+        e = (i + 1, (i + k) % n + 1)
+        if e[0] != e[1] and e not in edges and e[::-1] not in edges:
+            edges.append(e)
 out.append("edges:")
 out += [f"  - [{a}, {b}]" for a, b in edges]
 out += ["leader: 1", "pe_edges: [" + ", ".join(f"[{a}, {b}]" for a, b in edges) + "]",
@@ -72,7 +78,7 @@ echo
 RT_S=${BENCH_RT_SECONDS:-10}
 echo "## Real time at 50 Hz ($RT_S s per run; overrun = ticks started after the next tick was due)"
 echo
-echo "| agents | processes | ticks overrun (all processes) | overrun % | final err_p |"
+echo "| agents | processes | ticks overrun (all processes) | overrun % | final err_p (not tuned) |"
 echo "|---:|---:|---:|---:|---:|"
 best=0
 for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40}; do
@@ -80,7 +86,7 @@ for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40}; do
   "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
     --partition "bench_rt_$n" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
   if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | failed | | |"; continue; fi
-  pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" <<'PY'
+  pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" 2>"$WORK/pct" <<'PY'
 import csv, json, sys
 n, secs = int(sys.argv[1]), float(sys.argv[2])
 j = json.load(open(sys.argv[3]))
@@ -91,7 +97,7 @@ pct = 100.0 * over / ticks
 print(f"| {n} | {n + 2} | {over} | {pct:.2f} | {float(rows[-1]['err_p']):.3g} |")
 print(pct, file=sys.stderr)
 PY
-  2>"$WORK/pct")
+  )
   echo "$pct"
   if python3 -c "import sys; sys.exit(0 if float(open('$WORK/pct').read()) < 1.0 else 1)"; then best=$n; fi
 done

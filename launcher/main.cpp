@@ -36,19 +36,18 @@ std::atomic<int> g_signal{0};
 void on_signal(int sig) { g_signal.store(sig); }
 
 struct Child {
-  std::string name;      ///< "world", "monitor", "leader", "agent-3"
+  std::string name;  ///< "world", "monitor", "leader", "agent-3"
   std::vector<std::string> argv;
   fs::path log;
   bool stdout_to_terminal = false;
   pid_t pid = -1;
   bool running = false;
-  int status = 0;        ///< waitpid status once exited
+  int status = 0;  ///< waitpid status once exited
   bool stopped_by_us = false;
 };
 
 double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 fs::path self_dir() {
@@ -112,8 +111,8 @@ void spawn(Child& c) {
   sigaddset(&def, SIGPIPE);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &def);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
-                                      POSIX_SPAWN_SETSIGDEF);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   std::vector<char*> argv;
   for (std::string& a : c.argv) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -157,7 +156,8 @@ int main(int argc, char** argv) {
   std::optional<int> domain;
   bool quiet = false;
   app.add_option("scenario", scenario_path, "scenario file (YAML)")->required();
-  app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--mode", mode, "lockstep | realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--out", out, "output directory (default out/<scenario name>)");
   app.add_option("--rate", rate, "sample rate in Hz (overrides the scenario)");
   app.add_option("--noise", noise, "on | off (overrides the scenario)")
@@ -198,15 +198,15 @@ int main(int argc, char** argv) {
 
     std::mt19937_64 rng(std::random_device{}() ^ static_cast<std::uint64_t>(getpid()));
     const int dom = domain.value_or(1 + static_cast<int>(rng() % 200));
-    if (partition.empty()) partition = "bpe" + std::to_string(getpid()) + "x" +
-                                       std::to_string(rng() % 100000);
+    if (partition.empty())
+      partition = "bpe" + std::to_string(getpid()) + "x" + std::to_string(rng() % 100000);
     if (out.empty()) out = (fs::path("out") / s.name).string();
     const fs::path out_dir = fs::absolute(out);
     fs::create_directories(out_dir / "logs");
     const fs::path bins = bin_dir.empty() ? self_dir() : fs::path(bin_dir);
     const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
 
-    std::vector<std::string> common{scenario_path, "--mode", mode, "--domain",
+    std::vector<std::string> common{scenario_path,       "--mode",      mode,     "--domain",
                                     std::to_string(dom), "--partition", partition};
     if (rate) common.insert(common.end(), {"--rate", std::to_string(*rate)});
     if (noise) common.insert(common.end(), {"--noise", *noise});
@@ -216,12 +216,13 @@ int main(int argc, char** argv) {
       std::snprintf(buf, sizeof buf, "%.17g", *duration);
       common.insert(common.end(), {"--duration", buf});
     }
-    if (dead_timeout) common.insert(common.end(), {"--dead-timeout", std::to_string(*dead_timeout)});
+    if (dead_timeout)
+      common.insert(common.end(), {"--dead-timeout", std::to_string(*dead_timeout)});
     if (quiet) common.push_back("--quiet");
 
     std::vector<Child> children;
-    auto add = [&](const std::string& name, const std::string& prog,
-                   std::vector<std::string> extra, bool to_terminal) {
+    auto add = [&](const std::string& name, const std::string& prog, std::vector<std::string> extra,
+                   bool to_terminal) {
       Child c;
       c.name = name;
       c.argv.push_back(find_program(bins, prog).string());
@@ -234,7 +235,8 @@ int main(int argc, char** argv) {
     add("monitor", "bpe-monitor", {"--out", out_dir.string()}, !quiet);
     add("leader", "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
     for (int i = 0; i < n; ++i) {
-      if (i != s.leader) add("agent-" + std::to_string(i + 1), "bpe-agent", {"--id", std::to_string(i + 1)}, false);
+      if (i != s.leader)
+        add("agent-" + std::to_string(i + 1), "bpe-agent", {"--id", std::to_string(i + 1)}, false);
     }
     add("world", "bpe-world", {}, false);
 
@@ -280,8 +282,9 @@ int main(int argc, char** argv) {
           c.status = st;
           if (c.name == "world") world_exit = now_s();
           if (!ok(c) && !c.stopped_by_us) {
-            std::cerr << "bpe-launch: " << c.name << " (pid " << c.pid << ") FAILED: " << describe(c)
-                      << " after " << static_cast<int>(now_s() - t0) << " s; the others go on\n";
+            std::cerr << "bpe-launch: " << c.name << " (pid " << c.pid
+                      << ") FAILED: " << describe(c) << " after " << static_cast<int>(now_s() - t0)
+                      << " s; the others go on\n";
           } else if (!quiet) {
             std::cout << "  " << c.name << " finished: " << describe(c) << "\n";
           }
@@ -299,10 +302,10 @@ int main(int argc, char** argv) {
         if (stop_sent < 0) stop_sent = t;
         if (forwarded > 1) stop_all(SIGKILL);  // second Ctrl-C: no more waiting
       }
-      const bool too_long = t - t0 > limit ||
-                            (world_exit > 0 && t - world_exit > kGraceAfterWorld);
+      const bool too_long = t - t0 > limit || (world_exit > 0 && t - world_exit > kGraceAfterWorld);
       if (too_long && stop_sent < 0) {
-        std::cerr << "bpe-launch: timeout, stopping the " << running << " process(es) still running\n";
+        std::cerr << "bpe-launch: timeout, stopping the " << running
+                  << " process(es) still running\n";
         stop_all(SIGTERM);
         stop_sent = t;
       }

@@ -28,9 +28,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using bpe::dds::RunMode;
-constexpr double kLinePeriod = 0.5;        // s between live status lines
-constexpr double kHeartbeatPeriod = 0.5;   // s
-constexpr double kDrainTimeout = 3.0;      // s to collect the last samples after the finish clock
+constexpr double kLinePeriod = 0.5;       // s between live status lines
+constexpr double kHeartbeatPeriod = 0.5;  // s
+constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after the finish clock
 constexpr std::chrono::milliseconds kBatchPeriod{5};
 
 std::string name_of(std::int32_t id) {
@@ -71,8 +71,8 @@ int run(const bpe::dds::ProcessOptions& o) {
 
   auto note_reject = [&](const bpe::CheckResult& r, const char* topic, std::int32_t sender) {
     if (r.verdict == bpe::Verdict::kReject && r.first_of_kind) {
-      spdlog::warn("rejected a {} sample from sender {}: {} (further ones are counted only)",
-                   topic, sender, bpe::to_string(r.kind));
+      spdlog::warn("rejected a {} sample from sender {}: {} (further ones are counted only)", topic,
+                   sender, bpe::to_string(r.kind));
     }
     return r.verdict == bpe::Verdict::kAccept;
   };
@@ -139,7 +139,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   };
 
   bpe::dds::Periodic heartbeat(kHeartbeatPeriod);
-  bpe::dds::Periodic line(tty ? kLinePeriod : 5.0);
+  bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout + 10.0;
   double finish_wall = -1.0;
   bool interrupted = false;
@@ -185,7 +185,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   const bpe::RunSummary summary = recorder.finish();
   bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary);
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
-                                    o.mode == RunMode::kLockstep);
+                                   o.mode == RunMode::kLockstep);
   bus.publish(status(interrupted ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));
   if (!o.quiet) {

@@ -1,11 +1,11 @@
 #include "monitor_report.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <spdlog/spdlog.h>
 
 #include "bpe/report/report.hpp"
 
@@ -14,22 +14,33 @@ namespace {
 
 std::string role_name(std::int32_t role) {
   switch (role) {
-    case kRoleWorld: return "world";
-    case kRoleAgent: return "agent";
-    case kRoleLeader: return "leader";
-    case kRoleMonitor: return "monitor";
-    case kRoleEstimator: return "estimator";
-    default: return "unknown";
+    case kRoleWorld:
+      return "world";
+    case kRoleAgent:
+      return "agent";
+    case kRoleLeader:
+      return "leader";
+    case kRoleMonitor:
+      return "monitor";
+    case kRoleEstimator:
+      return "estimator";
+    default:
+      return "unknown";
   }
 }
 
 std::string state_name(std::int32_t state) {
   switch (state) {
-    case kStateStarting: return "starting";
-    case kStateRunning: return "running";
-    case kStateDone: return "done";
-    case kStateFailed: return "failed";
-    default: return "unknown";
+    case kStateStarting:
+      return "starting";
+    case kStateRunning:
+      return "running";
+    case kStateDone:
+      return "done";
+    case kStateFailed:
+      return "failed";
+    default:
+      return "unknown";
   }
 }
 
@@ -37,11 +48,16 @@ std::string state_name(std::int32_t state) {
 nlohmann::json process_id(std::int32_t id) {
   if (id >= 0 && id < kWorldId) return id + 1;
   switch (id) {
-    case kWorldId: return "world";
-    case kMonitorId: return "monitor";
-    case kEstimatorId: return "estimator";
-    case kLauncherId: return "launcher";
-    default: return id;
+    case kWorldId:
+      return "world";
+    case kMonitorId:
+      return "monitor";
+    case kEstimatorId:
+      return "estimator";
+    case kLauncherId:
+      return "launcher";
+    default:
+      return id;
   }
 }
 
@@ -100,11 +116,13 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
           l.received > 0 ? static_cast<double>(l.delivered) / static_cast<double>(l.received) : 0.0;
       const bool from_world = l.sender == kWorldId;
       const bool agents = l.sender >= 0 && l.sender < s.n() && id >= 0 && id < s.n();
-      const LinkImpairment imp = from_world ? s.network.sensing
-                                            : (agents ? s.network.link(l.sender, id)
-                                                      : s.network.neighbor);
+      const LinkImpairment imp = from_world
+                                     ? s.network.sensing
+                                     : (agents ? s.network.link(l.sender, id) : s.network.neighbor);
       e["configured"] = {{"latency", imp.latency}, {"jitter", imp.jitter}, {"loss", imp.loss}};
-      e["latency_s"] = {{"p50", l.latency_p50}, {"p90", l.latency_p90}, {"p99", l.latency_p99},
+      e["latency_s"] = {{"p50", l.latency_p50},
+                        {"p90", l.latency_p90},
+                        {"p99", l.latency_p99},
                         {"mean", l.latency_mean}};
       e["aoi_mean_s"] = l.aoi_mean;
       links.push_back(std::move(e));
@@ -126,18 +144,17 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
   const auto& mk = monitor_validator.by_kind();
   j["monitor_rejected"] = monitor_validator.rejected();
   j["monitor_rejected_by_kind"] = by_kind(std::vector<std::uint64_t>(mk.begin(), mk.end()));
-  j["totals"] = {{"received", received},
-                 {"delivered", delivered},
-                 {"dropped", dropped},
-                 {"delivery_ratio", received > 0 ? static_cast<double>(delivered) /
-                                                       static_cast<double>(received)
-                                                 : 0.0},
-                 {"rejected", rejected + monitor_validator.rejected()},
-                 {"overruns", overruns}};
+  j["totals"] = {
+      {"received", received},
+      {"delivered", delivered},
+      {"dropped", dropped},
+      {"delivery_ratio",
+       received > 0 ? static_cast<double>(delivered) / static_cast<double>(received) : 0.0},
+      {"rejected", rejected + monitor_validator.rejected()},
+      {"overruns", overruns}};
   std::ofstream f(file);
   if (!f) throw std::runtime_error("cannot write " + file.string());
   f << j.dump(2) << "\n";
 }
 
 }  // namespace bpe::monitor
-

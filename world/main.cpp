@@ -96,8 +96,10 @@ int run(const bpe::dds::ProcessOptions& o) {
     if (bpe::dds::wall_seconds() > start_deadline) {
       std::string list;
       for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-      spdlog::error("not every process of the run showed up within {} s (missing: {}); check "
-                    "--domain/--partition and CYCLONEDDS_URI of each", o.start_timeout, list);
+      spdlog::error(
+          "not every process of the run showed up within {} s (missing: {}); check "
+          "--domain/--partition and CYCLONEDDS_URI of each",
+          o.start_timeout, list);
       bus.publish(world.status(bpe::kStateFailed));
       return 2;
     }
@@ -199,11 +201,11 @@ int run(const bpe::dds::ProcessOptions& o) {
   bus.flush(std::chrono::milliseconds(2000));
   int dead = 0;
   for (int i = 0; i < n; ++i) dead += world.live(i) ? 0 : 1;
-  spdlog::info("{} after {} ticks in {:.3f} s ({:.0f} ticks/s), {} overrun, {} dead agent(s), {} "
-               "rejected samples",
-               interrupted ? "interrupted" : "finished", K + 1, elapsed,
-               static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead,
-               world.rejected());
+  spdlog::info(
+      "{} after {} ticks in {:.3f} s ({:.0f} ticks/s), {} overrun, {} dead agent(s), {} "
+      "rejected samples",
+      interrupted ? "interrupted" : "finished", K + 1, elapsed,
+      static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead, world.rejected());
   return interrupted ? 130 : 0;
 }
 

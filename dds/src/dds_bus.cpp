@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <array>
-#include <tuple>
-#include <type_traits>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -24,27 +24,36 @@ int index(TopicKind kind) { return static_cast<int>(kind); }
 
 const dds_topic_descriptor_t* descriptor(TopicKind kind) {
   switch (kind) {
-    case TopicKind::kSensing: return Wire<SensingMsg>::descriptor();
-    case TopicKind::kEstimate: return Wire<EstimateMsg>::descriptor();
-    case TopicKind::kCommand: return Wire<CommandMsg>::descriptor();
-    case TopicKind::kTruth: return Wire<TruthMsg>::descriptor();
-    case TopicKind::kClock: return Wire<ClockMsg>::descriptor();
-    case TopicKind::kStatus: return Wire<StatusMsg>::descriptor();
+    case TopicKind::kSensing:
+      return Wire<SensingMsg>::descriptor();
+    case TopicKind::kEstimate:
+      return Wire<EstimateMsg>::descriptor();
+    case TopicKind::kCommand:
+      return Wire<CommandMsg>::descriptor();
+    case TopicKind::kTruth:
+      return Wire<TruthMsg>::descriptor();
+    case TopicKind::kClock:
+      return Wire<ClockMsg>::descriptor();
+    case TopicKind::kStatus:
+      return Wire<StatusMsg>::descriptor();
   }
   throw std::logic_error("unknown topic kind");
 }
 
 bool per_agent(TopicKind kind) {
-  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate ||
-         kind == TopicKind::kStatus;
+  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate || kind == TopicKind::kStatus;
 }
 
 const char* short_name(TopicKind kind) {
   switch (kind) {
-    case TopicKind::kSensing: return "sensing";
-    case TopicKind::kEstimate: return "estimate";
-    case TopicKind::kStatus: return "status";
-    default: return "";
+    case TopicKind::kSensing:
+      return "sensing";
+    case TopicKind::kEstimate:
+      return "estimate";
+    case TopicKind::kStatus:
+      return "status";
+    default:
+      return "";
   }
 }
 
@@ -89,8 +98,7 @@ struct WriterSlot {
 class DdsBus::Impl {
  public:
   explicit Impl(DdsBusOptions o) : options(std::move(o)) {
-    if (options.partition.empty() ||
-        options.partition.find_first_of("*?") != std::string::npos) {
+    if (options.partition.empty() || options.partition.find_first_of("*?") != std::string::npos) {
       throw std::invalid_argument("DDS partition '" + options.partition +
                                   "' must be non-empty and have no '*' or '?'");
     }
@@ -100,9 +108,9 @@ class DdsBus::Impl {
     for (int k = 0; k < kTopicKinds; ++k) {
       const auto kind = static_cast<TopicKind>(k);
       Qos q = topic_qos(kind, options.profile);
-      topics[k] = Entity(dds_create_topic(participant.get(), descriptor(kind), topic_name(kind),
-                                          q.get(), nullptr),
-                         std::string("dds_create_topic(") + topic_name(kind) + ")");
+      topics[k] = Entity(
+          dds_create_topic(participant.get(), descriptor(kind), topic_name(kind), q.get(), nullptr),
+          std::string("dds_create_topic(") + topic_name(kind) + ")");
     }
     shared_publisher = make_group(true, participant.get(), {options.partition},
                                   "dds_create_publisher(" + options.partition + ")");
@@ -153,16 +161,16 @@ class DdsBus::Impl {
     }
     const std::string what = std::string(topic_name(kind)) + " reader";
     ReaderSlot slot{kind, make_group(false, participant.get(), parts, what + " subscriber"), {},
-                    {}, per_agent(kind) && set.all && kind != TopicKind::kStatus, {}};
+                    {},   per_agent(kind) && set.all && kind != TopicKind::kStatus,          {}};
     Qos q = reader_qos(kind, options.profile);
-    slot.reader = Entity(dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(),
-                                           q.get(), nullptr),
-                         "dds_create_reader(" + std::string(topic_name(kind)) + ")");
+    slot.reader = Entity(
+        dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(), q.get(), nullptr),
+        "dds_create_reader(" + std::string(topic_name(kind)) + ")");
     slot.condition = Entity(dds_create_readcondition(slot.reader.get(), DDS_ANY_STATE),
                             "dds_create_readcondition(" + std::string(topic_name(kind)) + ")");
     check(dds_waitset_attach(waitset.get(), slot.condition.get(), 0), "dds_waitset_attach");
-    if (wake_waitset && std::find(options.wake_on.begin(), options.wake_on.end(), kind) !=
-                            options.wake_on.end()) {
+    if (wake_waitset &&
+        std::find(options.wake_on.begin(), options.wake_on.end(), kind) != options.wake_on.end()) {
       // A condition may be attached to several waitsets.
       check(dds_waitset_attach(wake_waitset.get(), slot.condition.get(), 0),
             "dds_waitset_attach(wake)");
@@ -284,12 +292,24 @@ class DdsBus::Impl {
     int total = 0;
     for (ReaderSlot& slot : readers) {
       switch (slot.kind) {
-        case TopicKind::kSensing: total += take<SensingMsg>(slot, h.on_sensing); break;
-        case TopicKind::kEstimate: total += take<EstimateMsg>(slot, h.on_estimate); break;
-        case TopicKind::kCommand: total += take<CommandMsg>(slot, h.on_command); break;
-        case TopicKind::kTruth: total += take<TruthMsg>(slot, h.on_truth); break;
-        case TopicKind::kClock: total += take<ClockMsg>(slot, h.on_clock); break;
-        case TopicKind::kStatus: total += take<StatusMsg>(slot, h.on_status); break;
+        case TopicKind::kSensing:
+          total += take<SensingMsg>(slot, h.on_sensing);
+          break;
+        case TopicKind::kEstimate:
+          total += take<EstimateMsg>(slot, h.on_estimate);
+          break;
+        case TopicKind::kCommand:
+          total += take<CommandMsg>(slot, h.on_command);
+          break;
+        case TopicKind::kTruth:
+          total += take<TruthMsg>(slot, h.on_truth);
+          break;
+        case TopicKind::kClock:
+          total += take<ClockMsg>(slot, h.on_clock);
+          break;
+        case TopicKind::kStatus:
+          total += take<StatusMsg>(slot, h.on_status);
+          break;
       }
     }
     return total;
@@ -351,9 +371,7 @@ void DdsBus::publish(const EstimateMsg& m) { impl_->write(TopicKind::kEstimate, 
 void DdsBus::publish(const CommandMsg& m) { impl_->write(TopicKind::kCommand, -1, m); }
 void DdsBus::publish(const TruthMsg& m) { impl_->write(TopicKind::kTruth, -1, m); }
 void DdsBus::publish(const ClockMsg& m) { impl_->write(TopicKind::kClock, -1, m); }
-void DdsBus::publish(const StatusMsg& m) {
-  impl_->write(TopicKind::kStatus, m.header.sender, m);
-}
+void DdsBus::publish(const StatusMsg& m) { impl_->write(TopicKind::kStatus, m.header.sender, m); }
 
 int DdsBus::poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) {
   return impl_->poll(handlers, timeout);
@@ -381,9 +399,7 @@ bool DdsBus::flush(std::chrono::milliseconds timeout) {
 int DdsBus::matched_writers(TopicKind kind) const { return impl_->matched(kind, true); }
 int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, false); }
 
-const TopicCounters& DdsBus::counters(TopicKind kind) const {
-  return impl_->counters[index(kind)];
-}
+const TopicCounters& DdsBus::counters(TopicKind kind) const { return impl_->counters[index(kind)]; }
 const DdsBusOptions& DdsBus::options() const { return impl_->options; }
 
 }  // namespace bpe::dds

@@ -95,8 +95,7 @@ const std::atomic<bool>& install_stop_signals() {
 }
 
 double wall_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 std::int64_t num_intervals(const Scenario& s) {

@@ -12,12 +12,18 @@ constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
 
 const char* topic_name(TopicKind kind) {
   switch (kind) {
-    case TopicKind::kSensing: return "bpe_sensing";
-    case TopicKind::kEstimate: return "bpe_estimate";
-    case TopicKind::kCommand: return "bpe_command";
-    case TopicKind::kTruth: return "bpe_truth";
-    case TopicKind::kClock: return "bpe_clock";
-    case TopicKind::kStatus: return "bpe_status";
+    case TopicKind::kSensing:
+      return "bpe_sensing";
+    case TopicKind::kEstimate:
+      return "bpe_estimate";
+    case TopicKind::kCommand:
+      return "bpe_command";
+    case TopicKind::kTruth:
+      return "bpe_truth";
+    case TopicKind::kClock:
+      return "bpe_clock";
+    case TopicKind::kStatus:
+      return "bpe_status";
   }
   return "bpe_unknown";
 }

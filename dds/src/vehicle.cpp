@@ -22,9 +22,9 @@ namespace {
 constexpr std::chrono::milliseconds kPoll{5};
 constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
-constexpr double kDegradedGrace = 0.2;    // s
+constexpr double kDegradedGrace = 0.2;  // s
 /// Real time: shorter waits than this are not slept.
-constexpr double kMinSleep = 0.0002;      // s
+constexpr double kMinSleep = 0.0002;  // s
 
 }  // namespace
 
@@ -133,9 +133,9 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       const auto it = peer_state.find(p);
       const bool done = it != peer_state.end() && it->second >= kStateDone;
       if (waited_for.count(p) && !done && lost.insert(p).second) {
-        spdlog::error("{} lost (liveliness); running on without it",
-                      p == kEstimatorId ? std::string("estimator")
-                                        : "agent " + std::to_string(p + 1));
+        spdlog::error(
+            "{} lost (liveliness); running on without it",
+            p == kEstimatorId ? std::string("estimator") : "agent " + std::to_string(p + 1));
       }
     }
   };
@@ -147,7 +147,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     for (const EstimateMsg& m : ms) bus.publish(m);
   };
 
-  std::int64_t ka = 0;                 // next tick of the agent
+  std::int64_t ka = 0;                      // next tick of the agent
   std::int64_t ke = estimator ? 0 : K + 1;  // next tick of the estimator
   bool interrupted = false;
   if (o.mode == RunMode::kLockstep) {
@@ -184,8 +184,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       // The tick's sensing is in but the node is not ready: what it still waits for is a
       // neighbour's estimate, so wake for those too until the tick has run.
       bus.wake_on_everything(has_sensing && ka <= K && ka <= sensing_tick);
-      if (has_sensing && ((!lost.empty() && (live_in || waited > kDegradedGrace)) ||
-                          waited > o.dead_timeout)) {
+      if (has_sensing &&
+          ((!lost.empty() && (live_in || waited > kDegradedGrace)) || waited > o.dead_timeout)) {
         if (ke <= K && ke <= sensing_tick) {
           publish_estimates(estimator->step_realtime(ke, static_cast<double>(ke) * h));
           ++ke;

@@ -1,5 +1,7 @@
 // DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
 // partition only, and a deleted status writer is reported as lost.
+#include "bpe/dds/dds_bus.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,7 +15,6 @@
 #include <vector>
 
 #include "bpe/dds/convert.hpp"
-#include "bpe/dds/dds_bus.hpp"
 
 namespace bpe::dds {
 namespace {

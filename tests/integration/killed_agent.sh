@@ -6,17 +6,17 @@
 DOMAIN=${1:-36}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
-start_bg launch "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 100 --duration 6 \
+start_bg launch "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 100 --duration 8 \
   --domain "$DOMAIN" --partition "$PARTITION" --out "$WORK/out" --timeout 60
-# Wait (bounded) for agent 3 to start and for the run to be under way (monitor's first row).
+# Wait (bounded) for agent 3 to start and for the run to be under way (the monitor's live line,
+# once a second, shows t >= 1 s).
 pid=""
-for _ in $(seq 1 200); do
+for _ in $(seq 1 300); do
   pid=$(sed -n 's/^  started agent-3: pid \([0-9]*\)$/\1/p' "$WORK/launch.out")
-  [ -n "$pid" ] && grep -q "err_p" "$WORK/launch.out" && break
+  [ -n "$pid" ] && grep -qE "^t +[1-9]" "$WORK/launch.out" && break
   sleep 0.1
 done
 [ -n "$pid" ] || { cat "$WORK/launch.out"; fail "agent 3 did not start"; }
-sleep 1.5
 kill -KILL "$pid" || fail "cannot kill agent 3 (pid $pid)"
 wait_bg launch 80
 cat "$WORK/launch.out" | tr '\r' '\n' | grep -v "^t " | tail -20

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
     bo.domain = domain;
     bo.partition = partition;
     // The run's profile: its readers accept only writers offering at least their durability.
-    bo.profile = mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
+    bo.profile =
+        mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
     bo.name = "rogue";
     bo.read_estimate = bpe::dds::AgentSet::every();
     bpe::dds::DdsBus bus(bo);

@@ -339,11 +339,12 @@ TYPED_TEST(EdgeObserverTest, SampledStepConvergesToContinuousAsStepShrinks) {
   const RotatingEdge<D> truth;
   RiccatiGains gains = kPaperEdgeGains;
   gains.m0 = 1.0;  // a moderate gain, so that the asymptotic regime starts at millisecond steps
-  EdgeObserver<D> base(D, gains, VecD<D>::Zero(), VecD<D>::Zero());
+  // An estimate off the measurement (C x != 0), so that the state correction is exercised too.
+  EdgeObserver<D> base(D, gains, VecD<D>::LinSpaced(1.0, -0.5), VecD<D>::Constant(0.3));
   ContinuousEdge<D, RotatingEdge<D>> sys(base, truth);
   constexpr double t0 = 0.3;
   std::vector<double> local_error;
-  for (double h : {4e-3, 2e-3, 1e-3, 5e-4}) {
+  for (double h : {1e-3, 5e-4, 2.5e-4, 1.25e-4}) {
     Vec y = sys.pack(base.x(), base.M());
     double hh = 0.0;
     sys.advance(t0, t0 + h, y, hh);

@@ -3,9 +3,9 @@
 //
 // Partitions keep the traffic linear in the number of agents: within the run's partition P,
 // SensingMsg for agent i travels in "P.sensing.i", EstimateMsg about agent i in "P.estimate.i"
-// and the StatusMsg of sender s in "P.status.s"; every other topic in "P". A process reads the sensing and estimates of the
-// agents it names (or all of them, through the wildcard "P.sensing.*"). Different runs on one
-// domain are isolated by P.
+// and the StatusMsg of sender s in "P.status.s"; every other topic in "P". A process reads the
+// sensing and estimates of the agents it names (or all of them, through the wildcard
+// "P.sensing.*"). Different runs on one domain are isolated by P.
 //
 // The bus only moves samples. Headers are filled by the nodes; validation and emulated link
 // impairments happen in the nodes (runtime/validation.hpp, network_emulator.hpp).
@@ -36,7 +36,7 @@ struct DdsBusOptions {
   std::int32_t domain = 0;
   std::string partition = "bpe";  ///< the run's partition P (no wildcard '*' or '?')
   QosProfile profile = QosProfile::kLockstep;
-  std::string name = "bpe";       ///< for log messages
+  std::string name = "bpe";  ///< for log messages
 
   // What this process reads.
   AgentSet read_sensing;   ///< by SensingMsg::agent

@@ -3,7 +3,6 @@
 // configuration check, the incarnation, logging, and signal handling.
 
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -18,20 +17,20 @@ enum class RunMode { kLockstep, kRealtime };
 
 /// Command line shared by bpe-world, bpe-agent, bpe-leader and bpe-monitor.
 struct ProcessOptions {
-  std::string scenario;            ///< scenario file (positional)
-  int id = 0;                      ///< agent id as in files, 1-based (agents only)
+  std::string scenario;  ///< scenario file (positional)
+  int id = 0;            ///< agent id as in files, 1-based (agents only)
   RunMode mode = RunMode::kLockstep;
-  std::optional<double> rate;      ///< Hz, overrides the scenario's
+  std::optional<double> rate;        ///< Hz, overrides the scenario's
   std::optional<std::string> noise;  ///< "on" | "off"
   std::optional<std::uint64_t> seed;
   std::optional<double> duration;  ///< seconds
   int domain = 0;
   std::string partition = "bpe";
-  std::string out;                 ///< output directory (monitor)
+  std::string out;  ///< output directory (monitor)
   bool quiet = false;
   bool allow_default_network = false;
-  double dead_timeout = 5.0;       ///< lockstep: seconds without an answer before an agent is dead
-  double start_timeout = 30.0;     ///< seconds to wait for every process at start
+  double dead_timeout = 5.0;    ///< lockstep: seconds without an answer before an agent is dead
+  double start_timeout = 30.0;  ///< seconds to wait for every process at start
 };
 
 /// Adds the shared options to `app`; `with_id` adds --id (required), `with_out` adds --out.
