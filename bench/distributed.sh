@@ -7,7 +7,7 @@
 #      and the largest number with under 1% overrun;
 #   3. ddsperf ping-pong round trip over the same loopback configuration, as the floor.
 # Usage: bench/distributed.sh [BIN_DIR]   (default build/release/bin; needs bpe-launch & co.)
-# Environment: BENCH_LOCKSTEP_AGENTS="4 8 16 32", BENCH_RT_AGENTS="4 8 16 24 32 40",
+# Environment: BENCH_LOCKSTEP_AGENTS="4 8 16 32", BENCH_RT_AGENTS="4 8 16 24 32 40 48 56",
 #              BENCH_RT_SECONDS=10, BENCH_DOMAIN=60.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/.." && pwd)
@@ -81,7 +81,7 @@ echo
 echo "| agents | processes | ticks overrun (all processes) | overrun % | final err_p (not tuned) |"
 echo "|---:|---:|---:|---:|---:|"
 best=0
-for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40}; do
+for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40 48 56}; do
   ring "$n" 50 "$RT_S" "$WORK/rt$n.yaml"
   "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
     --partition "bench_rt_$n" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
