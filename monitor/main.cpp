@@ -32,6 +32,8 @@ constexpr double kLinePeriod = 0.5;       // s between live status lines
 constexpr double kHeartbeatPeriod = 0.5;  // s
 constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after the finish clock
 constexpr std::chrono::milliseconds kBatchPeriod{5};
+/// A process without a heartbeat this long is lost (twice the status deadline).
+constexpr double kSilentTimeout = 4.0;  // s
 
 std::string name_of(std::int32_t id) {
   if (id == bpe::kMonitorId) return "monitor";
@@ -83,8 +85,10 @@ int run(const bpe::dds::ProcessOptions& o) {
   handlers.on_estimate = [&](const bpe::EstimateMsg& m) {
     if (note_reject(validator.check(m), "estimate", m.header.sender)) recorder.on_estimate(m);
   };
+  std::map<std::int32_t, double> last_seen;  // wall time of each sender's newest status
   handlers.on_status = [&](const bpe::StatusMsg& m) {
     last_status[m.header.sender] = m;
+    last_seen[m.header.sender] = bpe::dds::wall_seconds();
     recorder.on_status(m);
   };
   handlers.on_clock = [&](const bpe::ClockMsg& m) {
@@ -142,6 +146,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout + 10.0;
   double finish_wall = -1.0;
+  double run_start_wall = -1.0;
   bool interrupted = false;
   for (;;) {
     if (stop) {
@@ -153,15 +158,27 @@ int run(const bpe::dds::ProcessOptions& o) {
     if (bus.poll(handlers, std::chrono::milliseconds(0)) == 0) {
       std::this_thread::sleep_for(kBatchPeriod);
     }
-    for (std::int32_t id : bus.take_lost()) {
+    // Lost: liveliness expired, or (a process that died before this monitor matched it) no
+    // heartbeat for kSilentTimeout while the run goes on.
+    std::vector<std::int32_t> gone = bus.take_lost();
+    const double now_wall = bpe::dds::wall_seconds();
+    if (started && !finished) {
+      if (run_start_wall < 0) run_start_wall = now_wall;
+      for (int i = 0; i < s.n(); ++i) {
+        const auto seen = last_seen.find(i);
+        const double since = seen == last_seen.end() ? run_start_wall : seen->second;
+        if (now_wall - since > kSilentTimeout) gone.push_back(i);
+      }
+    }
+    for (std::int32_t id : gone) {
       const auto it = last_status.find(id);
       const bool done = it != last_status.end() && it->second.state >= bpe::kStateDone;
       if (!done && lost.insert(id).second) {
         if (o.quiet) {
-          spdlog::error("{} lost (liveliness) at tick {}", name_of(id), clock_tick);
+          spdlog::error("{} lost (liveliness or heartbeat) at tick {}", name_of(id), clock_tick);
         } else {
           std::printf("%s", tty ? "\n" : "");
-          spdlog::error("{} lost (liveliness) at tick {}", name_of(id), clock_tick);
+          spdlog::error("{} lost (liveliness or heartbeat) at tick {}", name_of(id), clock_tick);
         }
       }
     }

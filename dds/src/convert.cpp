@@ -5,6 +5,19 @@
 namespace bpe::dds {
 namespace {
 
+// A field added to a message changes its size: these stop the build until it is converted here
+// and added to idl/bpe.idl (x86-64 / LP64 sizes).
+static_assert(sizeof(void*) != 8 || sizeof(Header) == 16, "Header changed: update convert.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(BearingSample) == 48, "BearingSample changed");
+static_assert(sizeof(void*) != 8 || sizeof(SensingMsg) == 104, "SensingMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(EdgeEstimate) == 56, "EdgeEstimate changed");
+static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 136, "EstimateMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 56, "CommandMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(TruthMsg) == 128, "TruthMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(ClockMsg) == 40, "ClockMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 80, "LinkStats changed");
+static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 120, "StatusMsg changed");
+
 // The sequence views point into const vectors; Cyclone only reads them when writing
 // (_release = false: it never frees them).
 dds_sequence_double view(const std::vector<double>& v) {
@@ -18,7 +31,7 @@ dds_sequence_double view(const std::vector<double>& v) {
 dds_sequence_unsigned_long_long view(const std::vector<std::uint64_t>& v) {
   dds_sequence_unsigned_long_long s{};
   s._maximum = s._length = static_cast<std::uint32_t>(v.size());
-  s._buffer = const_cast<std::uint64_t*>(reinterpret_cast<const std::uint64_t*>(v.data()));
+  s._buffer = const_cast<std::uint64_t*>(v.data());
   s._release = false;
   return s;
 }

@@ -71,8 +71,11 @@ Entity make_group(bool publisher, dds_entity_t participant, const std::vector<st
 
 }  // namespace
 
-/// Seconds a sample may wait for its sender's previous one (DdsBus::Impl::reorder).
-constexpr double kHoldBack = 0.05;
+/// Seconds a sample may wait for its sender's previous one (DdsBus::Impl::reorder). Lockstep
+/// loses nothing (reliable), so the predecessor will come: wait long rather than deliver out of
+/// order, which the receiver would reject. Real time: the freshest data matters more.
+constexpr double kHoldBackLockstep = 2.0;
+constexpr double kHoldBackRealtime = 0.05;
 
 struct ReaderSlot {
   TopicKind kind;
@@ -241,7 +244,7 @@ class DdsBus::Impl {
     if constexpr (std::is_same_v<Msg, SensingMsg> || std::is_same_v<Msg, EstimateMsg>) {
       // A reader of every agent's partition gets one sender's samples through several writers
       // (one per partition), which DDS does not order among themselves: hold a sample back until
-      // its predecessor is in (bounded by kHoldBack).
+      // its predecessor is in (bounded by kHoldBackLockstep / kHoldBackRealtime).
       if (slot.all) received = reorder(slot, std::move(received));
     }
     if (handler) {
@@ -263,9 +266,14 @@ class DdsBus::Impl {
     std::vector<Held<Msg>> keep;
     for (Held<Msg>& x : held) {
       const auto key = std::make_pair(x.m.header.sender, x.m.header.incarnation);
+      // Nodes number each topic from 0 per incarnation: a sender first seen at seq > 0 waits
+      // for its earlier samples (a writer matched late delivers its history late).
       auto it = slot.next_seq.find(key);
-      const bool in_order = it == slot.next_seq.end() || x.m.header.seq <= it->second;
-      if (in_order || now - x.arrival > kHoldBack) {
+      const std::uint64_t expected = it == slot.next_seq.end() ? 0 : it->second;
+      const bool in_order = x.m.header.seq <= expected;
+      const double hold_back =
+          options.profile == QosProfile::kLockstep ? kHoldBackLockstep : kHoldBackRealtime;
+      if (in_order || now - x.arrival > hold_back) {
         std::uint64_t& next = slot.next_seq[key];
         next = std::max(next, x.m.header.seq + 1);
         out.push_back(std::move(x.m));

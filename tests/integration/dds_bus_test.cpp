@@ -82,7 +82,7 @@ TEST(DdsBus, DeliversWithinTheAgentPartitionOnly) {
 
   for (int agent : {0, 1}) {
     SensingMsg m;
-    m.header = {kWorldId, 7, static_cast<std::uint64_t>(agent + 1)};
+    m.header = {kWorldId, 7, static_cast<std::uint64_t>(agent)};  // nodes number from 0
     m.agent = agent;
     m.tick = 0;
     m.bearings = {{1, 0, 0.0, {0.0, 0.6, 0.8}}};
