@@ -45,7 +45,7 @@ std::string name_of(std::int32_t id) {
 int run(const bpe::dds::ProcessOptions& o) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
-  const std::int64_t K = bpe::dds::num_intervals(s);
+  const std::int64_t K = bpe::num_intervals(s);
   const double h = 1.0 / s.rate_hz;
   const auto& stop = bpe::dds::install_stop_signals();
   const fs::path out = o.out.empty() ? fs::path("out") / s.name : fs::path(o.out);

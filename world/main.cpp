@@ -45,7 +45,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
   const int n = s.n();
-  const std::int64_t K = bpe::dds::num_intervals(s);
+  const std::int64_t K = bpe::num_intervals(s);
   const double h = 1.0 / s.rate_hz;
   const bool centralized = s.observer == bpe::ObserverKind::kCentralized;
   const auto& stop = bpe::dds::install_stop_signals();

@@ -98,14 +98,4 @@ double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-std::int64_t num_intervals(const Scenario& s) {
-  const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
-  if (K < 1) {
-    throw std::invalid_argument("duration " + std::to_string(s.duration) +
-                                " s is shorter than one sample interval at " +
-                                std::to_string(s.rate_hz) + " Hz");
-  }
-  return K;
-}
-
 }  // namespace bpe::dds

@@ -45,6 +45,9 @@ nlohmann::json number(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
 
+// Time to reach a fraction of the initial error; null when the run never stays below it.
+nlohmann::json settle_time(double t) { return t < 0.0 ? nlohmann::json(nullptr) : number(t); }
+
 std::string quote(const fs::path& p) {
   std::string s = "'";
   for (char c : p.string()) {
@@ -152,8 +155,8 @@ std::string summary_json(const Scenario& s, const RunSummary& summary, const Run
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const MetricSummary& m : summary.metrics) {
     metrics[m.name] = {{"initial", number(m.initial)}, {"final", number(m.final)},
-                       {"max", number(m.max)},         {"t_10pct", number(m.t_10pct)},
-                       {"t_1pct", number(m.t_1pct)},   {"rms_last20", number(m.rms_last20)}};
+                       {"max", number(m.max)},         {"t_10pct", settle_time(m.t_10pct)},
+                       {"t_1pct", settle_time(m.t_1pct)},   {"rms_last20", number(m.rms_last20)}};
   }
   j["metrics"] = metrics;
   if (s.time_model == TimeModel::kContinuous) {

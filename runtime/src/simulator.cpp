@@ -14,16 +14,6 @@ namespace bpe {
 
 namespace {
 
-std::int64_t num_intervals(const Scenario& s) {
-  const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
-  if (K < 1) {
-    throw std::invalid_argument("duration " + std::to_string(s.duration) +
-                                " s is shorter than one "
-                                "sample interval at " +
-                                std::to_string(s.rate_hz) + " Hz");
-  }
-  return K;
-}
 
 // Calls the progress callback when the fraction grows by at least 1/200.
 class Progress {
@@ -42,6 +32,16 @@ class Progress {
 };
 
 }  // namespace
+
+std::int64_t num_intervals(const Scenario& s) {
+  const auto K = static_cast<std::int64_t>(std::llround(s.duration * s.rate_hz));
+  if (K < 1) {
+    throw std::invalid_argument("duration " + std::to_string(s.duration) +
+                                " s is shorter than one sample interval at " +
+                                std::to_string(s.rate_hz) + " Hz");
+  }
+  return K;
+}
 
 SimResult simulate(const Scenario& scenario, const SimProgress& progress,
                    const SimOptions& options) {

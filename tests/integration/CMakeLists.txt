@@ -25,6 +25,9 @@ bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
 bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
+# Real-time runs keep the wall clock: they run alone, not beside another test on the two cores.
+set_tests_properties(distributed.realtime_converges distributed.killed_agent_reported
+                     PROPERTIES RUN_SERIAL TRUE)
 
 # `cmake --build ... --target bpe_integration_programs` builds what the scripts start.
 add_custom_target(bpe_integration_programs DEPENDS ${_bpe_it_programs} test_dds_bus)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/runtime/simulator.hpp"  // num_intervals
 #include "bpe/scenario/scenario.hpp"
 
 namespace bpe::dds {
@@ -60,10 +61,6 @@ inline QosProfile profile_for(RunMode m) {
 
 /// Wall-clock seconds since an arbitrary fixed origin (steady clock).
 double wall_seconds();
-
-/// K: a run covers ticks 0..K (K = round(duration * rate)), as the in-process simulator.
-/// @throws std::invalid_argument if the duration is shorter than one sample interval.
-std::int64_t num_intervals(const Scenario& s);
 
 /// True once every `period` seconds of wall clock (first call: true).
 class Periodic {

@@ -10,6 +10,7 @@
 //    per output interval and held over it (keyed by the interval index), so the right-hand side
 //    is smooth inside each integration call.
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -53,5 +54,10 @@ SimResult simulate_sampled(const Scenario& scenario, const SimProgress& progress
                            const SimOptions& options = {});
 SimResult simulate_continuous(const Scenario& scenario, const SimProgress& progress = {},
                               const SimOptions& options = {});
+
+/// K: a run covers ticks 0..K, K = round(duration * rate); the simulator and every process of a
+/// distributed run count ticks with this.
+/// @throws std::invalid_argument if the duration is shorter than one sample interval.
+std::int64_t num_intervals(const Scenario& s);
 
 }  // namespace bpe
