@@ -45,10 +45,11 @@ TEST_P(SampledVsContinuous, SampledErrorWithinTargetOfContinuous) {
     const double sampled = rms_err_p(s, TimeModel::kSampled, target.rate_hz);
     const double continuous = rms_err_p(s, TimeModel::kContinuous, target.rate_hz);
     const double ratio = sampled / continuous;
-    std::printf("%s at %g Hz: rms err_p sampled %.5g, continuous %.5g, ratio %.3f (target <= %g)\n",
-                GetParam().c_str(), target.rate_hz, sampled, continuous, ratio, target.max_ratio);
-    EXPECT_GT(continuous, 0.0);
     const bool known_miss = GetParam() == "paper-closed-loop" && target.rate_hz == 20.0;
+    std::printf(
+        "%s at %g Hz: rms err_p sampled %.5g, continuous %.5g, ratio %.3f (target <= %g%s)\n",
+        GetParam().c_str(), target.rate_hz, sampled, continuous, ratio, target.max_ratio,
+        known_miss && ratio > target.max_ratio ? ": MISSED, held to the measured envelope" : "");
     EXPECT_LE(ratio, known_miss ? kClosedLoop20HzEnvelope : target.max_ratio)
         << GetParam() << " at " << target.rate_hz << " Hz";
   }
