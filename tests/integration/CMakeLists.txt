@@ -29,5 +29,13 @@ bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
 set_tests_properties(distributed.realtime_converges distributed.killed_agent_reported
                      PROPERTIES RUN_SERIAL TRUE)
 
+# The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
+find_program(BPE_DOCKER_COMPOSE docker-compose)
+if(BPE_DOCKER_COMPOSE)
+  add_test(NAME deploy.compose_file_valid
+           COMMAND ${BPE_DOCKER_COMPOSE} -f ${PROJECT_SOURCE_DIR}/deploy/docker-compose.yml config -q)
+  set_tests_properties(deploy.compose_file_valid PROPERTIES LABELS integration)
+endif()
+
 # `cmake --build ... --target bpe_integration_programs` builds what the scripts start.
 add_custom_target(bpe_integration_programs DEPENDS ${_bpe_it_programs} test_dds_bus)
