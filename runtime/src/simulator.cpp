@@ -14,7 +14,6 @@ namespace bpe {
 
 namespace {
 
-
 // Calls the progress callback when the fraction grows by at least 1/200.
 class Progress {
  public:
@@ -29,6 +28,22 @@ class Progress {
  private:
   const SimProgress& cb_;
   double last_ = -1.0;
+};
+
+// Every node of one run, both time models: the world, one agent per vehicle, the central
+// estimator of a centralized scenario, and the recorder sized for ticks 0..K.
+struct Nodes {
+  WorldNode world;
+  std::vector<AgentNode> agents;
+  std::optional<CentralEstimator> estimator;
+  Recorder recorder;
+
+  Nodes(const Scenario& s, std::int64_t K) : world(s), recorder(s) {
+    agents.reserve(static_cast<std::size_t>(s.n()));
+    for (int i = 0; i < s.n(); ++i) agents.emplace_back(s, i);
+    if (s.observer == ObserverKind::kCentralized) estimator.emplace(s);
+    recorder.reserve(static_cast<std::size_t>(K + 1));
+  }
 };
 
 }  // namespace
@@ -64,14 +79,11 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   InMemoryBus::Endpoint* est_ep = centralized ? &bus.endpoint() : nullptr;
   InMemoryBus::Endpoint& rec_ep = bus.endpoint();
 
-  WorldNode world(s);
-  std::vector<AgentNode> agents;
-  agents.reserve(n);
-  for (int i = 0; i < n; ++i) agents.emplace_back(s, i);
-  std::optional<CentralEstimator> estimator;
-  if (centralized) estimator.emplace(s);
-  Recorder recorder(s);
-  recorder.reserve(static_cast<std::size_t>(K + 1));
+  Nodes nodes(s, K);
+  WorldNode& world = nodes.world;
+  std::vector<AgentNode>& agents = nodes.agents;
+  std::optional<CentralEstimator>& estimator = nodes.estimator;
+  Recorder& recorder = nodes.recorder;
 
   BusHandlers world_h;
   world_h.on_command = [&](const CommandMsg& m) { world.on_command(m); };
@@ -159,14 +171,11 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
   const bool centralized = s.observer == ObserverKind::kCentralized;
   Progress report(progress);
 
-  WorldNode world(s);
-  std::vector<AgentNode> agents;
-  agents.reserve(n);
-  for (int i = 0; i < n; ++i) agents.emplace_back(s, i);
-  std::optional<CentralEstimator> estimator;
-  if (centralized) estimator.emplace(s);
-  Recorder recorder(s);
-  recorder.reserve(static_cast<std::size_t>(K + 1));
+  Nodes nodes(s, K);
+  WorldNode& world = nodes.world;
+  std::vector<AgentNode>& agents = nodes.agents;
+  std::optional<CentralEstimator>& estimator = nodes.estimator;
+  Recorder& recorder = nodes.recorder;
 
   // Global state: world | agent 0 | ... | agent n-1 | central observer.
   std::vector<int> offset(n + 2);
