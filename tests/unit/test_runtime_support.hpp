@@ -22,6 +22,14 @@ inline Scenario shipped_scenario(const std::string& name) {
   return load_scenario(source_dir() + "/scenarios/" + name + ".yaml");
 }
 
+/// A scenario name as a GoogleTest parameter name ('-' is not allowed there).
+inline std::string test_name(std::string scenario) {
+  for (char& c : scenario) {
+    if (c == '-') c = '_';
+  }
+  return scenario;
+}
+
 inline const std::vector<std::string>& paper_scenarios() {
   static const std::vector<std::string> names = {"paper-centralized", "paper-decentralized",
                                                  "paper-closed-loop"};

@@ -66,11 +66,8 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(TimeModel::kSampled, TimeModel::kContinuous),
                        ::testing::Bool()),
     [](const ::testing::TestParamInfo<Param>& info) {
-      std::string n = std::get<0>(info.param);
-      for (char& c : n) {
-        if (c == '-') c = '_';
-      }
-      return n + (std::get<1>(info.param) == TimeModel::kSampled ? "_sampled" : "_continuous") +
+      return test::test_name(std::get<0>(info.param)) +
+             (std::get<1>(info.param) == TimeModel::kSampled ? "_sampled" : "_continuous") +
              (std::get<2>(info.param) ? "_noise" : "_exact");
     });
 

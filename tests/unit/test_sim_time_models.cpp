@@ -59,11 +59,7 @@ INSTANTIATE_TEST_SUITE_P(SecSim, SampledVsContinuous,
                          ::testing::Values("paper-centralized", "paper-decentralized",
                                            "paper-closed-loop"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string n = info.param;
-                           for (char& c : n) {
-                             if (c == '-') c = '_';
-                           }
-                           return n;
+                           return test::test_name(info.param);
                          });
 
 }  // namespace
