@@ -1,7 +1,6 @@
 // bpe-leader: the leader's vehicle (the scenario's leader unless --id says otherwise); in
 // centralized scenarios this process also hosts the CentralEstimator (thm:centralize). The loop
 // lives in bpe::dds::run_vehicle (dds/src/vehicle.cpp), shared with bpe-agent.
-#include <spdlog/spdlog.h>
 
 #include "bpe/dds/program.hpp"
 #include "bpe/dds/vehicle.hpp"
@@ -12,13 +11,7 @@ int main(int argc, char** argv) {
   o.id = 0;  // 0: the scenario's leader
   bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/false);
   app.add_option("--id", o.id, "agent id, 1-based (default: the scenario's leader)");
-  CLI11_PARSE(app, argc, argv);
-  try {
-    bpe::dds::setup_logging("leader", o.quiet);
-    bpe::dds::require_network_config(o);
-    return bpe::dds::run_vehicle(o, /*leader_process=*/true);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return bpe::dds::run_process(
+      app, argc, argv, o, [] { return std::string("leader"); },
+      [&] { return bpe::dds::run_vehicle(o, /*leader_process=*/true); });
 }

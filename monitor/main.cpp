@@ -219,13 +219,6 @@ int main(int argc, char** argv) {
   CLI::App app{"bpe-monitor: records a distributed bpe run (timeseries, summary, network)"};
   bpe::dds::ProcessOptions o;
   bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/true);
-  CLI11_PARSE(app, argc, argv);
-  try {
-    bpe::dds::setup_logging("monitor", o.quiet);
-    bpe::dds::require_network_config(o);
-    return run(o);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return bpe::dds::run_process(
+      app, argc, argv, o, [] { return std::string("monitor"); }, [&] { return run(o); });
 }

@@ -215,13 +215,6 @@ int main(int argc, char** argv) {
   CLI::App app{"bpe-world: ground truth and sensors of a distributed bpe run (one process)"};
   bpe::dds::ProcessOptions o;
   bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/false);
-  CLI11_PARSE(app, argc, argv);
-  try {
-    bpe::dds::setup_logging("world", o.quiet);
-    bpe::dds::require_network_config(o);
-    return run(o);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return bpe::dds::run_process(
+      app, argc, argv, o, [] { return std::string("world"); }, [&] { return run(o); });
 }

@@ -98,4 +98,21 @@ double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
+                const std::function<std::string()>& log_name, const std::function<int()>& run) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    setup_logging(log_name(), o.quiet);
+    require_network_config(o);
+    return run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
+
 }  // namespace bpe::dds

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -50,6 +51,13 @@ std::uint32_t new_incarnation();
 
 /// spdlog: "[name] message" on stderr; --quiet keeps warnings and errors only.
 void setup_logging(const std::string& name, bool quiet);
+
+/// The common part of every process's main: parses the command line into the options `app` was
+/// given, sets up logging as `log_name()` (called after parsing, so it may use the options),
+/// refuses to start without a network configuration, then runs `run`. A bad command line exits as
+/// CLI11 says; an exception is logged and gives exit code 1.
+int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
+                const std::function<std::string()>& log_name, const std::function<int()>& run);
 
 /// SIGINT / SIGTERM set the returned flag (installed once); the loops check it.
 const std::atomic<bool>& install_stop_signals();
