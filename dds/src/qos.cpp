@@ -45,6 +45,11 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
   if (profile == QosProfile::kLockstep) {
     dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kLockstepWriterDepth);
+    // What a late-matched reader gets is set by the durability-service history, which Cyclone
+    // applies to transient-local data too (default KEEP_LAST 1). With latency on a link, a
+    // writer can be several ticks ahead of a reader that matched late; it must get them all.
+    dds_qset_durability_service(p, 0, DDS_HISTORY_KEEP_LAST, kLockstepWriterDepth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
     dds_qset_durability(p, DDS_DURABILITY_VOLATILE);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kRealtimeDepth);

@@ -23,6 +23,8 @@ constexpr std::chrono::milliseconds kPoll{5};
 constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
 constexpr double kDegradedGrace = 0.2;  // s
+/// Lockstep: a tick that waits this long is logged with what it waits for.
+constexpr double kStallReport = 1.0;  // s
 /// Real time: shorter waits than this are not slept.
 constexpr double kMinSleep = 0.0002;  // s
 
@@ -151,6 +153,9 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   std::int64_t ke = estimator ? 0 : K + 1;  // next tick of the estimator
   bool interrupted = false;
   if (o.mode == RunMode::kLockstep) {
+    // A tick that waits longer than kStallReport is logged once, with what it waits for.
+    std::int64_t stall_tick = -1;
+    double stall_since = wall_seconds();
     while ((ka <= K || ke <= K) && !finished) {
       if (stop) {
         interrupted = true;
@@ -169,6 +174,15 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         if (ka <= K && agent.ready(ka)) {
           publish_agent(agent.step(ka++));
           progress = true;
+        }
+      }
+      if (ka <= K && clock.started()) {
+        if (stall_tick != ka) {
+          stall_tick = ka;
+          stall_since = wall_seconds();
+        } else if (stall_since > 0.0 && wall_seconds() - stall_since > kStallReport) {
+          spdlog::warn("tick {} has waited {} s for {}", ka, kStallReport, agent.waiting_for(ka));
+          stall_since = -1.0;  // once per tick
         }
       }
       // A peer is gone: run the tick once its sensing and the newest estimates of the live

@@ -24,6 +24,7 @@ class AgentNode::Impl {
   virtual void on_sensing(const SensingMsg& m) = 0;
   virtual void on_estimate(const EstimateMsg& m) = 0;
   virtual bool ready(std::int64_t k) const = 0;
+  virtual std::string waiting_for(std::int64_t k) const = 0;
   virtual AgentOutput step(std::int64_t k, bool realtime, double now) = 0;
   virtual StatusMsg status(std::int32_t state) const = 0;
   virtual std::uint64_t rejected() const = 0;
@@ -169,6 +170,24 @@ class AgentImpl final : public AgentNode::Impl {
       if (!in.ready(k)) return false;
     }
     return true;
+  }
+
+  std::string waiting_for(std::int64_t k) const override {
+    std::string out;
+    auto add = [&](const std::string& what) { out += (out.empty() ? "" : ", ") + what; };
+    if (std::none_of(sensing_.begin(), sensing_.end(),
+                     [&](const Sensed& x) { return x.tick == k; })) {
+      add("the sensing of tick " + std::to_string(k));
+    }
+    for (const auto& in : inboxes_) {
+      const std::int64_t s = in.missing(k);
+      if (s < 0) continue;
+      const std::int32_t from = in.counter().sender();
+      add("the estimate stamped " + std::to_string(s) + " from " +
+          (from == kEstimatorId ? std::string("the estimator")
+                                : "agent " + std::to_string(from + 1)));
+    }
+    return out;
   }
 
   // The neighbour's newest estimate predicted to time t with the double-integrator model.
@@ -563,6 +582,7 @@ int AgentNode::id() const { return impl_->id(); }
 void AgentNode::on_sensing(const SensingMsg& m) { impl_->on_sensing(m); }
 void AgentNode::on_estimate(const EstimateMsg& m) { impl_->on_estimate(m); }
 bool AgentNode::ready(std::int64_t k) const { return impl_->ready(k); }
+std::string AgentNode::waiting_for(std::int64_t k) const { return impl_->waiting_for(k); }
 AgentOutput AgentNode::step(std::int64_t k) { return impl_->step(k, false, 0.0); }
 AgentOutput AgentNode::step_realtime(std::int64_t k, double now) {
   return impl_->step(k, true, now);

@@ -69,13 +69,15 @@ void Inbox::receive(const EstimateMsg& m) {
   queue_.insert(it, std::move(e));
 }
 
-bool Inbox::ready(std::int64_t k) const {
+bool Inbox::ready(std::int64_t k) const { return missing(k) < 0; }
+
+std::int64_t Inbox::missing(std::int64_t k) const {
   for (std::int64_t s = checked_ + 1; s < k; ++s) {
     if (queued(s)) continue;
     const LinkDecision dec = decide_(s);
-    if (!dec.dropped && dec.delivery_tick <= k) return false;
+    if (!dec.dropped && dec.delivery_tick <= k) return s;
   }
-  return true;
+  return -1;
 }
 
 void Inbox::accept(EstimateMsg&& m, double latency) {

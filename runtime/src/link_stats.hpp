@@ -52,6 +52,8 @@ class Inbox {
   void receive(const EstimateMsg& m);
   /// Lockstep: every sample stamped < k that is due by k and not dropped is in hand.
   bool ready(std::int64_t k) const;
+  /// Lockstep: the oldest stamp that tick k still waits for, or -1 when ready(k).
+  std::int64_t missing(std::int64_t k) const;
   /// Lockstep: hands over what is due by tick k; true if a newer sample than newest() arrived.
   bool take_due(std::int64_t k);
   /// Real time: hands over what has arrived by `now`.

@@ -1,5 +1,6 @@
 // DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
-// partition only, and a deleted status writer is reported as lost.
+// partition only, a reader that matched late gets the writer's whole history, and a deleted
+// status writer is reported as lost.
 #include "bpe/dds/dds_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -99,6 +100,39 @@ TEST(DdsBus, DeliversWithinTheAgentPartitionOnly) {
   // Transient-local lockstep writers: samples written before the readers matched still arrive.
   EXPECT_EQ(got_reader, std::vector<int>{1});
   EXPECT_EQ(got_monitor.size(), 2U);
+}
+
+// A lockstep writer with emulated latency runs a few ticks ahead of a neighbour's reader that
+// matched late; the late reader must get every earlier sample, not only the newest (Cyclone's
+// durability-service history decides this for transient-local data; its default keeps one).
+TEST(DdsBus, LateLockstepReaderGetsTheWholeHistory) {
+  use_loopback();
+  DdsBusOptions wo;
+  wo.domain = test_domain();
+  wo.partition = unique_partition("history");
+  wo.write_estimate = AgentSet::of({2});
+  DdsBus writer(wo);
+  constexpr int kSamples = 6;
+  for (int k = 0; k < kSamples; ++k) {
+    EstimateMsg m;
+    m.header = {2, 9, static_cast<std::uint64_t>(k)};
+    m.agent = 2;
+    m.tick = k;
+    m.t = 0.01 * k;
+    m.p_hat = {1.0, 2.0, 3.0};
+    m.v_hat = {0.0, 0.0, 0.0};
+    m.u = {0.0, 0.0, 0.0};
+    writer.publish(m);
+  }
+  DdsBusOptions ro = wo;
+  ro.write_estimate = AgentSet::none();
+  ro.read_estimate = AgentSet::of({2});
+  DdsBus reader(ro);  // created after every write
+  std::vector<std::int64_t> ticks;
+  BusHandlers h;
+  h.on_estimate = [&](const EstimateMsg& m) { ticks.push_back(m.tick); };
+  for (int k = 0; k < kMaxPolls && ticks.size() < kSamples; ++k) reader.poll(h, kPollStep);
+  EXPECT_EQ(ticks, (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5}));
 }
 
 TEST(DdsBus, ReportsALostStatusWriter) {

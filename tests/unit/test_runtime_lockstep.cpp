@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "bpe/runtime/agent_node.hpp"
@@ -66,6 +67,9 @@ LockstepRun run_agent(const Scenario& s, Arrival arrival) {
   for (std::int64_t k = 0; k < kTicks; ++k) {
     const WorldOutput w = world.begin_tick(k);
     EXPECT_FALSE(agent.ready(k)) << "tick " << k << " without its sensing";
+    EXPECT_NE(agent.waiting_for(k).find("the sensing of tick " + std::to_string(k)),
+              std::string::npos)
+        << agent.waiting_for(k);
     agent.on_sensing(w.sensing[kSelf]);
     if (arrival == Arrival::kJustInTime) {
       for (int j : {2, 0}) {  // senders in no particular order
@@ -80,6 +84,9 @@ LockstepRun run_agent(const Scenario& s, Arrival arrival) {
         }
         if (needed) {
           EXPECT_FALSE(agent.ready(k)) << "tick " << k << ": a sample of " << j << " is due";
+          EXPECT_NE(agent.waiting_for(k).find("from agent " + std::to_string(j + 1)),
+                    std::string::npos)
+              << agent.waiting_for(k);
           ++run.waited;
         }
         // Everything up to the newest due stamp, in order (some of it early, some dropped).
@@ -89,7 +96,8 @@ LockstepRun run_agent(const Scenario& s, Arrival arrival) {
         given[j] = last_due;
       }
     }
-    EXPECT_TRUE(agent.ready(k)) << "tick " << k;
+    EXPECT_TRUE(agent.ready(k)) << "tick " << k << " waits for " << agent.waiting_for(k);
+    EXPECT_EQ(agent.waiting_for(k), "");
     if (!agent.ready(k)) break;
     run.outputs.push_back(agent.step(k));
     if (arrival == Arrival::kAsProduced) {

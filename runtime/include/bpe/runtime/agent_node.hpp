@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "bpe/core/types.hpp"
@@ -50,6 +51,8 @@ class AgentNode {
   // hand: every neighbour (centralized: the estimator) publishes every tick, so the node knows
   // what is due.
   bool ready(std::int64_t k) const;
+  /// What tick k still waits for, in words ("" when ready(k)): for the logs of a stalled tick.
+  std::string waiting_for(std::int64_t k) const;
   /// Runs tick k (k = 0, 1, 2, ... in order; BPE_DEMAND(ready(k))): consumes what is due,
   /// predicts the edge observers over [t_{k-1}, t_k] and corrects them with the bearings of
   /// tick k (a lost bearing: predict only), predicts each neighbour's newest estimate to t_k,
