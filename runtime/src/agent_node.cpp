@@ -14,6 +14,7 @@
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/validation.hpp"
 #include "link_stats.hpp"
+#include "std_vec.hpp"
 
 namespace bpe {
 
@@ -25,7 +26,7 @@ class AgentNode::Impl {
   virtual void on_estimate(const EstimateMsg& m) = 0;
   virtual bool ready(std::int64_t k) const = 0;
   virtual std::string waiting_for(std::int64_t k) const = 0;
-  virtual AgentOutput step(std::int64_t k, bool realtime, double now) = 0;
+  virtual const AgentOutput& step(std::int64_t k, bool realtime, double now) = 0;
   virtual StatusMsg status(std::int32_t state) const = 0;
   virtual std::uint64_t rejected() const = 0;
   virtual int state_size() const = 0;
@@ -39,9 +40,8 @@ class AgentNode::Impl {
 
 namespace {
 
-std::vector<double> to_std(const Eigen::Ref<const Vec>& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
+using detail::assign;
+using detail::to_std;
 
 template <int D>
 VecD<D> to_vec(const std::vector<double>& v, int d) {
@@ -248,7 +248,7 @@ class AgentImpl final : public AgentNode::Impl {
     sensing_.erase(sensing_.begin(), sensing_.begin() + static_cast<std::ptrdiff_t>(used));
   }
 
-  AgentOutput step(std::int64_t k, bool realtime, double now) override {
+  const AgentOutput& step(std::int64_t k, bool realtime, double now) override {
     BPE_DEMAND(k > last_tick_);
     if (!realtime) BPE_DEMAND(ready(k));
     const double t = static_cast<double>(k) * h_;
@@ -283,20 +283,27 @@ class AgentImpl final : public AgentNode::Impl {
       while (u_hist_.size() > 4096) u_hist_.pop_front();
     }
 
-    AgentOutput out;
+    // Rebuilt in the storage of the previous tick's output (no allocation once warm).
+    AgentOutput& out = out_;
     EstimateMsg& e = out.estimate;
     e.header = {id_, inc_, seq_est_++};
     e.agent = id_;
     e.tick = k;
     e.t = t;
-    e.p_hat = to_std(p_hat);
-    e.v_hat = to_std(v_hat);
-    e.u = to_std(u);
+    assign(e.p_hat, p_hat);
+    assign(e.v_hat, v_hat);
+    assign(e.u, u);
+    std::size_t owned = 0;
     for (const Nbr& nb : nbrs_) {
       if (!nb.owner) continue;
       const Edge_& eo = edges_[nb.owned];
-      e.edges.push_back({nb.edge, to_std(eo.pbar()), to_std(eo.vbar())});
+      if (e.edges.size() <= owned) e.edges.emplace_back();
+      EdgeEstimate& x = e.edges[owned++];
+      x.edge = nb.edge;
+      assign(x.pbar, eo.pbar());
+      assign(x.vbar, eo.vbar());
     }
+    e.edges.resize(owned);
     out.command.header = {id_, inc_, seq_cmd_++};
     out.command.agent = id_;
     out.command.tick = k;
@@ -560,6 +567,7 @@ class AgentImpl final : public AgentNode::Impl {
   bool fix_fresh_ = false;
   std::int64_t last_tick_ = -1;
   std::uint64_t seq_est_ = 0, seq_cmd_ = 0;
+  AgentOutput out_;  ///< step's result, rebuilt in place
   mutable std::uint64_t seq_status_ = 0;
 };
 
@@ -583,8 +591,8 @@ void AgentNode::on_sensing(const SensingMsg& m) { impl_->on_sensing(m); }
 void AgentNode::on_estimate(const EstimateMsg& m) { impl_->on_estimate(m); }
 bool AgentNode::ready(std::int64_t k) const { return impl_->ready(k); }
 std::string AgentNode::waiting_for(std::int64_t k) const { return impl_->waiting_for(k); }
-AgentOutput AgentNode::step(std::int64_t k) { return impl_->step(k, false, 0.0); }
-AgentOutput AgentNode::step_realtime(std::int64_t k, double now) {
+const AgentOutput& AgentNode::step(std::int64_t k) { return impl_->step(k, false, 0.0); }
+const AgentOutput& AgentNode::step_realtime(std::int64_t k, double now) {
   return impl_->step(k, true, now);
 }
 StatusMsg AgentNode::status(std::int32_t state) const { return impl_->status(state); }

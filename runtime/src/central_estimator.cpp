@@ -9,14 +9,13 @@
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/validation.hpp"
 #include "link_stats.hpp"
+#include "std_vec.hpp"
 
 namespace bpe {
 
 namespace {
 
-std::vector<double> to_std(const Eigen::Ref<const Vec>& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
+using detail::to_std;
 
 }  // namespace
 

@@ -2,34 +2,81 @@
 
 namespace bpe {
 
-InMemoryBus::Endpoint& InMemoryBus::endpoint() {
-  endpoints_.push_back(std::unique_ptr<Endpoint>(new Endpoint(this)));
+namespace {
+
+/// Copies a queue still holds are skipped; after this many a fresh one is made.
+constexpr std::size_t kPoolProbes = 8;
+/// Copies kept for reuse per kind (an endpoint that never polls must not make the pool grow).
+constexpr std::size_t kPoolMax = 1024;
+
+std::vector<bool> agent_mask(const std::vector<int>& ids) {
+  std::vector<bool> mask;
+  for (int i : ids) {
+    if (i < 0) continue;
+    if (static_cast<std::size_t>(i) >= mask.size()) mask.resize(static_cast<std::size_t>(i) + 1);
+    mask[static_cast<std::size_t>(i)] = true;
+  }
+  return mask;
+}
+
+bool selected(const std::vector<bool>& mask, std::int32_t agent) {
+  if (mask.empty()) return true;
+  return agent >= 0 && static_cast<std::size_t>(agent) < mask.size() &&
+         mask[static_cast<std::size_t>(agent)];
+}
+
+}  // namespace
+
+InMemoryBus::Endpoint::Endpoint(InMemoryBus* bus, Subscription sub)
+    : bus_(bus),
+      kinds_{sub.sensing, sub.estimate, sub.command, sub.truth, sub.clock, sub.status},
+      sensing_of_(agent_mask(sub.sensing_of)),
+      estimates_about_(agent_mask(sub.estimates_about)) {}
+
+bool InMemoryBus::Endpoint::wants(const Sample& s) const {
+  if (!kinds_[s.index()]) return false;
+  if (const auto* m = std::get_if<SensingMsg>(&s)) return selected(sensing_of_, m->agent);
+  if (const auto* m = std::get_if<EstimateMsg>(&s)) return selected(estimates_about_, m->agent);
+  return true;
+}
+
+InMemoryBus::Endpoint& InMemoryBus::endpoint(Subscription sub) {
+  endpoints_.push_back(std::unique_ptr<Endpoint>(new Endpoint(this, std::move(sub))));
   return *endpoints_.back();
 }
 
-void InMemoryBus::deliver(std::shared_ptr<const Sample> s) {
-  ++published_;
-  for (auto& e : endpoints_) e->queue_.push_back(s);
+template <class M>
+void InMemoryBus::publish_copy(const M& m) {
+  constexpr std::size_t kind = Sample(std::in_place_type<M>).index();
+  auto& pool = pool_[kind];
+  std::size_t& cursor = cursor_[kind];
+  for (std::size_t probe = 0; probe < kPoolProbes && probe < pool.size(); ++probe) {
+    cursor = (cursor + 1) % pool.size();
+    std::shared_ptr<Sample>& s = pool[cursor];
+    if (s.use_count() == 1) {  // no queue holds it
+      std::get<M>(*s) = m;     // copy-assignment reuses the vectors' storage
+      deliver(s);
+      return;
+    }
+  }
+  auto s = std::make_shared<Sample>(std::in_place_type<M>, m);
+  if (pool.size() < kPoolMax) pool.push_back(s);
+  deliver(s);
 }
 
-void InMemoryBus::Endpoint::publish(const SensingMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
+void InMemoryBus::deliver(const std::shared_ptr<Sample>& s) {
+  ++published_;
+  for (auto& e : endpoints_) {
+    if (e->wants(*s)) e->queue_.push_back(s);
+  }
 }
-void InMemoryBus::Endpoint::publish(const EstimateMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
-}
-void InMemoryBus::Endpoint::publish(const CommandMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
-}
-void InMemoryBus::Endpoint::publish(const TruthMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
-}
-void InMemoryBus::Endpoint::publish(const ClockMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
-}
-void InMemoryBus::Endpoint::publish(const StatusMsg& m) {
-  bus_->deliver(std::make_shared<const Sample>(m));
-}
+
+void InMemoryBus::Endpoint::publish(const SensingMsg& m) { bus_->publish_copy(m); }
+void InMemoryBus::Endpoint::publish(const EstimateMsg& m) { bus_->publish_copy(m); }
+void InMemoryBus::Endpoint::publish(const CommandMsg& m) { bus_->publish_copy(m); }
+void InMemoryBus::Endpoint::publish(const TruthMsg& m) { bus_->publish_copy(m); }
+void InMemoryBus::Endpoint::publish(const ClockMsg& m) { bus_->publish_copy(m); }
+void InMemoryBus::Endpoint::publish(const StatusMsg& m) { bus_->publish_copy(m); }
 
 int InMemoryBus::Endpoint::poll(const BusHandlers& handlers, std::chrono::milliseconds) {
   int count = 0;

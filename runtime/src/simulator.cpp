@@ -72,12 +72,31 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   const bool centralized = s.observer == ObserverKind::kCentralized;
   Progress report(progress);
 
+  // Each endpoint subscribes to what its node's DDS readers get (dds/vehicle.cpp, world/,
+  // monitor/): an agent its own sensing and the estimates about itself and its neighbours.
+  auto only = [](bool sensing, bool estimate, bool command, bool truth, bool status) {
+    Subscription sub;
+    sub.sensing = sensing;
+    sub.estimate = estimate;
+    sub.command = command;
+    sub.truth = truth;
+    sub.clock = false;
+    sub.status = status;
+    return sub;
+  };
   InMemoryBus bus;
-  InMemoryBus::Endpoint& world_ep = bus.endpoint();
+  InMemoryBus::Endpoint& world_ep = bus.endpoint(only(false, false, true, false, false));
   std::vector<InMemoryBus::Endpoint*> agent_ep;
-  for (int i = 0; i < n; ++i) agent_ep.push_back(&bus.endpoint());
-  InMemoryBus::Endpoint* est_ep = centralized ? &bus.endpoint() : nullptr;
-  InMemoryBus::Endpoint& rec_ep = bus.endpoint();
+  for (int i = 0; i < n; ++i) {
+    Subscription sub = only(true, true, false, false, false);
+    sub.sensing_of = {i};
+    sub.estimates_about = s.graph.neighbors(i);
+    sub.estimates_about.push_back(i);
+    agent_ep.push_back(&bus.endpoint(sub));
+  }
+  InMemoryBus::Endpoint* est_ep =
+      centralized ? &bus.endpoint(only(true, true, false, false, false)) : nullptr;
+  InMemoryBus::Endpoint& rec_ep = bus.endpoint(only(false, true, false, true, true));
 
   Nodes nodes(s, K);
   WorldNode& world = nodes.world;
@@ -126,20 +145,20 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
 
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {
-    WorldOutput w = world.begin_tick(k);
-    world_ep.publish_moved(std::move(w.truth));
-    for (SensingMsg& m : w.sensing) world_ep.publish_moved(std::move(m));
+    const WorldOutput& w = world.begin_tick(k);
+    world_ep.publish(w.truth);
+    for (const SensingMsg& m : w.sensing) world_ep.publish(m);
     if (centralized) {
       est_ep->poll(est_h, no_wait);
       BPE_DEMAND(estimator->ready(k));
-      for (EstimateMsg& m : estimator->step(k)) est_ep->publish_moved(std::move(m));
+      for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
     }
     for (int i = 0; i < n; ++i) {
       agent_ep[i]->poll(agent_h[i], no_wait);
       BPE_DEMAND(agents[i].ready(k));
-      AgentOutput o = agents[i].step(k);
-      agent_ep[i]->publish_moved(std::move(o.estimate));
-      agent_ep[i]->publish_moved(std::move(o.command));
+      const AgentOutput& o = agents[i].step(k);
+      agent_ep[i]->publish(o.estimate);
+      agent_ep[i]->publish(o.command);
     }
     rec_ep.poll(rec_h, no_wait);
     world_ep.poll(world_h, no_wait);

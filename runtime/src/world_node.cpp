@@ -5,14 +5,14 @@
 #include <string>
 
 #include "bpe/core/noise.hpp"
+#include "std_vec.hpp"
 
 namespace bpe {
 
 namespace {
 
-std::vector<double> to_std(const Eigen::Ref<const Vec>& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
+using detail::assign;
+using detail::to_std;
 
 }  // namespace
 
@@ -38,37 +38,26 @@ WorldNode::WorldNode(const Scenario& scenario, std::uint32_t incarnation)
   }
 }
 
-BearingSample WorldNode::measure(int i, int j, std::int64_t k) const {
-  BearingSample b;
+bool WorldNode::measure(int i, int j, std::int64_t k, BearingSample& b) const {
   b.neighbor = j;
   b.tick = k;
   b.t = static_cast<double>(k) * h_;
-  // g_ij = p_ij / |p_ij| (eq:eij); at most 3 entries on the stack for d <= 3.
-  using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
-  SmallVec g;
-  if (d_ <= 3) {
-    g = p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_);
-  }
-  const Vec pij_large = d_ > 3 ? Vec(p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_)) : Vec();
-  const double r = d_ <= 3 ? g.norm() : pij_large.norm();
-  if (!(r > 0.0)) return b;  // undefined bearing: no sample (g left empty)
+  // g_ij = p_ij / |p_ij| (eq:eij), written straight into the sample's storage.
+  b.g.resize(static_cast<std::size_t>(d_));
+  Eigen::Map<Vec> g(b.g.data(), d_);
+  g = p_.segment(d_ * j, d_) - p_.segment(d_ * i, d_);
+  const double r = g.norm();
+  if (!(r > 0.0)) return false;  // undefined bearing: no sample
+  g /= r;
   const double sigma = scenario_->noise_on ? scenario_->noise_sigma : 0.0;
-  const auto key = static_cast<std::uint64_t>(i * n_ + j);
-  if (d_ <= 3) {
-    g /= r;
-    if (sigma == 0.0) {
-      b.g.assign(g.data(), g.data() + d_);
-    } else {
-      b.g = to_std(noisy_bearing(g, sigma, scenario_->seed, static_cast<std::uint64_t>(k), key));
-    }
-    return b;
+  if (sigma > 0.0) {
+    const auto key = static_cast<std::uint64_t>(i * n_ + j);
+    noisy_bearing(g, sigma, scenario_->seed, static_cast<std::uint64_t>(k), key, g);
   }
-  const Vec g_large = pij_large / r;
-  b.g = to_std(noisy_bearing(g_large, sigma, scenario_->seed, static_cast<std::uint64_t>(k), key));
-  return b;
+  return true;
 }
 
-WorldOutput WorldNode::begin_tick(std::int64_t k) {
+const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
   BPE_DEMAND(k > tick_);
   tick_ = k;
   if (scenario_->motion == MotionKind::kControlled) {
@@ -81,32 +70,43 @@ WorldOutput WorldNode::begin_tick(std::int64_t k) {
       v_.segment(d_ * i, d_) = scenario_->agents[i].trajectory.velocity(t);
     }
   }
-  WorldOutput out;
-  Vec p_star, v_star, u_star;
-  desired_at(t, p_star, v_star, u_star);
+  // Every message is rebuilt in the storage of the previous tick's (no allocation once warm).
+  WorldOutput& out = out_;
+  desired_at(t, p_star_, v_star_, u_star_);
   out.truth.header = {kWorldId, incarnation_, seq_truth_++};
   out.truth.tick = k;
   out.truth.t = t;
-  out.truth.p = to_std(p_);
-  out.truth.v = to_std(v_);
-  out.truth.p_star = to_std(p_star);
-  out.truth.v_star = to_std(v_star);
+  assign(out.truth.p, p_);
+  assign(out.truth.v, v_);
+  assign(out.truth.p_star, p_star_);
+  assign(out.truth.v_star, v_star_);
 
   // Sample every sensor at t_k; the emulator decides when (and whether) each sample arrives.
   for (int i = 0; i < n_; ++i) {
     for (int j : neighbors_[i]) {
       const LinkDecision dec = emulator_.sensing(i, j, k);
       if (dec.dropped) continue;
-      BearingSample b = measure(i, j, k);
-      if (b.g.empty()) continue;
-      pending_bearings_[i].emplace_back(dec.delivery_tick, std::move(b));
+      Pending& e = pending_bearings_[i].emplace_back();
+      if (!spare_bearings_.empty()) {
+        e.sample = std::move(spare_bearings_.back());
+        spare_bearings_.pop_back();
+      }
+      e.due = dec.delivery_tick;
+      if (!measure(i, j, k, e.sample)) {
+        spare_bearings_.push_back(std::move(e.sample));
+        pending_bearings_[i].pop_back();
+      }
     }
   }
   {
     const int l = scenario_->leader;
     const LinkDecision dec = emulator_.sensing(l, l, k);
-    if (!dec.dropped)
-      pending_fix_.push_back({dec.delivery_tick, k, to_std(p_.segment(d_ * l, d_))});
+    if (!dec.dropped) {
+      PendingFix& f = pending_fix_.emplace_back();
+      f.delivery = dec.delivery_tick;
+      f.tick = k;
+      assign(f.p, p_.segment(d_ * l, d_));
+    }
   }
 
   out.sensing.resize(n_);
@@ -116,14 +116,31 @@ WorldOutput WorldNode::begin_tick(std::int64_t k) {
     m.agent = i;
     m.tick = k;
     m.t = t;
+    m.has_fix = false;
+    m.fix_tick = 0;
+    m.fix_p.clear();
     auto& pend = pending_bearings_[i];
-    // Pending samples are in measurement order; keep that order (then by neighbour).
-    for (auto& [due, b] : pend) {
-      if (due <= k) m.bearings.push_back(std::move(b));
+    // Pending samples are in measurement order; keep that order (then by neighbour). Copying
+    // into the message's own samples reuses their storage.
+    std::size_t used = 0;
+    for (Pending& e : pend) {
+      if (e.due > k) continue;
+      if (m.bearings.size() <= used) m.bearings.emplace_back();
+      m.bearings[used++] = e.sample;
     }
-    std::erase_if(pend, [&](const auto& e) { return e.first <= k; });
+    m.bearings.resize(used);
+    std::size_t kept = 0;
+    for (std::size_t q = 0; q < pend.size(); ++q) {
+      if (pend[q].due <= k) {
+        spare_bearings_.push_back(std::move(pend[q].sample));
+      } else {
+        if (kept != q) std::swap(pend[kept], pend[q]);
+        ++kept;
+      }
+    }
+    pend.resize(kept);
     if (i == scenario_->leader) {
-      for (auto& f : pending_fix_) {
+      for (const PendingFix& f : pending_fix_) {
         if (f.delivery <= k && (!m.has_fix || f.tick > m.fix_tick)) {
           m.has_fix = true;
           m.fix_tick = f.tick;

@@ -14,5 +14,8 @@ namespace bpe {
 /// builds one per (agent, neighbour)) never share draws. sigma = 0 returns g bit for bit.
 Vec noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed,
                   std::uint64_t tick, std::uint64_t key);
+/// The same value written into `out` (g.size() entries); no allocation for d <= 3.
+void noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed,
+                   std::uint64_t tick, std::uint64_t key, Eigen::Ref<Vec> out);
 
 }  // namespace bpe

@@ -57,13 +57,14 @@ class AgentNode {
   /// predicts the edge observers over [t_{k-1}, t_k] and corrects them with the bearings of
   /// tick k (a lost bearing: predict only), predicts each neighbour's newest estimate to t_k,
   /// steps the distributed observer, computes u_i(t_k). Tick 0 only corrects (no interval yet).
-  AgentOutput step(std::int64_t k);
+  /// The result lives in the node and is rebuilt by the next step.
+  const AgentOutput& step(std::int64_t k);
 
   // ---- Sampled model, real time: the same tick, never waits. Uses the sensing received so far
   // and the neighbour samples whose emulated arrival time (stamp time + delay) is <= now
   // (scenario seconds). Ticks may be skipped (k larger than the last + 1): the observers then
   // predict over the whole gap.
-  AgentOutput step_realtime(std::int64_t k, double now);
+  const AgentOutput& step_realtime(std::int64_t k, double now);
 
   /// Heartbeat with counters and per-link statistics (role kRoleAgent or kRoleLeader).
   StatusMsg status(std::int32_t state) const;

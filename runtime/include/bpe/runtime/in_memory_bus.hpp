@@ -1,8 +1,12 @@
 #pragma once
 // The in-process Bus: every endpoint has its own queue; a published sample reaches every endpoint
-// (the publisher's own included, as DDS readers do by default), in publication order. One copy is
-// shared by all queues. Single-threaded: poll never waits.
+// that subscribes to it (the publisher's own included, as DDS readers do by default), in
+// publication order. A Subscription selects kinds and agents as the DDS runtime's partitions do
+// (docs/qos.md): an agent reads its own sensing and the estimates about its neighbours. One copy
+// is shared by all queues, and copies are recycled once every queue has handed them over, so a
+// run in steady state does not allocate. Single-threaded: poll never waits.
 
+#include <array>
 #include <chrono>
 #include <deque>
 #include <memory>
@@ -13,6 +17,16 @@
 #include "bpe/runtime/bus.hpp"
 
 namespace bpe {
+
+/// What an endpoint receives. Agent lists are 0-based ids; an empty list means every agent.
+struct Subscription {
+  bool sensing = true, estimate = true, command = true, truth = true, clock = true, status = true;
+  std::vector<int> sensing_of;       ///< SensingMsg.agent values received
+  std::vector<int> estimates_about;  ///< EstimateMsg.agent values received
+
+  /// Everything (the default).
+  static Subscription all() { return {}; }
+};
 
 class InMemoryBus {
  public:
@@ -26,11 +40,6 @@ class InMemoryBus {
     void publish(const TruthMsg& m) override;
     void publish(const ClockMsg& m) override;
     void publish(const StatusMsg& m) override;
-    /// Moves the sample onto the bus instead of copying it (in-process callers).
-    template <class M>
-    void publish_moved(M&& m) {
-      bus_->deliver(std::make_shared<const Sample>(std::forward<M>(m)));
-    }
     /// Hands over everything queued (including what handlers publish meanwhile to this
     /// endpoint); the timeout is ignored (nothing can arrive while we would wait).
     int poll(const BusHandlers& handlers, std::chrono::milliseconds timeout) override;
@@ -38,19 +47,28 @@ class InMemoryBus {
 
    private:
     friend class InMemoryBus;
-    explicit Endpoint(InMemoryBus* bus) : bus_(bus) {}
+    Endpoint(InMemoryBus* bus, Subscription sub);
+    bool wants(const Sample& s) const;
     InMemoryBus* bus_;
+    std::array<bool, std::variant_size_v<Sample>> kinds_{};
+    std::vector<bool> sensing_of_, estimates_about_;  ///< by agent id; empty: every agent
     std::deque<std::shared_ptr<const Sample>> queue_;
   };
 
   /// A new endpoint; the bus owns it, the reference stays valid for the bus's lifetime.
-  Endpoint& endpoint();
+  Endpoint& endpoint(Subscription sub = Subscription::all());
   /// Samples published so far.
   std::uint64_t published() const { return published_; }
 
  private:
-  void deliver(std::shared_ptr<const Sample> s);
+  template <class M>
+  void publish_copy(const M& m);
+  void deliver(const std::shared_ptr<Sample>& s);
   std::vector<std::unique_ptr<Endpoint>> endpoints_;
+  /// Per kind, copies that queues may still hold; one no queue holds is reused (its vectors
+  /// keep their capacity).
+  std::array<std::vector<std::shared_ptr<Sample>>, std::variant_size_v<Sample>> pool_;
+  std::array<std::size_t, std::variant_size_v<Sample>> cursor_{};
   std::uint64_t published_ = 0;
 };
 

@@ -36,7 +36,8 @@ class WorldNode {
 
   /// Starts tick k (increasing; lockstep: 0, 1, 2, ...): the truth at t_k, the sensing due at
   /// tick k. Real time may skip ticks: the skipped intervals are integrated with the inputs held.
-  WorldOutput begin_tick(std::int64_t k);
+  /// The result lives in the node and is rebuilt by the next call (copy what must outlive it).
+  const WorldOutput& begin_tick(std::int64_t k);
   /// A command from an agent (validated; invalid ones are counted and dropped).
   void on_command(const CommandMsg& m);
   /// Lockstep: CommandMsg(i, k) of every live agent in hand.
@@ -76,7 +77,8 @@ class WorldNode {
   const Vec& v() const { return v_; }
 
  private:
-  BearingSample measure(int i, int j, std::int64_t k) const;
+  /// Bearing i -> j at tick k into b; false if undefined (the agents coincide).
+  bool measure(int i, int j, std::int64_t k, BearingSample& b) const;
   void integrate_interval();  ///< [t_s, t_s+1) with u_ held, s = state_tick_
 
   const Scenario* scenario_;
@@ -93,7 +95,14 @@ class WorldNode {
   std::int64_t tick_ = -1;
   std::int64_t state_tick_ = 0;  ///< controlled: p_, v_ are the truth at t_{state_tick_}
   /// Sensing measured but not yet delivered: per agent, (delivery tick, sample).
-  std::vector<std::vector<std::pair<std::int64_t, BearingSample>>> pending_bearings_;
+  struct Pending {
+    std::int64_t due = 0;
+    BearingSample sample;
+  };
+  std::vector<std::vector<Pending>> pending_bearings_;
+  std::vector<BearingSample> spare_bearings_;  ///< storage of delivered samples, for reuse
+  WorldOutput out_;                            ///< begin_tick's result, rebuilt in place
+  Vec p_star_, v_star_, u_star_;
   struct PendingFix {
     std::int64_t delivery, tick;
     std::vector<double> p;
