@@ -2,6 +2,25 @@
 
 namespace bpe {
 
+namespace {
+
+/// S^{-1} B for a symmetric positive definite S (the innovation covariance, never singular: it
+/// holds the measurement noise r I). Fixed sizes up to 4 use Eigen's closed-form inverse, much
+/// cheaper than a Cholesky solve with a matrix right-hand side; other sizes a Cholesky solve.
+template <class S, class B>
+auto spd_solve(const S& s, const B& b) {
+  using Mat = typename S::PlainObject;
+  using Rhs = typename B::PlainObject;
+  if constexpr (Mat::RowsAtCompileTime != Eigen::Dynamic && Mat::RowsAtCompileTime <= 4) {
+    const Mat inv = Mat(s).inverse();
+    return Rhs(inv * b);
+  } else {
+    return Rhs(Eigen::LLT<Mat>(s).solve(b));
+  }
+}
+
+}  // namespace
+
 template <int D>
 EdgeObserver<D>::EdgeObserver(int d, const RiccatiGains& gains, const VecDd& pbar0,
                               const VecDd& vbar0)
@@ -84,14 +103,12 @@ void EdgeObserver<D>::correct(const VecDd& g, double h) {
   const MatDd I_d = MatDd::Identity(d, d);
   // State: x <- x - M C^T (C M C^T + R_x)^{-1} C x with R_x = (kappa q h)^{-1} I (measurement 0).
   const double r_x = 1.0 / (gains_.kappa * gains_.q * h);
-  const Eigen::LLT<MatDd> S_x(Sc + r_x * I_d);
   const VecDd Cx = P * x_.head(d);
-  x_.noalias() -= CM.transpose() * S_x.solve(Cx);
+  x_.noalias() -= CM.transpose() * spd_solve(Sc + r_x * I_d, Cx);
   // Riccati: Joseph form with R = (q h)^{-1} I, K = M C^T S^{-1}: symmetric and positive
   // definite by construction; equals M^{-1} <- M^{-1} + C^T Q h C.
   const double r = 1.0 / (gains_.q * h);
-  const Eigen::LLT<MatDd> S(Sc + r * I_d);
-  const Eigen::Matrix<double, N, D> K = S.solve(CM).transpose();
+  const Eigen::Matrix<double, N, D> K = spd_solve(Sc + r * I_d, CM).transpose();
   Cov IKC = Cov::Identity(2 * d, 2 * d);
   IKC.template block<N, D>(0, 0, 2 * d, d).noalias() -= K * P;
   const Cov MIKC = M_ * IKC.transpose();

@@ -13,13 +13,16 @@ void noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t s
     return;
   }
   const auto d = static_cast<std::uint64_t>(g.size());
-  // w ~ N(0, I_d), component c drawn at index key d + c on the bearing-noise stream; up to 3
-  // entries on the stack.
+  // w ~ N(0, I_d): components 2m and 2m + 1 are the pair drawn at index key d + 2m on the
+  // bearing-noise stream (so w_{2m} = standard_normal(..., key d + 2m)); up to 3 entries on the
+  // stack.
   using Small = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
   auto draw = [&](auto& w) {
-    for (std::uint64_t c = 0; c < d; ++c) {
-      w(static_cast<Eigen::Index>(c)) = standard_normal(
+    for (std::uint64_t c = 0; c < d; c += 2) {
+      const NormalPair z = standard_normal_pair(
           seed, static_cast<std::uint64_t>(RandomStream::kBearingNoise), tick, key * d + c);
+      w(static_cast<Eigen::Index>(c)) = z.first;
+      if (c + 1 < d) w(static_cast<Eigen::Index>(c + 1)) = z.second;
     }
   };
   if (g.size() == 3) {

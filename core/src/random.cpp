@@ -35,11 +35,18 @@ double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter
 
 double standard_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
                        std::uint64_t index) {
+  return standard_normal_pair(seed, stream, counter, index).first;
+}
+
+NormalPair standard_normal_pair(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
+                                std::uint64_t index) {
   // Box-Muller over the uniform draws at sub-indices 2 index and 2 index + 1 of the same key.
   // 1 - u1 lies in (0, 1], so the logarithm is finite.
   const double u1 = uniform01(seed, stream, counter, 2 * index);
   const double u2 = uniform01(seed, stream, counter, 2 * index + 1);
-  return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  const double radius = std::sqrt(-2.0 * std::log(1.0 - u1));
+  const double angle = 2.0 * std::numbers::pi * u2;
+  return {radius * std::cos(angle), radius * std::sin(angle)};
 }
 
 }  // namespace bpe

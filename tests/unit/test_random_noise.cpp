@@ -86,6 +86,23 @@ TEST(CounterRandom, StandardNormalHasUnitGaussianMoments) {
   EXPECT_NEAR(within_one / N, p, kSigmas * std::sqrt(p * (1 - p) / N));
 }
 
+TEST(CounterRandom, NormalPairIsTwoIndependentStandardNormals) {
+  double s1 = 0.0, s2 = 0.0, cross = 0.0, cross_sq = 0.0;
+  for (int i = 0; i < kNumTrials; ++i) {
+    const NormalPair z = standard_normal_pair(kSeed, 3, 6, i);
+    EXPECT_EQ(z.first, standard_normal(kSeed, 3, 6, i));
+    s1 += z.second;
+    s2 += z.second * z.second;
+    cross += z.first * z.second;
+    cross_sq += z.first * z.first * z.second * z.second;  // E = 1 only if independent
+  }
+  const double N = kNumTrials;
+  EXPECT_NEAR(s1 / N, 0.0, kSigmas / std::sqrt(N));
+  EXPECT_NEAR(s2 / N, 1.0, kSigmas * std::sqrt(2.0 / N));
+  EXPECT_NEAR(cross / N, 0.0, kSigmas / std::sqrt(N));
+  EXPECT_NEAR(cross_sq / N, 1.0, kSigmas * std::sqrt(8.0 / N));  // Var(z1^2 z2^2) = 9 - 1
+}
+
 TEST(CounterRandom, StreamsAndNeighbouringIndicesAreUncorrelated) {
   double cross_stream = 0.0, lag_one = 0.0;
   for (int i = 0; i < kNumTrials; ++i) {
@@ -159,13 +176,15 @@ TYPED_TEST(BearingNoiseTest, AngularDeviationMatchesSigma) {
 }
 
 TEST(BearingNoise, ThreeDimensionalCaseIsTheCrossProductFormOfSecSim) {
-  // g_m = (I_3 + (sigma w)x) g / |.|, with w_c drawn at index key * 3 + c of the bearing-noise
-  // stream at counter = tick: the keying every process uses to draw the same noise.
+  // g_m = (I_3 + (sigma w)x) g / |.|, with (w_0, w_1) the normal pair drawn at index key * 3 and
+  // w_2 the first of the pair at key * 3 + 2 of the bearing-noise stream at counter = tick: the
+  // keying every process uses to draw the same noise.
   const Eigen::Vector3d g = Eigen::Vector3d(0.3, -1.0, 0.4).normalized();
   const double sigma = 0.05;
   const std::uint64_t tick = 99, key = 21;
   Eigen::Vector3d w;
-  for (int c = 0; c < 3; ++c) w(c) = standard_normal(kSeed, kNoiseStream, tick, key * 3 + c);
+  const NormalPair w01 = standard_normal_pair(kSeed, kNoiseStream, tick, key * 3);
+  w << w01.first, w01.second, standard_normal(kSeed, kNoiseStream, tick, key * 3 + 2);
   Eigen::Matrix3d w_cross;
   w_cross << 0, -w(2), w(1), w(2), 0, -w(0), -w(1), w(0), 0;
   const Eigen::Vector3d expected =

@@ -10,8 +10,9 @@
 namespace bpe {
 
 /// Noisy copy of unit bearing g; draws are keyed by (seed, tick, key) through random.hpp:
-/// w_c = standard_normal(seed, kBearingNoise, tick, key * d + c), so distinct keys (the caller
-/// builds one per (agent, neighbour)) never share draws. sigma = 0 returns g bit for bit.
+/// (w_{2m}, w_{2m+1}) = standard_normal_pair(seed, kBearingNoise, tick, key * d + 2m), so
+/// distinct keys (the caller builds one per (agent, neighbour)) never share draws. sigma = 0
+/// returns g bit for bit.
 Vec noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed,
                   std::uint64_t tick, std::uint64_t key);
 /// The same value written into `out` (g.size() entries); no allocation for d <= 3.

@@ -16,6 +16,13 @@ double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter
 /// same (seed, stream, counter); so do not mix uniform01 and standard_normal on one stream).
 double standard_normal(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
                        std::uint64_t index);
+/// Both Box-Muller outputs of the same two uniform draws: `first` equals standard_normal(seed,
+/// stream, counter, index); `second` is independent of it. Half the cost per normal.
+struct NormalPair {
+  double first, second;
+};
+NormalPair standard_normal_pair(std::uint64_t seed, std::uint64_t stream, std::uint64_t counter,
+                                std::uint64_t index);
 
 /// Stream identifiers, so that different uses never share draws.
 enum class RandomStream : std::uint64_t {
