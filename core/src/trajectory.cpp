@@ -48,8 +48,8 @@ void validate(const TrajectoryTerm& term, int d, int index) {
   }
 }
 
-// The order-th derivative (0, 1, 2) of one term at t.
-void accumulate(const TrajectoryTerm& term, double t, int order, Vec& out) {
+// Adds the order-th derivative (0, 1, 2) of one term at t to out (no allocation for d <= 3).
+void accumulate(const TrajectoryTerm& term, double t, int order, Eigen::Ref<Vec> out) {
   using Kind = TrajectoryTerm::Kind;
   switch (term.kind) {
     case Kind::kConstant:
@@ -58,9 +58,10 @@ void accumulate(const TrajectoryTerm& term, double t, int order, Vec& out) {
     case Kind::kSinusoid: {
       // d^r/dt^r a sin(w t + phi) = a w^r sin(w t + phi + r pi/2)
       const double arg = term.omega * t + term.phase;
-      const double s = std::sin(arg), c = std::cos(arg);
       const double w = term.omega;
-      const double f = order == 0 ? s : order == 1 ? w * c : -w * w * s;
+      const double f = order == 0   ? std::sin(arg)
+                       : order == 1 ? w * std::cos(arg)
+                                    : -w * w * std::sin(arg);
       out += f * term.amplitude;
       break;
     }
@@ -79,14 +80,20 @@ void accumulate(const TrajectoryTerm& term, double t, int order, Vec& out) {
     }
     case Kind::kPolynomial: {
       // sum_k c_k k (k-1) .. (k-order+1) t^(k-order), by Horner from the top coefficient.
-      Vec acc = Vec::Zero(out.size());
-      for (int k = static_cast<int>(term.coeffs.size()) - 1; k >= order; --k) {
-        double falling = 1.0;
-        for (int r = 0; r < order; ++r) falling *= static_cast<double>(k - r);
-        acc *= t;
-        acc += falling * term.coeffs[k];
+      auto horner = [&](auto acc) {
+        for (int k = static_cast<int>(term.coeffs.size()) - 1; k >= order; --k) {
+          double falling = 1.0;
+          for (int r = 0; r < order; ++r) falling *= static_cast<double>(k - r);
+          acc *= t;
+          acc += falling * term.coeffs[k];
+        }
+        out += acc;
+      };
+      if (out.size() <= 3) {
+        horner(Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>::Zero(out.size()).eval());
+      } else {
+        horner(Vec(Vec::Zero(out.size())));
       }
-      out += acc;
       break;
     }
   }
@@ -106,21 +113,28 @@ Trajectory Trajectory::constant(const Vec& value) {
   return Trajectory(static_cast<int>(value.size()), {term});
 }
 
+void Trajectory::evaluate(double t, int order, Eigen::Ref<Vec> out) const {
+  if (order < 0 || order > 2) throw std::invalid_argument("trajectory: derivative order 0..2");
+  if (out.size() != d_) throw std::invalid_argument("trajectory: output of the wrong size");
+  out.setZero();
+  for (const TrajectoryTerm& term : terms_) accumulate(term, t, order, out);
+}
+
 Vec Trajectory::position(double t) const {
-  Vec out = Vec::Zero(d_);
-  for (const TrajectoryTerm& term : terms_) accumulate(term, t, 0, out);
+  Vec out(d_);
+  evaluate(t, 0, out);
   return out;
 }
 
 Vec Trajectory::velocity(double t) const {
-  Vec out = Vec::Zero(d_);
-  for (const TrajectoryTerm& term : terms_) accumulate(term, t, 1, out);
+  Vec out(d_);
+  evaluate(t, 1, out);
   return out;
 }
 
 Vec Trajectory::acceleration(double t) const {
-  Vec out = Vec::Zero(d_);
-  for (const TrajectoryTerm& term : terms_) accumulate(term, t, 2, out);
+  Vec out(d_);
+  evaluate(t, 2, out);
   return out;
 }
 

@@ -206,10 +206,14 @@ class AgentImpl final : public AgentNode::Impl {
   //  - prescribed motion: the vehicle "knows its own input" (the paper's assumption), this mean.
   VecDd input_at(double t, const VecDd& p_hat, const VecDd& v_hat) const {
     const Trajectory& tr = s_.agents[id_].trajectory;
-    const VecDd v_t = tr.velocity(t);
-    const VecDd a_mean = (VecDd(tr.velocity(t + h_)) - v_t) / h_;
+    VecDd v_t(d_), v_next(d_);
+    tr.evaluate(t, 1, v_t);
+    tr.evaluate(t + h_, 1, v_next);
+    const VecDd a_mean = (v_next - v_t) / h_;
     if (controlled_) {
-      return control<VecDd>(s_.controller, p_hat, v_hat, tr.position(t), v_t, a_mean);
+      VecDd p_t(d_);
+      tr.evaluate(t, 0, p_t);
+      return control<VecDd>(s_.controller, p_hat, v_hat, p_t, v_t, a_mean);
     }
     return a_mean;
   }

@@ -66,8 +66,8 @@ const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
   const double t = static_cast<double>(k) * h_;
   if (scenario_->motion == MotionKind::kPrescribed) {
     for (int i = 0; i < n_; ++i) {
-      p_.segment(d_ * i, d_) = scenario_->agents[i].trajectory.position(t);
-      v_.segment(d_ * i, d_) = scenario_->agents[i].trajectory.velocity(t);
+      scenario_->agents[i].trajectory.evaluate(t, 0, p_.segment(d_ * i, d_));
+      scenario_->agents[i].trajectory.evaluate(t, 1, v_.segment(d_ * i, d_));
     }
   }
   // Every message is rebuilt in the storage of the previous tick's (no allocation once warm).
@@ -257,9 +257,9 @@ void WorldNode::desired_at(double t, Vec& p_star, Vec& v_star, Vec& u_star) cons
   u_star.resize(d_ * n_);
   for (int i = 0; i < n_; ++i) {
     const Trajectory& tr = scenario_->agents[i].trajectory;
-    p_star.segment(d_ * i, d_) = tr.position(t);
-    v_star.segment(d_ * i, d_) = tr.velocity(t);
-    u_star.segment(d_ * i, d_) = tr.acceleration(t);
+    tr.evaluate(t, 0, p_star.segment(d_ * i, d_));
+    tr.evaluate(t, 1, v_star.segment(d_ * i, d_));
+    tr.evaluate(t, 2, u_star.segment(d_ * i, d_));
   }
 }
 

@@ -85,6 +85,22 @@ TYPED_TEST(TrajectoryTest, DerivativesMatchCentralDifferences) {
   }
 }
 
+TYPED_TEST(TrajectoryTest, EvaluateIntoStorageEqualsTheDerivativesAndChecksItsArguments) {
+  constexpr int d = TypeParam::d;
+  const Trajectory all(d, every_kind(d));
+  const double t = 1.7;
+  Vec out(d);
+  all.evaluate(t, 0, out);
+  EXPECT_EQ(out, all.position(t));
+  all.evaluate(t, 1, out);
+  EXPECT_EQ(out, all.velocity(t));
+  all.evaluate(t, 2, out);
+  EXPECT_EQ(out, all.acceleration(t));
+  Vec wrong(d + 1);
+  EXPECT_THROW(all.evaluate(t, 0, wrong), std::invalid_argument);
+  EXPECT_THROW(all.evaluate(t, 3, out), std::invalid_argument);
+}
+
 TYPED_TEST(TrajectoryTest, SumIsTheSumOfItsTerms) {
   constexpr int d = TypeParam::d;
   const auto terms = every_kind(d);

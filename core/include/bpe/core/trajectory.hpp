@@ -30,6 +30,9 @@ class Trajectory {
 
   int dim() const { return d_; }
   const std::vector<TrajectoryTerm>& terms() const { return terms_; }
+  /// The order-th derivative (0 position, 1 velocity, 2 acceleration) at t, written into out
+  /// (dim() entries; no allocation for d <= 3).
+  void evaluate(double t, int order, Eigen::Ref<Vec> out) const;
   Vec position(double t) const;
   Vec velocity(double t) const;
   Vec acceleration(double t) const;
