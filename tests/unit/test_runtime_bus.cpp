@@ -85,11 +85,14 @@ TEST(InMemoryBus, RecycledCopiesNeverChangeAQueuedSample) {
     held.push_back(m.tick);
     EXPECT_EQ(m.p_hat, std::vector<double>(3, static_cast<double>(m.tick)));
   };
-  for (int k = 0; k < 50; ++k) {
+  auto publish = [&](int k) {  // a sample whose contents tell its tick
     EstimateMsg e;
     e.tick = k;
     e.p_hat.assign(3, static_cast<double>(k));
     a.publish(e);
+  };
+  for (int k = 0; k < 50; ++k) {
+    publish(k);
     a.poll(hf, std::chrono::milliseconds(0));
   }
   slow.poll(hs, std::chrono::milliseconds(0));
@@ -99,10 +102,7 @@ TEST(InMemoryBus, RecycledCopiesNeverChangeAQueuedSample) {
   EXPECT_EQ(held, all);
   // Once every queue has handed them over, copies are reused: still the right contents.
   for (int k = 50; k < 60; ++k) {
-    EstimateMsg e;
-    e.tick = k;
-    e.p_hat.assign(3, static_cast<double>(k));
-    a.publish(e);
+    publish(k);
     slow.poll(hs, std::chrono::milliseconds(0));
   }
   EXPECT_EQ(held.size(), 60u);
