@@ -13,6 +13,7 @@
 #include "bpe/core/geometry.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/validation.hpp"
+#include "edge_history.hpp"
 #include "link_stats.hpp"
 #include "std_vec.hpp"
 
@@ -42,6 +43,9 @@ namespace {
 
 using detail::assign;
 using detail::to_std;
+
+/// Ticks an edge history keeps beyond the emulated sensing lag.
+constexpr std::size_t kHistoryMargin = 4;
 
 template <int D>
 VecD<D> to_vec(const std::vector<double>& v, int d) {
@@ -83,6 +87,10 @@ class AgentImpl final : public AgentNode::Impl {
         nb.owned = static_cast<int>(edges_.size());
         edges_.emplace_back(d_, s.edge_gains, to_vec<D>(to_std(s.edges[k].pbar_hat0), d_),
                             to_vec<D>(to_std(s.edges[k].vbar_hat0), d_));
+        // Under emulated sensing latency, keep the ticks a late bearing can reach back to
+        // (and a margin for the transport's own delay in real time).
+        const std::int64_t lag = emu_.max_sensing_lag();
+        histories_.emplace_back(lag > 0 ? static_cast<std::size_t>(lag) + kHistoryMargin : 0);
       }
       nbrs_.push_back(nb);
     }
@@ -234,7 +242,9 @@ class AgentImpl final : public AgentNode::Impl {
       for (const SensedBearing& b : m.bearings) {
         world_link_.delivered(static_cast<double>(m.tick - b.tick) * h_);
         for (Nbr& nb : nbrs_) {
-          if (nb.j == b.neighbor && b.tick > nb.g_tick) {
+          if (nb.j != b.neighbor) continue;
+          if (nb.owner && histories_[nb.owned].enabled()) nb.arrived.emplace_back(b.tick, b.g);
+          if (b.tick > nb.g_tick) {
             nb.g_last = b.g;
             nb.g_tick = b.tick;
             nb.g_fresh = true;
@@ -257,7 +267,10 @@ class AgentImpl final : public AgentNode::Impl {
     if (!realtime) BPE_DEMAND(ready(k));
     const double t = static_cast<double>(k) * h_;
     const double dt = last_tick_ < 0 ? 0.0 : static_cast<double>(k - last_tick_) * h_;
-    for (Nbr& nb : nbrs_) nb.g_fresh = false;
+    for (Nbr& nb : nbrs_) {
+      nb.g_fresh = false;
+      nb.arrived.clear();
+    }
     fix_fresh_ = false;
     consume_sensing(k);
     for (auto& in : inboxes_) {
@@ -350,14 +363,26 @@ class AgentImpl final : public AgentNode::Impl {
     // Edge observers (eq:observer_ij, sampled): predict over [t_{k-1}, t_k] with ubar = u_i - u_j
     // held (u_j from the neighbour's newest message), then correct with a fresh bearing.
     for (std::size_t q = 0; q < nbrs_.size(); ++q) {
-      const Nbr& nb = nbrs_[q];
+      Nbr& nb = nbrs_[q];
       if (!nb.owner) continue;
       Edge_& eo = edges_[nb.owned];
-      if (k > 0 && dt > 0.0) {
-        const VecDd u_j = inboxes_[q].has() ? uj[q] : VecDd(VecDd::Zero(d_));
-        eo.predict(dt, u_prev_ - u_j);
+      const bool predicts = k > 0 && dt > 0.0;
+      VecDd ubar = VecDd::Zero(d_);
+      if (predicts) {
+        ubar = u_prev_ - (inboxes_[q].has() ? uj[q] : VecDd(VecDd::Zero(d_)));
+        eo.predict(dt, ubar);
       }
-      if (nb.g_fresh) eo.correct(nb.g_last, h_);  // lost bearing: predict only
+      detail::EdgeHistory<D>& hist = histories_[nb.owned];
+      if (!hist.enabled()) {
+        if (nb.g_fresh) eo.correct(nb.g_last, h_);  // lost bearing: predict only
+        continue;
+      }
+      // Sensing latency: each bearing corrects the tick it was measured at (edge_history.hpp),
+      // newest first.
+      hist.record(k, predicts ? dt : 0.0, ubar, eo);
+      std::sort(nb.arrived.begin(), nb.arrived.end(),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (const auto& [tick, g] : nb.arrived) hist.correct(tick, g, h_, eo);
     }
     // eq:estimator_pi: innovation from the incident edges (sigma_k = I on PE edges, pi of this
     // agent's own latest measured bearing otherwise) and, at the leader, its fix.
@@ -535,6 +560,9 @@ class AgentImpl final : public AgentNode::Impl {
     VecDd g_last;
     std::int64_t g_tick = -1;
     bool g_fresh = false;
+    /// Owned edges under sensing latency: every bearing handed over at this tick (measurement
+    /// tick, direction), for EdgeHistory.
+    std::vector<std::pair<std::int64_t, VecDd>> arrived;
   };
 
   const Scenario& s_;
@@ -546,6 +574,7 @@ class AgentImpl final : public AgentNode::Impl {
   Validator val_;
   std::vector<Nbr> nbrs_;
   std::vector<Edge_> edges_;
+  std::vector<detail::EdgeHistory<D>> histories_;  ///< per owned edge (off without latency)
   std::vector<detail::Inbox> inboxes_;
   std::optional<DistributedObserver<D>> dist_;
   std::deque<std::pair<std::int64_t, VecDd>> u_hist_;

@@ -10,6 +10,10 @@ bpe_add_test(NAME test_runtime_bus
   SOURCES ${_rt_dir}/test_runtime_bus.cpp LIBS ${_rt_libs} LABELS unit runtime)
 bpe_add_test(NAME test_runtime_lockstep
   SOURCES ${_rt_dir}/test_runtime_lockstep.cpp LIBS ${_rt_libs} LABELS unit runtime)
+bpe_add_test(NAME test_runtime_late_sensing
+  SOURCES ${_rt_dir}/test_runtime_late_sensing.cpp LIBS ${_rt_libs} LABELS unit runtime)
+# EdgeHistory is internal to the agent node (runtime/src).
+target_include_directories(test_runtime_late_sensing PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 bpe_add_test(NAME test_sim_convergence
   SOURCES ${_rt_dir}/test_sim_convergence.cpp LIBS ${_rt_libs} LABELS unit sim)
 bpe_add_test(NAME test_sim_time_models
@@ -22,7 +26,7 @@ bpe_add_test(NAME test_report
   SOURCES ${_rt_dir}/test_report.cpp LIBS ${_rt_libs} bpe::report nlohmann_json::nlohmann_json
   LABELS unit report)
 foreach(_t test_runtime_network_emulator test_runtime_validation test_runtime_bus
-           test_runtime_lockstep test_sim_convergence test_sim_time_models test_sim_determinism
+           test_runtime_lockstep test_runtime_late_sensing test_sim_convergence test_sim_time_models test_sim_determinism
            test_sim_cross_check test_report)
   target_compile_definitions(${_t} PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
