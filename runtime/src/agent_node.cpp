@@ -94,6 +94,9 @@ class AgentImpl final : public AgentNode::Impl {
       }
       nbrs_.push_back(nb);
     }
+    if (id == s.leader && emu_.max_sensing_lag() > 0) {
+      fix_lag_ = static_cast<std::size_t>(emu_.max_sensing_lag()) + kHistoryMargin;
+    }
     const AgentSpec& a = s.agents[id];
     if (centralized_) {
       const int leader = s.leader;
@@ -403,10 +406,28 @@ class AgentImpl final : public AgentNode::Impl {
         inn.add_edge(projection(nb.g_last), VecDd::Zero(d_), pj[q]);
       }
     }
-    if (id_ == s_.leader && fix_fresh_) inn.add_leader_fix(fix_);
+    if (id_ == s_.leader && fix_fresh_) inn.add_leader_fix(fix_now(k, dt));
     if (k > 0 && dt > 0.0) dist_->step(dt, inn, u_prev_);
     p_hat = dist_->p_hat();
     v_hat = dist_->v_hat();
+    if (fix_lag_ > 0) {
+      p_hist_.emplace_back(k, p_hat);
+      while (p_hist_.size() > fix_lag_) p_hist_.pop_front();
+    }
+  }
+
+  // The leader's fix as at t_k. A fix measured at an earlier tick s (sensing latency) is moved
+  // by the estimate's own displacement since: fix + (p^(t_k) predicted - p^(t_s)), which removes
+  // the vehicle's motion over the delay from the innovation (a fix of a vehicle at 9 m/s that is
+  // 50 ms old is 0.45 m off). A fix older than the history is used as it is.
+  VecDd fix_now(std::int64_t k, double dt) const {
+    if (fix_tick_ >= k) return fix_;
+    for (const auto& [tick, p_s] : p_hist_) {
+      if (tick != fix_tick_) continue;
+      const VecDd p_pred = dist_->p_hat() + dt * dist_->v_hat() + (0.5 * dt * dt) * u_prev_;
+      return fix_ + (p_pred - p_s);
+    }
+    return fix_;
   }
 
   // The owner's relative estimate of edge k from its message, predicted to t with
@@ -598,6 +619,9 @@ class AgentImpl final : public AgentNode::Impl {
   VecDd fix_;
   std::int64_t fix_tick_ = -1;
   bool fix_fresh_ = false;
+  /// Leader under sensing latency: its estimates of the last ticks, to move a late fix to now.
+  std::size_t fix_lag_ = 0;
+  std::deque<std::pair<std::int64_t, VecDd>> p_hist_;
   std::int64_t last_tick_ = -1;
   std::uint64_t seq_est_ = 0, seq_cmd_ = 0;
   AgentOutput out_;  ///< step's result, rebuilt in place
