@@ -117,7 +117,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   };
   handlers.on_clock = [&](const ClockMsg& m) {
     if (m.header.sender != kWorldId) return;
-    clock.start(m.t);
+    clock.observe(m.t);
     if (m.state == kClockFinished) finished = true;
   };
   handlers.on_status = [&](const StatusMsg& m) { peer_state[m.header.sender] = m.state; };

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bpe/dds/convert.hpp"
+#include "bpe/dds/program.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -62,6 +63,21 @@ TEST(DdsConvert, RoundTripIsBitExact) {
   ASSERT_EQ(back.edges.size(), 2U);
   EXPECT_EQ(back.edges[1].edge, 5);
   EXPECT_EQ(back.edges[1].vbar, std::vector<double>{7.0});
+}
+
+// A clock sample can only arrive after it was sent: the run clock keeps the earliest origin the
+// samples allow, so a late first sample is corrected by a prompt one and a late one never sets
+// the clock back.
+TEST(RunClock, KeepsTheEarliestOriginTheClockSamplesAllow) {
+  RunClock clock;
+  EXPECT_FALSE(clock.started());
+  clock.observe(0.0);  // came late: the world was already further
+  EXPECT_TRUE(clock.started());
+  EXPECT_LT(clock.now(), 50.0);
+  clock.observe(100.0);  // a prompt sample: the clock moves forward to it
+  EXPECT_GE(clock.now(), 100.0);
+  clock.observe(20.0);  // a late sample does not set it back
+  EXPECT_GE(clock.now(), 100.0);
 }
 
 TEST(DdsBus, DeliversWithinTheAgentPartitionOnly) {

@@ -86,13 +86,19 @@ class Periodic {
   double next_ = 0.0;
 };
 
-/// Real-time clock of a run: scenario seconds since the common start, taken from the first
-/// ClockMsg (its t at its reception).
+/// Real-time clock of a run: scenario seconds since the common start, from the world's ClockMsg
+/// samples (their t at their reception). Every sample arrives after it was sent, so each gives
+/// an upper bound on the local time origin; the clock keeps the least of them: a first sample
+/// that came late (a lost packet repaired, a slow discovery) no longer shifts this process's
+/// ticks for the whole run, the next prompt sample corrects it. Needs no synchronized clocks
+/// between machines; time only moves forward.
 class RunClock {
  public:
   bool started() const { return started_; }
-  void start(double t_of_clock_msg) {
-    if (!started_) origin_ = wall_seconds() - t_of_clock_msg;
+  /// A ClockMsg with scenario time t has just been received.
+  void observe(double t_of_clock_msg) {
+    const double origin = wall_seconds() - t_of_clock_msg;
+    if (!started_ || origin < origin_) origin_ = origin;
     started_ = true;
   }
   double now() const { return wall_seconds() - origin_; }
