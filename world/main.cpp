@@ -203,9 +203,10 @@ int run(const bpe::dds::ProcessOptions& o) {
   for (int i = 0; i < n; ++i) dead += world.live(i) ? 0 : 1;
   spdlog::info(
       "{} after {} ticks in {:.3f} s ({:.0f} ticks/s), {} overrun, {} dead agent(s), {} "
-      "rejected samples",
+      "rejected samples, {} intervals corrected for late commands",
       interrupted ? "interrupted" : "finished", K + 1, elapsed,
-      static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead, world.rejected());
+      static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead, world.rejected(),
+      world.late_commands());
   return interrupted ? 130 : 0;
 }
 

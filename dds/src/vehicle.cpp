@@ -227,7 +227,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       const auto k = static_cast<std::int64_t>(std::floor(now / h - 0.5));
       if (k > last && k >= 0) {
         const std::int64_t kk = std::min(k, K);
-        if (last >= 0 && kk > last + 1) overruns += static_cast<std::uint64_t>(kk - last - 1);
+        // Ticks skipped (also leading ones, when the run was found late) are overruns.
+        if (kk > last + 1) overruns += static_cast<std::uint64_t>(kk - last - 1);
         if (estimator) publish_estimates(estimator->step_realtime(kk, now));
         publish_agent(agent.step_realtime(kk, now));
         last = kk;

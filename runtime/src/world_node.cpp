@@ -29,7 +29,9 @@ WorldNode::WorldNode(const Scenario& scenario, std::uint32_t incarnation)
       u_(scenario.n(), Vec::Zero(scenario.d)),
       u_tick_(scenario.n(), -1),
       live_(scenario.n(), true),
-      pending_bearings_(scenario.n()) {
+      pending_bearings_(scenario.n()),
+      applied_(scenario.n(),
+               std::vector<Applied>(kAppliedDepth, Applied{-1, -1, Vec::Zero(scenario.d)})) {
   BPE_DEMAND(static_cast<int>(scenario.agents.size()) == n_);
   for (int i = 0; i < n_; ++i) neighbors_.push_back(scenario.graph.neighbors(i));
   for (int i = 0; i < n_; ++i) {
@@ -159,9 +161,25 @@ const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
 
 void WorldNode::on_command(const CommandMsg& m) {
   if (validator_.check(m).verdict != Verdict::kAccept) return;
-  if (m.tick < u_tick_[m.agent]) return;
-  u_tick_[m.agent] = m.tick;
-  u_[m.agent] = Eigen::Map<const Vec>(m.u.data(), d_);
+  const int i = m.agent;
+  const Eigen::Map<const Vec> u(m.u.data(), d_);
+  // A command that came after its interval was integrated (real time: a repaired or late
+  // sample): the vehicle applied it on board all the same, so the intervals integrated with an
+  // older command get this one, and the state is moved by what it changes from there to now
+  // (the agents' dynamics are independent double integrators). Lockstep never gets here.
+  for (Applied& a : applied_[i]) {
+    if (a.interval < 0 || a.interval < m.tick || a.cmd_tick >= m.tick) continue;
+    const Vec du = u - a.u;
+    const double after = static_cast<double>(state_tick_ - (a.interval + 1)) * h_;
+    p_.segment(d_ * i, d_) += (0.5 * h_ * h_ + h_ * after) * du;
+    v_.segment(d_ * i, d_) += h_ * du;
+    a.u = u;
+    a.cmd_tick = m.tick;
+    ++late_commands_;
+  }
+  if (m.tick < u_tick_[i]) return;
+  u_tick_[i] = m.tick;
+  u_[i] = u;
 }
 
 bool WorldNode::ready(std::int64_t k) const {
@@ -187,6 +205,10 @@ void WorldNode::integrate_interval() {
   for (int i = 0; i < n_; ++i) {
     p_.segment(d_ * i, d_) += h_ * v_.segment(d_ * i, d_) + 0.5 * h_ * h_ * u_[i];
     v_.segment(d_ * i, d_) += h_ * u_[i];
+    Applied& a = applied_[i][static_cast<std::size_t>(state_tick_) % kAppliedDepth];
+    a.interval = state_tick_;
+    a.cmd_tick = u_tick_[i];
+    a.u = u_[i];  // same size: no allocation
   }
   ++state_tick_;
 }

@@ -25,9 +25,10 @@ bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
 bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
+bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 240)
 # Real-time runs keep the wall clock: they run alone, not beside another test on the two cores.
 set_tests_properties(distributed.realtime_converges distributed.killed_agent_reported
-                     PROPERTIES RUN_SERIAL TRUE)
+                     distributed.lan_lossy_namespaces PROPERTIES RUN_SERIAL TRUE)
 
 # The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
 find_program(BPE_DOCKER_COMPOSE docker-compose)

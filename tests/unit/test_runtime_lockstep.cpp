@@ -196,5 +196,46 @@ TEST_F(LockstepTest, LongLossyRunDeliversTheConfiguredFraction) {
   EXPECT_LT(r.summary.metrics[0].final, 0.1 * r.summary.metrics[0].initial);
 }
 
+// Real time: commands that reach the world after their interval was integrated (repaired
+// samples) still move the vehicle as if applied on board: once they are all in, the truth is
+// what a world that got them on time holds, and they are counted.
+TEST(WorldLateCommands, LateCommandsGiveTheStateOfOnTimeOnes) {
+  const Scenario s = test::shipped_scenario("paper-closed-loop");
+  WorldNode on_time(s), late(s);
+  auto command = [](int agent, std::int64_t k) {
+    CommandMsg c;
+    c.header = {agent, 1, static_cast<std::uint64_t>(k)};
+    c.agent = agent;
+    c.tick = k;
+    c.u = {0.5 * static_cast<double>(k % 7), -1.0 + 0.1 * static_cast<double>(k), 0.3};
+    return c;
+  };
+  constexpr int kLateAgent = 2;
+  constexpr std::int64_t kLateBy = 5, kTicks = 40;
+  for (std::int64_t k = 0; k < kTicks; ++k) {
+    on_time.begin_tick(k);
+    late.begin_tick(k);
+    for (int i = 0; i < s.n(); ++i) {
+      on_time.on_command(command(i, k));
+      if (i != kLateAgent) late.on_command(command(i, k));
+    }
+    if (k >= kLateBy) late.on_command(command(kLateAgent, k - kLateBy));
+    on_time.end_tick_realtime(k);
+    late.end_tick_realtime(k);
+  }
+  for (std::int64_t k = kTicks - kLateBy; k < kTicks; ++k) {
+    late.on_command(command(kLateAgent, k));
+  }
+  const TruthMsg a = on_time.begin_tick(kTicks).truth;
+  const TruthMsg b = late.begin_tick(kTicks).truth;
+  ASSERT_EQ(a.p.size(), b.p.size());
+  for (std::size_t c = 0; c < a.p.size(); ++c) {
+    EXPECT_NEAR(a.p[c], b.p[c], 1e-12) << c;
+    EXPECT_NEAR(a.v[c], b.v[c], 1e-12) << c;
+  }
+  EXPECT_EQ(on_time.late_commands(), 0u);
+  EXPECT_GT(late.late_commands(), 0u);
+}
+
 }  // namespace
 }  // namespace bpe

@@ -38,8 +38,12 @@ class WorldNode {
   /// tick k. Real time may skip ticks: the skipped intervals are integrated with the inputs held.
   /// The result lives in the node and is rebuilt by the next call (copy what must outlive it).
   const WorldOutput& begin_tick(std::int64_t k);
-  /// A command from an agent (validated; invalid ones are counted and dropped).
+  /// A command from an agent (validated; invalid ones are counted and dropped). One that comes
+  /// after its interval was integrated (real time) replaces the older command that interval was
+  /// integrated with, for up to the last 64 intervals: the state moves by the difference.
   void on_command(const CommandMsg& m);
+  /// Commands so far that corrected an interval already integrated.
+  std::uint64_t late_commands() const { return late_commands_; }
   /// Lockstep: CommandMsg(i, k) of every live agent in hand.
   bool ready(std::int64_t k) const;
   /// Ends tick k: integrates [t_k, t_k+1) with the commands of tick k held (lockstep:
@@ -101,7 +105,16 @@ class WorldNode {
   };
   std::vector<std::vector<Pending>> pending_bearings_;
   std::vector<BearingSample> spare_bearings_;  ///< storage of delivered samples, for reuse
-  WorldOutput out_;                            ///< begin_tick's result, rebuilt in place
+  /// Per agent, the command each of the last integrated intervals was integrated with (a late
+  /// command replaces it, see on_command): a ring indexed by interval.
+  struct Applied {
+    std::int64_t interval, cmd_tick;  ///< interval -1: unused
+    Vec u;
+  };
+  static constexpr std::size_t kAppliedDepth = 64;
+  std::vector<std::vector<Applied>> applied_;
+  std::uint64_t late_commands_ = 0;
+  WorldOutput out_;  ///< begin_tick's result, rebuilt in place
   Vec p_star_, v_star_, u_star_;
   struct PendingFix {
     std::int64_t delivery, tick;
