@@ -5,8 +5,8 @@
 # monitor, m2 the leader, m3..m5 agents 2..4. Proves:
 #  - lockstep over the lossy LAN gives a timeseries.csv byte-identical to bpe-sim's sampled model
 #    (DDS's reliable protocol repairs every wire loss);
-#  - real time at 50 Hz over the lossy LAN runs to the end (every process exits 0); its err_p is
-#    printed, asserted only with BPE_LAN_RT_STRICT=1 (known limit: tests/integration/README.md);
+#  - real time at 50 Hz over the lossy LAN runs to the end (every process exits 0) and converges
+#    (final err_p below half the initial; BPE_LAN_RT_STRICT=1 asks for the no-loss bound);
 #  - real time at 50 Hz over the same LAN without loss converges.
 # Skips if namespaces or nftables are not available.
 DOMAIN=${1:-37}
@@ -144,17 +144,19 @@ echo "OK lockstep: $(wc -l <"$WORK/ls/timeseries.csv") lines identical to bpe-si
 # ---- Real time at 50 Hz. err_p goes from 4.12 to 0.45-0.50 on loopback (bpe-launch, same
 # options, 5 runs; bpe-sim 0.49) and to 0.45-0.76 over this LAN without loss (15 runs): the bound
 # is twice the loopback worst.
+# Over 10% loss: 0.44-1.12 in 4 runs (it diverged to 3.6-42 before the run clock kept its
+# earliest origin and the world applied late commands to the intervals they were for); the bound
+# there is half the initial error, the no-loss one with BPE_LAN_RT_STRICT=1.
 RT=(--mode realtime --rate 50 --duration 4 --seed 7)
 BOUND=1.0
 run_lan rt 60 "${RT[@]}"
 rt_report rt
 last=$(final_metric "$WORK/rt/timeseries.csv" err_p)
-if [ -n "${BPE_LAN_RT_STRICT:-}" ]; then
-  less_than "$last" "$BOUND" || fail "real time over $LOSS% loss: final err_p $last >= $BOUND"
-elif ! less_than "$last" "$BOUND"; then
-  echo "  (known limit: real time does not converge reliably over a lossy link; not asserted)"
-fi
-echo "OK real time over $LOSS% loss: every process ran to the end"
+LOSSY_BOUND=$(python3 -c "print(0.5 * float('$INITIAL'))")
+[ -n "${BPE_LAN_RT_STRICT:-}" ] && LOSSY_BOUND=$BOUND
+less_than "$last" "$LOSSY_BOUND" ||
+  fail "real time over $LOSS% loss: final err_p $last >= $LOSSY_BOUND"
+echo "OK real time over $LOSS% loss: every process ran to the end, err_p $last < $LOSSY_BOUND"
 
 set_loss 0
 run_lan rt0 60 "${RT[@]}"
