@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <deque>
 #include <map>
 
 #include "bpe/core/centralized_observer.hpp"
@@ -45,6 +46,9 @@ class CentralEstimator::Impl {
           },
           h_);
     }
+    // Under emulated sensing latency, keep the ticks a late sample can reach back to.
+    const std::int64_t lag = emu_.max_sensing_lag();
+    if (lag > 0) history_depth_ = static_cast<std::size_t>(lag) + 4;
   }
 
   static Vec stacked_p0(const Scenario& s) {
@@ -105,12 +109,23 @@ class CentralEstimator::Impl {
       in.record_age(t);
       if (in.has()) u.segment(d_ * i, d_) = Eigen::Map<const Vec>(in.newest().u.data(), d_);
     }
-    // Bearings that arrive at this tick: per edge, the tail's measurement, else the head's.
-    Vec gbar = Vec::Zero(d_ * m_);
-    std::vector<int> source(m_, 0);  // 0 none, 1 head, 2 tail
-    Vec p_leader = Vec::Zero(d_);
-    bool fix_ok = false;
-    std::int64_t fix_tick = -1;
+    // Bearings that arrive at this tick: per edge, the tail's measurement, else the head's. One
+    // measured at an earlier tick that the history still holds (sensing latency) joins that
+    // tick's measurements, which are then corrected again from there (as the edge observers do,
+    // edge_history.hpp); an older one counts as current.
+    Measurements now_m = empty_measurements();
+    std::int64_t replay_from = k;
+    auto slot = [&](std::int64_t tick) -> Measurements& {
+      if (tick < k) {
+        for (Entry& e : hist_) {
+          if (e.k == tick) {
+            replay_from = std::min(replay_from, tick);
+            return e.m;
+          }
+        }
+      }
+      return now_m;
+    };
     for (int i = 0; i < n_; ++i) {
       auto& q = sensing_[i];
       for (auto it = q.begin(); it != q.end() && it->first <= k;) {
@@ -119,35 +134,44 @@ class CentralEstimator::Impl {
           world_link_.delivered(static_cast<double>(msg.tick - b.tick) * h_);
           const int e = s_.graph.find_edge(i, b.neighbor);
           const int rank = s_.graph.edge(e).i == i ? 2 : 1;
-          if (rank >= source[e]) {
-            source[e] = rank;
-            gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
+          Measurements& mm = slot(b.tick);
+          if (rank >= mm.source[e]) {
+            mm.source[e] = rank;
+            mm.gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
           }
         }
         if (msg.has_fix) world_link_.delivered(static_cast<double>(msg.tick - msg.fix_tick) * h_);
-        if (msg.has_fix && msg.fix_tick > fix_tick) {
-          fix_ok = true;
-          fix_tick = msg.fix_tick;
-          p_leader = Eigen::Map<const Vec>(msg.fix_p.data(), d_);
+        if (msg.has_fix) {
+          Measurements& mm = slot(msg.fix_tick);
+          if (!mm.fix_ok || msg.fix_tick > mm.fix_tick) {
+            mm.fix_ok = true;
+            mm.fix_tick = msg.fix_tick;
+            mm.p_leader = Eigen::Map<const Vec>(msg.fix_p.data(), d_);
+          }
         }
         it = q.erase(it);
       }
     }
-    std::vector<bool> edge_ok(m_);
-    for (int e = 0; e < m_; ++e) {
-      edge_ok[e] = source[e] > 0;
-      if (edge_ok[e]) continue;
-      // Left out of the correction; keep a unit vector there all the same.
-      if (last_g_.size() > 0) {
-        gbar.segment(d_ * e, d_) = last_g_.segment(d_ * e, d_);
-      } else {
-        gbar.segment(d_ * e, d_) = Vec::Unit(d_, 0);
-      }
-    }
-    last_g_ = gbar;
     // thm:centralize, sampled: exact propagation with u held, correction at t_k.
     if (k > 0 && dt > 0.0) obs_.predict(dt, u);
-    obs_.correct(gbar, p_leader, h_, edge_ok, fix_ok);
+    if (history_depth_ == 0) {
+      correct(now_m);
+    } else {
+      hist_.push_back({k, k > 0 ? dt : 0.0, u, obs_.x(), obs_.M(), std::move(now_m)});
+      while (hist_.size() > history_depth_) hist_.pop_front();
+      bool replaying = false;
+      for (Entry& e : hist_) {
+        if (e.k == replay_from) {
+          replaying = true;
+          obs_.set(e.x, e.M);
+        } else if (replaying) {
+          if (e.dt > 0.0) obs_.predict(e.dt, e.u);
+          e.x = obs_.x();
+          e.M = obs_.M();
+        }
+        if (replaying) correct(e.m);
+      }
+    }
     last_tick_ = k;
 
     const Vec p_hat = obs_.p_hat();
@@ -164,6 +188,49 @@ class CentralEstimator::Impl {
       e.u = to_std(u.segment(d_ * i, d_));
     }
     return out;
+  }
+
+  /// What corrects one tick: per edge the bearing used (source 0 none, 1 head, 2 tail), the fix.
+  struct Measurements {
+    Vec gbar;
+    std::vector<int> source;
+    Vec p_leader;
+    bool fix_ok = false;
+    std::int64_t fix_tick = -1;
+  };
+  /// A tick under sensing latency: the state after its prediction, and its measurements.
+  struct Entry {
+    std::int64_t k;
+    double dt;
+    Vec u, x;
+    Mat M;
+    Measurements m;
+  };
+
+  Measurements empty_measurements() const {
+    Measurements mm;
+    mm.gbar = Vec::Zero(d_ * m_);
+    mm.source.assign(static_cast<std::size_t>(m_), 0);
+    mm.p_leader = Vec::Zero(d_);
+    return mm;
+  }
+
+  /// Corrects the observer with one tick's measurements; an edge without a bearing keeps a unit
+  /// vector there (left out of the correction).
+  void correct(const Measurements& mm) {
+    Vec gbar = mm.gbar;
+    std::vector<bool> edge_ok(m_);
+    for (int e = 0; e < m_; ++e) {
+      edge_ok[e] = mm.source[e] > 0;
+      if (edge_ok[e]) continue;
+      if (last_g_.size() > 0) {
+        gbar.segment(d_ * e, d_) = last_g_.segment(d_ * e, d_);
+      } else {
+        gbar.segment(d_ * e, d_) = Vec::Unit(d_, 0);
+      }
+    }
+    last_g_ = gbar;
+    obs_.correct(gbar, mm.p_leader, h_, edge_ok, mm.fix_ok);
   }
 
   StatusMsg status(std::int32_t state) const {
@@ -247,6 +314,9 @@ class CentralEstimator::Impl {
   std::vector<detail::Inbox> inboxes_;
   detail::LinkCounter world_link_;
   Vec last_g_;
+  /// Under emulated sensing latency, the last ticks (see step); 0: no history.
+  std::size_t history_depth_ = 0;
+  std::deque<Entry> hist_;
   std::int64_t last_tick_ = -1;
   std::uint64_t seq_est_ = 0;
   mutable std::uint64_t seq_status_ = 0;

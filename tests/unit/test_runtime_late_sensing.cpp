@@ -1,8 +1,9 @@
 // Late bearings (emulated sensing latency): an edge observer that gets each bearing late, through
 // its EdgeHistory, holds exactly what it would hold had every bearing that has arrived come on
 // time (lem:estimator_ij, sampled: the correction belongs to the measurement instant); and on the
-// paper's decentralized runs, 30-50 ms of sensing latency costs little (the leader's late fix is
-// moved by its own estimated displacement), where using late samples as current is 50-350x worse.
+// paper's three runs, 30-50 ms of sensing latency costs little (the central estimator replays
+// its ticks too; the decentralized leader moves a late fix by its own estimated displacement),
+// where using late samples as current was 50-350x worse on the decentralized runs.
 
 #include <gtest/gtest.h>
 
@@ -141,7 +142,8 @@ TEST_P(LateSensing, ThirtyToFiftyMillisecondsOfSensingLatencyCostAtMostTwofold) 
 }
 
 INSTANTIATE_TEST_SUITE_P(SecSim, LateSensing,
-                         ::testing::Values("paper-decentralized", "paper-closed-loop"),
+                         ::testing::Values("paper-centralized", "paper-decentralized",
+                                           "paper-closed-loop"),
                          [](const auto& info) { return test::test_name(info.param); });
 
 }  // namespace
