@@ -227,8 +227,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       const auto k = static_cast<std::int64_t>(std::floor(now / h - 0.5));
       if (k > last && k >= 0) {
         const std::int64_t kk = std::min(k, K);
-        // Ticks skipped (also leading ones, when the run was found late) are overruns.
-        if (kk > last + 1) overruns += static_cast<std::uint64_t>(kk - last - 1);
+        if (last < 0 && kk > 0) {
+          // Joined a run under way (started late, or restarted: a new incarnation): the ticks
+          // before were not this process's to run. Said once, not counted as overruns.
+          spdlog::warn("joined the run at tick {} (t = {:.3f} s); ticks 0..{} not run", kk,
+                       static_cast<double>(kk) * h, kk - 1);
+        } else if (kk > last + 1) {
+          overruns += static_cast<std::uint64_t>(kk - last - 1);
+        }
         if (estimator) publish_estimates(estimator->step_realtime(kk, now));
         publish_agent(agent.step_realtime(kk, now));
         last = kk;

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # An agent killed with SIGKILL in the middle of a run is reported by the launcher (exit status)
 # and by the monitor (liveliness lost); the other processes keep running and exit 0. First in
-# real time, then in lockstep (the world declares the agent dead and stops waiting for it, its
-# neighbours predict it).
+# real time, where the agent is then restarted by hand (a new incarnation): it joins the run under
+# way, the others accept its samples, and its estimate converges again; then in lockstep (the
+# world declares the agent dead and stops waiting for it, its neighbours predict it).
 DOMAIN=${1:-36}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
@@ -18,6 +19,17 @@ for _ in $(seq 1 300); do
 done
 [ -n "$pid" ] || { cat "$WORK/launch.out"; fail "agent 3 did not start"; }
 kill -KILL "$pid" || fail "cannot kill agent 3 (pid $pid)"
+# Once the monitor has noticed the loss (liveliness lease 1.5 s; bounded wait), restart it by
+# hand, as an operator would, with the run's arguments.
+for _ in $(seq 1 100); do
+  grep -q "agent 3 lost" "$WORK/out/logs/monitor.log" "$WORK/launch.out" 2>/dev/null && break
+  sleep 0.1
+done
+start_bg agent3b "$BIN/bpe-agent" "$SCEN" --id 3 --mode realtime --rate 100 --duration 8 \
+  --domain "$DOMAIN" --partition "$PARTITION"
+wait_bg agent3b 60
+[ "$BG_RC" -eq 0 ] || { cat "$WORK/agent3b.out"; fail "restarted agent 3 exited $BG_RC"; }
+grep -q "joined the run at tick" "$WORK/agent3b.out" || fail "restarted agent 3 did not join late"
 wait_bg launch 80
 cat "$WORK/launch.out" | tr '\r' '\n' | grep -v "^t " | tail -20
 [ "$BG_RC" -ne 0 ] || fail "bpe-launch did not report the failure (exit 0)"
@@ -34,6 +46,13 @@ j = json.load(open(sys.argv[1]))
 print("lost:", j["lost"])
 sys.exit(0 if 3 in j["lost"] else 1)
 PY
+# The restarted agent started again from its initial estimate (err_p_3 2.24 at t = 0) and
+# converged again: on loopback it is back under 0.1 within 5 s; the bound is half the initial.
+first3=$(first_metric "$WORK/out/timeseries.csv" err_p_3)
+last3=$(final_metric "$WORK/out/timeseries.csv" err_p_3)
+echo "restarted agent 3: err_p_3 $first3 at t = 0, $last3 at the end"
+less_than "$last3" "$(python3 -c "print(0.5 * float('$first3'))")" ||
+  fail "restarted agent 3 did not converge again (err_p_3 $last3)"
 
 # ---- Lockstep: a long run (many ticks), agent 3 killed once it is under way.
 start_bg launch2 "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 200 \
