@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   bpe on a LAN without multicast (Wi-Fi, cloud, switched networks that filter it): discovery
-  by unicast to a fixed list of peers, one Peer per machine of the run (its own address may be
-  listed too). Edit the addresses, or use BPE_DDS_PEER1..4 from the environment. Each machine
+  by unicast to a fixed list of peers, one Peer per machine of the run; a machine that runs more
+  than one bpe process must list its own address too, or its processes do not find each other. Edit the addresses, or use BPE_DDS_PEER1..4 from the environment. Each machine
   probes participant indices 0..MaxAutoParticipantIndex on every peer, so keep the index limit
   above the number of bpe processes on the busiest machine.
 -->
