@@ -44,9 +44,6 @@ namespace {
 using detail::assign;
 using detail::to_std;
 
-/// Ticks an edge history keeps beyond the emulated sensing lag.
-constexpr std::size_t kHistoryMargin = 4;
-
 template <int D>
 VecD<D> to_vec(const std::vector<double>& v, int d) {
   return Eigen::Map<const Vec>(v.data(), d);
@@ -87,16 +84,11 @@ class AgentImpl final : public AgentNode::Impl {
         nb.owned = static_cast<int>(edges_.size());
         edges_.emplace_back(d_, s.edge_gains, to_vec<D>(to_std(s.edges[k].pbar_hat0), d_),
                             to_vec<D>(to_std(s.edges[k].vbar_hat0), d_));
-        // Under emulated sensing latency, keep the ticks a late bearing can reach back to
-        // (and a margin for the transport's own delay in real time).
-        const std::int64_t lag = emu_.max_sensing_lag();
-        histories_.emplace_back(lag > 0 ? static_cast<std::size_t>(lag) + kHistoryMargin : 0);
+        histories_.emplace_back(detail::history_depth(emu_));  // 0 without sensing latency
       }
       nbrs_.push_back(nb);
     }
-    if (id == s.leader && emu_.max_sensing_lag() > 0) {
-      fix_lag_ = static_cast<std::size_t>(emu_.max_sensing_lag()) + kHistoryMargin;
-    }
+    if (id == s.leader) fix_lag_ = detail::history_depth(emu_);
     const AgentSpec& a = s.agents[id];
     if (centralized_) {
       const int leader = s.leader;
@@ -172,11 +164,13 @@ class AgentImpl final : public AgentNode::Impl {
     }
   }
 
+  bool has_sensing(std::int64_t k) const {
+    return std::any_of(sensing_.begin(), sensing_.end(),
+                       [&](const Sensed& x) { return x.tick == k; });
+  }
+
   bool ready(std::int64_t k) const override {
-    if (std::none_of(sensing_.begin(), sensing_.end(),
-                     [&](const Sensed& x) { return x.tick == k; })) {
-      return false;
-    }
+    if (!has_sensing(k)) return false;
     for (const auto& in : inboxes_) {
       if (!in.ready(k)) return false;
     }
@@ -186,10 +180,7 @@ class AgentImpl final : public AgentNode::Impl {
   std::string waiting_for(std::int64_t k) const override {
     std::string out;
     auto add = [&](const std::string& what) { out += (out.empty() ? "" : ", ") + what; };
-    if (std::none_of(sensing_.begin(), sensing_.end(),
-                     [&](const Sensed& x) { return x.tick == k; })) {
-      add("the sensing of tick " + std::to_string(k));
-    }
+    if (!has_sensing(k)) add("the sensing of tick " + std::to_string(k));
     for (const auto& in : inboxes_) {
       const std::int64_t s = in.missing(k);
       if (s < 0) continue;

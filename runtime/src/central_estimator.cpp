@@ -9,6 +9,7 @@
 #include "bpe/core/centralized_observer.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/validation.hpp"
+#include "edge_history.hpp"
 #include "link_stats.hpp"
 #include "std_vec.hpp"
 
@@ -46,9 +47,7 @@ class CentralEstimator::Impl {
           },
           h_);
     }
-    // Under emulated sensing latency, keep the ticks a late sample can reach back to.
-    const std::int64_t lag = emu_.max_sensing_lag();
-    if (lag > 0) history_depth_ = static_cast<std::size_t>(lag) + 4;
+    history_depth_ = detail::history_depth(emu_);
   }
 
   static Vec stacked_p0(const Scenario& s) {
@@ -158,7 +157,6 @@ class CentralEstimator::Impl {
       correct(now_m);
     } else {
       hist_.push_back({k, k > 0 ? dt : 0.0, u, obs_.x(), obs_.M(), std::move(now_m)});
-      while (hist_.size() > history_depth_) hist_.pop_front();
       bool replaying = false;
       for (Entry& e : hist_) {
         if (e.k == replay_from) {
@@ -171,6 +169,8 @@ class CentralEstimator::Impl {
         }
         if (replaying) correct(e.m);
       }
+      // Trimmed only now: the oldest tick may have just received a late sample.
+      while (hist_.size() > history_depth_) hist_.pop_front();
     }
     last_tick_ = k;
 

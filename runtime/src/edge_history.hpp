@@ -14,8 +14,18 @@
 #include <deque>
 
 #include "bpe/core/edge_observer.hpp"
+#include "bpe/runtime/network_emulator.hpp"
 
 namespace bpe::detail {
+
+/// How many ticks a replay history keeps: none without emulated sensing latency, else the ticks
+/// a late sample can reach back to plus a margin for the transport's own delay in real time.
+/// Shared by the edge histories, the leader's fix history and the central estimator.
+inline std::size_t history_depth(const NetworkEmulator& emu) {
+  constexpr std::size_t kMargin = 4;
+  const std::int64_t lag = emu.max_sensing_lag();
+  return lag > 0 ? static_cast<std::size_t>(lag) + kMargin : 0;
+}
 
 template <int D>
 class EdgeHistory {

@@ -166,16 +166,19 @@ void WorldNode::on_command(const CommandMsg& m) {
   // A command that came after its interval was integrated (real time: a repaired or late
   // sample): the vehicle applied it on board all the same, so the intervals integrated with an
   // older command get this one, and the state is moved by what it changes from there to now
-  // (the agents' dynamics are independent double integrators). Lockstep never gets here.
-  for (Applied& a : applied_[i]) {
-    if (a.interval < 0 || a.interval < m.tick || a.cmd_tick >= m.tick) continue;
-    const Vec du = u - a.u;
-    const double after = static_cast<double>(state_tick_ - (a.interval + 1)) * h_;
-    p_.segment(d_ * i, d_) += (0.5 * h_ * h_ + h_ * after) * du;
-    v_.segment(d_ * i, d_) += h_ * du;
-    a.u = u;
-    a.cmd_tick = m.tick;
-    ++late_commands_;
+  // (the agents' dynamics are independent double integrators). In lockstep every command comes
+  // before its interval is integrated (m.tick == state_tick_): nothing to look at.
+  if (m.tick < state_tick_) {
+    for (Applied& a : applied_[i]) {
+      if (a.interval < 0 || a.interval < m.tick || a.cmd_tick >= m.tick) continue;
+      const Vec du = u - a.u;
+      const double after = static_cast<double>(state_tick_ - (a.interval + 1)) * h_;
+      p_.segment(d_ * i, d_) += (0.5 * h_ * h_ + h_ * after) * du;
+      v_.segment(d_ * i, d_) += h_ * du;
+      a.u = u;
+      a.cmd_tick = m.tick;
+      ++late_commands_;
+    }
   }
   if (m.tick < u_tick_[i]) return;
   u_tick_[i] = m.tick;
