@@ -175,6 +175,13 @@ TYPED_TEST(BearingNoiseTest, AngularDeviationMatchesSigma) {
   for (int c = 0; c < d; ++c) EXPECT_NEAR(tangent_sum(c) / trials, 0.0, kSigmas * se);
 }
 
+TYPED_TEST(BearingNoiseTest, InPlaceDrawEqualsTheReturnedOne) {
+  const Vec g = TestFixture::bearing(TypeParam::d);
+  Vec in_place = g;
+  noisy_bearing(in_place, 0.03, kSeed, 17, 5, in_place);  // as the world draws
+  EXPECT_TRUE(test::CompareMatrices(in_place, noisy_bearing(g, 0.03, kSeed, 17, 5), 0.0));
+}
+
 TEST(BearingNoise, ThreeDimensionalCaseIsTheCrossProductFormOfSecSim) {
   // g_m = (I_3 + (sigma w)x) g / |.|, with (w_0, w_1) the normal pair drawn at index key * 3 and
   // w_2 the first of the pair at key * 3 + 2 of the bearing-noise stream at counter = tick: the

@@ -15,7 +15,8 @@ namespace bpe {
 /// returns g bit for bit.
 Vec noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed,
                   std::uint64_t tick, std::uint64_t key);
-/// The same value written into `out` (g.size() entries); no allocation for d <= 3.
+/// The same value written into `out` (g.size() entries; may be g itself, the world draws in
+/// place); no allocation for d <= 3.
 void noisy_bearing(const Eigen::Ref<const Vec>& g, double sigma, std::uint64_t seed,
                    std::uint64_t tick, std::uint64_t key, Eigen::Ref<Vec> out);
 
