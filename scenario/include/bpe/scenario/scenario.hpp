@@ -47,6 +47,55 @@ struct NetworkSpec {
   const LinkImpairment& link(int from, int to) const;
 };
 
+/// One entry of the scenario's `faults:` list (scenarios/README.md, "Fault schedules"). Agent
+/// ids are 0-based here. A fault is active for stamps t with from <= t < until (scenario seconds;
+/// until = +inf when omitted). crash: from = at, until = restart (or +inf).
+enum class FaultKind {
+  kLoss,           ///< Bernoulli loss on neighbour links: p
+  kBurstLoss,      ///< Gilbert-Elliott loss per directed link: p_enter, p_leave, p_bad, p_good
+  kDelay,          ///< extra latency + U[0, jitter] on neighbour links
+  kDuplicate,      ///< a sample delivered twice: p
+  kReorder,        ///< a sample held back `extra` seconds with probability p
+  kBandwidth,      ///< at most `rate` samples per second per link
+  kPartition,      ///< no neighbour data between `groups`
+  kSensingOutage,  ///< no bearings for `agents`
+  kFixOutage,      ///< the leader gets no position fix
+  kCrash,          ///< `agent` dies at `from`; restarts at `until` if `restart`
+  kPause,          ///< `agent` frozen over the window
+  kClock,          ///< `agent`'s clock offset by `offset` s and drifting `drift_ppm` (real time)
+};
+
+/// The name of a kind as in files ("loss", "burst_loss", ...).
+const char* to_string(FaultKind k);
+
+struct FaultSpec {
+  FaultKind kind = FaultKind::kLoss;
+  double from = 0.0;
+  double until = 0.0;     ///< +inf: to the end of the run
+  bool all_links = true;  ///< links: all
+  std::vector<std::pair<int, int>> links;  ///< directed (from, to), 0-based, when !all_links
+  double p = 0.0;                          ///< loss, duplicate, reorder
+  double p_enter = 0.0, p_leave = 1.0, p_bad = 1.0, p_good = 0.0;  ///< burst_loss
+  double latency = 0.0, jitter = 0.0;                              ///< delay
+  double extra = 0.0;                                              ///< reorder, seconds
+  double rate = 0.0;                                               ///< bandwidth, samples/s
+  std::vector<std::vector<int>> groups;                            ///< partition
+  std::vector<int> agents;                                         ///< sensing_outage
+  int agent = -1;                                                  ///< crash, pause, clock
+  bool restart = false;                                            ///< crash: until is the restart
+  double offset = 0.0, drift_ppm = 0.0;                            ///< clock
+  int line = 0;  ///< line in the scenario file (0 if built in code)
+
+  /// Active at scenario time t (from <= t < until).
+  bool active(double t) const { return t >= from && t < until; }
+  /// Applies to the directed neighbour link (from, to) (kinds with `links`).
+  bool on_link(int from_agent, int to_agent) const;
+  /// A process fault (crash, pause): the agent's process neither computes nor sends.
+  bool process_fault() const { return kind == FaultKind::kCrash || kind == FaultKind::kPause; }
+  /// A short label for reports: "partition 3-5 s", "crash agent 2 at 4 s".
+  std::string label() const;
+};
+
 /// What the BPE analysis of the desired (controlled) or prescribed motion found at load time.
 /// The motion is sampled every `dt` over [0, duration]; windows are `window` long (see
 /// scenarios/README.md for how both are chosen).
@@ -85,6 +134,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   TimeModel time_model = TimeModel::kSampled;
   NetworkSpec network;
+  std::vector<FaultSpec> faults;      ///< fault schedule, in file order
   std::vector<std::string> warnings;  ///< BPE warnings found at load time
   MotionAnalysis analysis;            ///< BPE analysis of the desired/prescribed motion
 
