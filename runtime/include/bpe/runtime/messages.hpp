@@ -108,6 +108,13 @@ struct ClockMsg {
 /// sample's time stamp to the tick (lockstep) or wall-clock instant (real time) it was used at;
 /// the age of information is t_k minus the stamp time of the newest sample in hand at tick k,
 /// averaged over ticks.
+/// Samples of one link stamped inside one fault window (LinkStats::windows).
+struct WindowCount {
+  std::uint64_t sent = 0;       ///< stamps in the window at which the sender was up (it sends one
+                                ///< sample per tick per link; sensing: one per bearing and fix)
+  std::uint64_t delivered = 0;  ///< of those, samples handed to the receiving node
+};
+
 struct LinkStats {
   std::int32_t sender = -1;
   std::uint64_t received = 0;   ///< samples that passed validation (before emulated loss)
@@ -119,6 +126,10 @@ struct LinkStats {
   double latency_p99 = 0.0;
   double latency_mean = 0.0;
   double aoi_mean = 0.0;  ///< mean age of information, seconds
+  std::uint64_t duplicates = 0;  ///< second copies delivered (duplicate fault), not used
+  std::uint64_t superseded = 0;  ///< delivered after a newer sample (reorder), not used
+  /// Per fault of the scenario's schedule (same order), the samples stamped in its window.
+  std::vector<WindowCount> windows;
 };
 
 /// Heartbeat and counters of every process.

@@ -42,11 +42,43 @@ struct NodeStats {
   StatusMsg last;
 };
 
+/// A vehicle's estimates stopped (lost) or came again (back), as the recorder saw them: lost when
+/// the newest estimate of the agent is more than kLostAfter seconds older than the newest truth.
+struct ProcessEvent {
+  int agent = -1;   ///< 0-based
+  bool lost = true;  ///< false: back
+  double t = 0.0;    ///< scenario time of the declaration (truth time)
+};
+
+/// What one fault window did to the run (fault_metrics.hpp computes it).
+struct FaultWindowMetrics {
+  int fault = -1;  ///< index in Scenario::faults
+  std::string kind, label;
+  double from = 0.0, until = 0.0;  ///< the window, clipped to the run
+  double rms_err_p = 0.0;          ///< over the rows inside the window
+  double peak_err_p = 0.0;
+  double err_p_end = 0.0;  ///< at the first row at or after the window's end (the last row if
+                           ///< the window lasts to the end)
+  /// Seconds after the window's end from which err_p stays below factor x the reference's err_p
+  /// at the same time to the end of the run; -1: never (or no reference). 0 if it never left.
+  double reconverge_s = -1.0;
+  /// Process faults: seconds from the fault's start to the monitor's "lost" (-1: not detected),
+  /// and the time the process was heard again (-1: never).
+  double detect_s = -1.0;
+  double back_t = -1.0;
+};
+
+/// A vehicle whose newest estimate is this much older than the truth is declared lost.
+inline constexpr double kLostAfter = 0.2;  // s
+
 struct RunSummary {
   std::vector<MetricSummary> metrics;  ///< err_p, err_v, track_p, track_v in this order
   std::vector<NodeStats> nodes;        ///< ascending sender; empty if no status was recorded
   std::uint64_t incomplete_rows = 0;   ///< rows completed at finish() with stale estimates
   std::vector<std::string> warnings;
+  std::vector<ProcessEvent> events;    ///< lost / back, in time order
+  std::vector<FaultWindowMetrics> faults;  ///< per fault window (filled by the caller that has
+                                           ///< the reference run: fault_metrics.hpp)
 };
 
 class Recorder {
