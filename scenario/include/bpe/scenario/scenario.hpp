@@ -85,6 +85,9 @@ struct FaultSpec {
   bool restart = false;                                            ///< crash: until is the restart
   double offset = 0.0, drift_ppm = 0.0;                            ///< clock
   int line = 0;  ///< line in the scenario file (0 if built in code)
+  /// false: applied outside the processes (the netns substrate's nftables rules), so the link
+  /// model leaves it out; its window is still measured and reported.
+  bool emulated = true;
 
   /// Active at scenario time t (from <= t < until).
   bool active(double t) const { return t >= from && t < until; }
