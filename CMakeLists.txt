@@ -41,6 +41,7 @@ add_subdirectory(agent)      # bpe-agent
 add_subdirectory(leader)     # bpe-leader
 add_subdirectory(monitor)    # bpe-monitor
 add_subdirectory(launcher)   # bpe-launch    starts every process of a run
+add_subdirectory(suite)      # bpe-suite     suites of scenarios x seeds x fault cases
 
 if(BPE_BUILD_TESTS)
   enable_testing()
