@@ -108,10 +108,13 @@ std::vector<std::string> check(const Expectations& x, const Figures& f) {
   at_most("rms_err_p", f.rms_err_p, x.rms_err_p_max);
   at_most("peak_err_p", f.peak_err_p, x.peak_err_p_max);
   at_most("track_p_final", f.track_p_final, x.track_p_final_max);
-  // Per window: null (never re-converged / never detected) violates any bound.
+  // Per window: null (never re-converged / never detected) violates any bound, and so does a
+  // bound with nothing to hold it to.
   const auto every = [&](const char* name, const std::vector<double>& values,
-                         const std::optional<double>& bound, const char* null_means) {
+                         const std::optional<double>& bound, const char* null_means,
+                         const char* none_means) {
     if (!bound) return;
+    if (values.empty()) out.push_back(std::string(name) + ": " + none_means);
     for (std::size_t k = 0; k < values.size(); ++k) {
       const std::string item = std::string(name) + "[" + std::to_string(k) + "]";
       if (values[k] < 0.0) {
@@ -121,12 +124,10 @@ std::vector<std::string> check(const Expectations& x, const Figures& f) {
       }
     }
   };
-  every("reconverge_s", f.reconverge_s, x.reconverge_s_max, "never re-converged");
-  every("detect_s", f.detect_s, x.detect_s_max, "never detected");
-  if (x.reconverge_s_max && f.reconverge_s.empty()) {
-    out.push_back("reconverge_s: no fault window was measured");
-  }
-  if (x.detect_s_max && f.detect_s.empty()) out.push_back("detect_s: no process fault was measured");
+  every("reconverge_s", f.reconverge_s, x.reconverge_s_max, "never re-converged",
+        "no fault window was measured");
+  every("detect_s", f.detect_s, x.detect_s_max, "never detected",
+        "no process fault was measured");
   if (x.delivery_ratio_tol) {
     if (!f.delivery_ratio || !f.delivery_expected) {
       out.push_back("delivery_ratio: not measured (no neighbour link counts)");

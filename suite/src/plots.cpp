@@ -178,8 +178,8 @@ std::string time_plot(const SuiteRun& run, const CaseSpec& c, const std::string&
     << fault_objects(s) << "plot ";
   if (!c.sweep) {
     g << data << " index 0 using 1:(pos($3)):(pos($4)) with filledcurves fc rgb '" << kBandColour
-      << "' title 'min-max over seeds', \\\n  " << data << " index 0 using 1:(pos($2)) with lines lw 2 lc rgb '"
-      << kLineColour << "' title 'median'";
+      << "' title 'min-max over seeds' noenhanced, \\\n  " << data << " index 0 using 1:(pos($2)) with lines lw 2 lc rgb '"
+      << kLineColour << "' title 'median' noenhanced";
   } else {
     for (std::size_t k = 0; k < titles.size(); ++k) {
       g << (k ? ", \\\n  " : "") << data << " index " << k << " using 1:(pos($2)) with lines lw 1.5 title "
@@ -187,7 +187,7 @@ std::string time_plot(const SuiteRun& run, const CaseSpec& c, const std::string&
     }
   }
   if (!s.faults.empty()) {
-    g << ", \\\n  1/0 with boxes fs solid 0.6 fc rgb '" << kFaultColour << "' title 'fault windows'";
+    g << ", \\\n  1/0 with boxes fs solid 0.6 fc rgb '" << kFaultColour << "' title 'fault windows' noenhanced";
   }
   g << "\nset output\n";
   return g.str();
@@ -236,10 +236,10 @@ std::string sweep_plot(const CaseSpec& c, const std::string& scen,
               c.sweep->key)
     << "set key top left\nset offsets graph 0.02, graph 0.02, 0, 0\n"
     << "plot " << data << " using 1:(pos($3)):(pos($4)) with filledcurves fc rgb '" << kBandColour
-    << "' title 'final err_p min-max', \\\n  " << data << " using 1:(pos($2))" << xtic
-    << " with linespoints lw 2 pt 7 lc rgb '" << kLineColour << "' title 'final err_p median', \\\n  "
+    << "' title 'final err_p min-max' noenhanced, \\\n  " << data << " using 1:(pos($2))" << xtic
+    << " with linespoints lw 2 pt 7 lc rgb '" << kLineColour << "' title 'final err_p median' noenhanced, \\\n  "
     << data << " using 1:(pos($6)):(pos($5)):(pos($7)) with yerrorlines lw 1.5 pt 6 dt 2 lc rgb '#e6550d' "
-       "title 'rms err_p (last 20%) median, min-max'\nset output\n";
+       "title 'rms err_p (last 20%) median, min-max' noenhanced\nset output\n";
   return g.str();
 }
 
