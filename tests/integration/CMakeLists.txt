@@ -40,3 +40,7 @@ endif()
 
 # `cmake --build ... --target bpe_integration_programs` builds what the scripts start.
 add_custom_target(bpe_integration_programs DEPENDS ${_bpe_it_programs} test_dds_bus)
+
+# bpe-suite on suites/smoke.yaml in sim mode (in process, no DDS): exit codes and reports.
+add_test(NAME suite_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/suite_smoke.sh)
+set_tests_properties(suite_smoke PROPERTIES LABELS suite TIMEOUT 120 ENVIRONMENT "${_bpe_it_env}")
