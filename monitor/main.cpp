@@ -20,7 +20,9 @@
 
 #include "bpe/dds/dds_bus.hpp"
 #include "bpe/dds/program.hpp"
+#include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/recorder.hpp"
+#include "bpe/runtime/simulator.hpp"
 #include "bpe/runtime/validation.hpp"
 #include "monitor_report.hpp"
 
@@ -199,10 +201,19 @@ int run(const bpe::dds::ProcessOptions& o) {
   for (int k = 0; k < 20; ++k) bus.poll(handlers, std::chrono::milliseconds(5));
   live_line(true);
 
-  const bpe::RunSummary summary = recorder.finish();
+  bpe::RunSummary summary = recorder.finish();
+  if (!s.faults.empty()) {
+    // Re-convergence is measured against the fault-free run of the same scenario and seed, run
+    // here in process (sampled model: what a fault-free lockstep run gives, bit for bit).
+    bpe::Scenario ref = bpe::without_faults(s);
+    ref.time_model = bpe::TimeModel::kSampled;
+    const bpe::SimResult reference = bpe::simulate(ref);
+    summary.faults =
+        bpe::fault_window_metrics(s, recorder.rows(), &reference.rows, summary.events);
+  }
   bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary);
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
-                                   o.mode == RunMode::kLockstep);
+                                   o.mode == RunMode::kLockstep, summary);
   bus.publish(status(interrupted ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));
   if (!o.quiet) {

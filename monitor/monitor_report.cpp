@@ -84,7 +84,7 @@ void write_outputs(const std::filesystem::path& out, const Scenario& s,
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
                         const std::set<std::int32_t>& lost, const Validator& monitor_validator,
-                        bool lockstep) {
+                        bool lockstep, const RunSummary& summary) {
   nlohmann::json j;
   j["mode"] = lockstep ? "lockstep" : "realtime";
   j["rate_hz"] = s.rate_hz;
@@ -125,6 +125,21 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         {"p99", l.latency_p99},
                         {"mean", l.latency_mean}};
       e["aoi_mean_s"] = l.aoi_mean;
+      e["duplicates"] = l.duplicates;
+      e["superseded"] = l.superseded;
+      // Per fault window: the samples stamped inside it that the sender sent and that were
+      // delivered (a partition shows 0 delivered across the cut).
+      nlohmann::json windows = nlohmann::json::array();
+      for (std::size_t f = 0; f < l.windows.size() && f < s.faults.size(); ++f) {
+        const FaultSpec& fs = s.faults[f];
+        windows.push_back({{"fault", f},
+                           {"kind", to_string(fs.kind)},
+                           {"from", fs.from},
+                           {"until", std::min(fs.until, s.duration)},
+                           {"sent", l.windows[f].sent},
+                           {"delivered", l.windows[f].delivered}});
+      }
+      e["windows"] = std::move(windows);
       links.push_back(std::move(e));
     }
     p["links"] = std::move(links);
@@ -138,6 +153,20 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
     }
   }
   j["processes"] = std::move(processes);
+  nlohmann::json faults = nlohmann::json::array();
+  for (const FaultSpec& f : s.faults) {
+    faults.push_back({{"kind", to_string(f.kind)},
+                      {"label", f.label()},
+                      {"from", f.from},
+                      {"until", std::min(f.until, s.duration)},
+                      {"emulated", f.emulated}});
+  }
+  j["faults"] = std::move(faults);
+  nlohmann::json events = nlohmann::json::array();
+  for (const ProcessEvent& e : summary.events) {
+    events.push_back({{"agent", e.agent + 1}, {"event", e.lost ? "lost" : "back"}, {"t", e.t}});
+  }
+  j["process_events"] = std::move(events);
   nlohmann::json lost_list = nlohmann::json::array();
   for (std::int32_t id : lost) lost_list.push_back(process_id(id));
   j["lost"] = std::move(lost_list);

@@ -23,6 +23,6 @@ void write_outputs(const std::filesystem::path& out, const Scenario& s,
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
                         const std::set<std::int32_t>& lost, const Validator& monitor_validator,
-                        bool lockstep);
+                        bool lockstep, const RunSummary& summary);
 
 }  // namespace bpe::monitor

@@ -10,6 +10,7 @@ add_library(bpe_runtime STATIC
   src/recorder.cpp
   src/link_stats.cpp
   src/simulator.cpp
+  src/fault_metrics.cpp
 )
 add_library(bpe::runtime ALIAS bpe_runtime)
 target_include_directories(bpe_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "bpe/report/report.hpp"
+#include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/simulator.hpp"
 #include "bpe/scenario/scenario.hpp"
 
@@ -79,6 +80,22 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (shown) std::fprintf(stderr, "\n");
+  if (!s.faults.empty() && s.time_model == bpe::TimeModel::kContinuous) {
+    std::fprintf(stderr,
+                 "warning: the fault schedule acts on the sampled model only; the continuous "
+                 "model has no network and ignores it\n");
+  } else if (!s.faults.empty()) {
+    // The fault-free run of the same scenario and seed: the reference of re-convergence.
+    try {
+      const bpe::SimResult reference = bpe::simulate(bpe::without_faults(s));
+      result.summary.faults = bpe::fault_window_metrics(s, result.rows, &reference.rows,
+                                                        result.summary.events);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: the fault-free reference run failed: %s\n", path.c_str(),
+                   e.what());
+      return 1;
+    }
+  }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
 
   bpe::report::RunInfo info;
@@ -104,6 +121,17 @@ int main(int argc, char** argv) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),
                   x.initial, x.final, x.rms_last20);
+    }
+    for (const auto& w : result.summary.faults) {
+      std::printf("  fault %-34s err_p rms %.4g peak %.4g at end %.4g, re-converged ",
+                  w.label.c_str(), w.rms_err_p, w.peak_err_p, w.err_p_end);
+      if (w.reconverge_s >= 0.0) {
+        std::printf("after %.2f s", w.reconverge_s);
+      } else {
+        std::printf("never");
+      }
+      if (w.detect_s >= 0.0) std::printf(", detected after %.2f s", w.detect_s);
+      std::printf("\n");
     }
   }
   std::printf("outputs in %s\n", out_dir.c_str());

@@ -1,5 +1,6 @@
 #include "bpe/dds/convert.hpp"
 
+#include <cstddef>
 #include <cstdint>
 
 namespace bpe::dds {
@@ -15,7 +16,10 @@ static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 136, "EstimateMsg cha
 static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 56, "CommandMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(TruthMsg) == 128, "TruthMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(ClockMsg) == 40, "ClockMsg changed");
-static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 80, "LinkStats changed");
+static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 120, "LinkStats changed");
+static_assert(sizeof(WindowCount) == sizeof(bpe_idl_WindowCount) &&
+                  offsetof(bpe_idl_WindowCount, delivered) == offsetof(WindowCount, delivered),
+              "WindowCount changed");
 static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 120, "StatusMsg changed");
 
 // The sequence views point into const vectors; Cyclone only reads them when writing
@@ -126,8 +130,14 @@ Wire<StatusMsg>::Wire(const StatusMsg& m) {
   c_.rejected_by_kind = view(m.rejected_by_kind);
   links_.reserve(m.links.size());
   for (const LinkStats& l : m.links) {
+    // The window counts have the IDL struct's layout (static_assert above): viewed in place.
+    dds_sequence_bpe_idl_WindowCount w{};
+    w._maximum = w._length = static_cast<std::uint32_t>(l.windows.size());
+    w._buffer = reinterpret_cast<bpe_idl_WindowCount*>(const_cast<WindowCount*>(l.windows.data()));
+    w._release = false;
     links_.push_back({l.sender, l.received, l.delivered, l.dropped, l.rejected, l.latency_p50,
-                      l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean});
+                      l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean, l.duplicates,
+                      l.superseded, w});
   }
   c_.links = view_of<dds_sequence_bpe_idl_LinkStats>(links_);
 }
@@ -204,8 +214,14 @@ void from_wire(const bpe_idl_StatusMsg& c, StatusMsg& m) {
   m.links.reserve(c.links._length);
   for (std::uint32_t k = 0; k < c.links._length; ++k) {
     const bpe_idl_LinkStats& l = c.links._buffer[k];
-    m.links.push_back({l.sender, l.received, l.delivered, l.dropped, l.rejected, l.latency_p50,
-                       l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean});
+    LinkStats& out = m.links.emplace_back();
+    out = {l.sender,      l.received,    l.delivered,   l.dropped,      l.rejected,
+           l.latency_p50, l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean,
+           l.duplicates,  l.superseded,  {}};
+    out.windows.reserve(l.windows._length);
+    for (std::uint32_t w = 0; w < l.windows._length; ++w) {
+      out.windows.push_back({l.windows._buffer[w].sent, l.windows._buffer[w].delivered});
+    }
   }
 }
 

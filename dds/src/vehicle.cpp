@@ -15,6 +15,7 @@
 #include "bpe/dds/dds_bus.hpp"
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
+#include "bpe/runtime/network_emulator.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -152,11 +153,36 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   std::int64_t ka = 0;                      // next tick of the agent
   std::int64_t ke = estimator ? 0 : K + 1;  // next tick of the estimator
   bool interrupted = false;
+  // Lockstep emulates the schedule's process faults deterministically, as the in-process
+  // simulator does: the ticks this process is down it neither computes nor publishes (it keeps
+  // reading, as a paused process finds its samples waiting); after a crash with restart it runs
+  // a new node, a new incarnation, from its initial estimate. Real time leaves them to bpe-launch
+  // (SIGKILL, SIGSTOP), which does them to the real process.
+  const NetworkEmulator schedule(s);
+  std::int64_t node_start = 0;  // first tick of the current node
+  auto skip_down = [&] {
+    while (ka <= K && schedule.down(id, ka)) ++ka;
+    if (estimator) {
+      while (ke <= K && schedule.down(id, ke)) ++ke;
+    }
+    const std::int64_t start = ka <= K ? schedule.incarnation_start(id, ka) : node_start;
+    if (start != node_start) {
+      node_start = start;
+      const std::uint32_t inc = new_incarnation();
+      agent = AgentNode(s, id, inc, start);
+      if (estimator) estimator.emplace(s, inc, start);
+      spdlog::warn("restarted at tick {} (fault schedule): a new incarnation from the initial "
+                   "estimate",
+                   start);
+    }
+  };
   if (o.mode == RunMode::kLockstep) {
     // A tick that waits longer than kStallReport is logged once, with what it waits for.
     std::int64_t stall_tick = -1;
     double stall_since = wall_seconds();
-    while ((ka <= K || ke <= K) && !finished) {
+    // A vehicle crashed for good by the schedule stays in the run (reading) until it ends.
+    const bool crashed_for_good = schedule.down(id, K);
+    while ((ka <= K || ke <= K || crashed_for_good) && !finished) {
       if (stop) {
         interrupted = true;
         break;
@@ -167,6 +193,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       bool progress = true;
       while (progress) {
         progress = false;
+        skip_down();
         if (ke <= K && estimator->ready(ke)) {
           publish_estimates(estimator->step(ke++));
           progress = true;

@@ -56,7 +56,7 @@ class AgentImpl final : public AgentNode::Impl {
   using MatDd = MatD<D>;
   using Edge_ = EdgeObserver<D>;
 
-  AgentImpl(const Scenario& s, int id, std::uint32_t incarnation)
+  AgentImpl(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start)
       : s_(s),
         id_(id),
         n_(s.n()),
@@ -65,12 +65,13 @@ class AgentImpl final : public AgentNode::Impl {
         inc_(incarnation),
         centralized_(s.observer == ObserverKind::kCentralized),
         controlled_(s.motion == MotionKind::kControlled),
-        emu_(s.network, 1.0 / s.rate_hz, s.seed),
+        emu_(s),
         val_(s, id),
         world_link_(kWorldId),
         u_prev_(VecDd::Zero(s.d)),
-        fix_(VecDd::Zero(s.d)) {
-    BPE_DEMAND(id >= 0 && id < n_);
+        fix_(VecDd::Zero(s.d)),
+        start_(start) {
+    BPE_DEMAND(id >= 0 && id < n_ && start >= 0);
     const Graph& g = s.graph;
     for (int k : g.incident_edges(id)) {
       Nbr nb;
@@ -95,20 +96,31 @@ class AgentImpl final : public AgentNode::Impl {
       inboxes_.emplace_back(
           kEstimatorId,
           [this, leader](std::int64_t stamp) {
-            if (id_ == leader) {  // same process: next tick, never lost
-              return LinkDecision{false, 0.0, stamp + 1, static_cast<double>(stamp) * h_};
+            if (id_ == leader) {  // same process: next tick, never lost (nor sent while down)
+              LinkDecision dec{false, 0.0, stamp + 1, static_cast<double>(stamp) * h_};
+              if (emu_.down(leader, stamp)) {
+                dec.dropped = true;
+                dec.cause = DropCause::kSenderDown;
+              }
+              return dec;
             }
             return emu_.neighbor(leader, id_, stamp);
           },
           h_);
+      inboxes_.back().counter().count_windows(&emu_, leader);
     } else {
       dist_.emplace(d_, s.kappa_o1, s.kappa_o2, a.p_hat0, a.v_hat0);
       for (const Nbr& nb : nbrs_) {
         const int j = nb.j;
         inboxes_.emplace_back(
             j, [this, j](std::int64_t stamp) { return emu_.neighbor(j, id_, stamp); }, h_);
+        inboxes_.back().counter().count_windows(&emu_, j);
       }
     }
+    for (auto& in : inboxes_) in.start_at(start_);
+    // The world sends one bearing per neighbour per tick, and the leader its fix.
+    world_link_.count_windows(&emu_, -1,
+                              static_cast<int>(nbrs_.size()) + (id == s.leader ? 1 : 0));
   }
 
   int id() const override { return id_; }
@@ -125,6 +137,7 @@ class AgentImpl final : public AgentNode::Impl {
     log_reject(r, m.header.sender, "sensing");
     if (r.verdict != Verdict::kAccept) return;
     if (m.tick <= last_tick_) return;  // too late to be used
+    if (m.tick < start_) return;       // sent to an earlier incarnation
     // Link statistics count samples: each bearing and the fix.
     for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
       world_link_.received();
@@ -235,6 +248,7 @@ class AgentImpl final : public AgentNode::Impl {
       const Sensed& m = sensing_[used];
       for (const SensedBearing& b : m.bearings) {
         world_link_.delivered(static_cast<double>(m.tick - b.tick) * h_);
+        world_link_.delivered_stamp(b.tick);
         for (Nbr& nb : nbrs_) {
           if (nb.j != b.neighbor) continue;
           if (nb.owner && histories_[nb.owned].enabled()) nb.arrived.emplace_back(b.tick, b.g);
@@ -245,7 +259,10 @@ class AgentImpl final : public AgentNode::Impl {
           }
         }
       }
-      if (m.has_fix) world_link_.delivered(static_cast<double>(m.tick - m.fix_tick) * h_);
+      if (m.has_fix) {
+        world_link_.delivered(static_cast<double>(m.tick - m.fix_tick) * h_);
+        world_link_.delivered_stamp(m.fix_tick);
+      }
       if (m.has_fix && m.fix_tick > fix_tick_) {
         fix_ = m.fix;
         fix_tick_ = m.fix_tick;
@@ -267,7 +284,9 @@ class AgentImpl final : public AgentNode::Impl {
     }
     fix_fresh_ = false;
     consume_sensing(k);
+    world_link_.ran(k);
     for (auto& in : inboxes_) {
+      in.counter().ran(k);
       if (realtime) {
         in.take_arrived(now);
       } else {
@@ -617,17 +636,19 @@ class AgentImpl final : public AgentNode::Impl {
   std::uint64_t seq_est_ = 0, seq_cmd_ = 0;
   AgentOutput out_;  ///< step's result, rebuilt in place
   mutable std::uint64_t seq_status_ = 0;
+  std::int64_t start_ = 0;  ///< first tick of this incarnation (samples before it are ignored)
 };
 
 }  // namespace
 
-AgentNode::AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation) {
+AgentNode::AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation,
+                     std::int64_t start_tick) {
   if (scenario.d == 2) {
-    impl_ = std::make_unique<AgentImpl<2>>(scenario, id, incarnation);
+    impl_ = std::make_unique<AgentImpl<2>>(scenario, id, incarnation, start_tick);
   } else if (scenario.d == 3) {
-    impl_ = std::make_unique<AgentImpl<3>>(scenario, id, incarnation);
+    impl_ = std::make_unique<AgentImpl<3>>(scenario, id, incarnation, start_tick);
   } else {
-    impl_ = std::make_unique<AgentImpl<Eigen::Dynamic>>(scenario, id, incarnation);
+    impl_ = std::make_unique<AgentImpl<Eigen::Dynamic>>(scenario, id, incarnation, start_tick);
   }
 }
 AgentNode::~AgentNode() = default;

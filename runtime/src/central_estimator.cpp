@@ -23,30 +23,40 @@ using detail::to_std;
 
 class CentralEstimator::Impl {
  public:
-  Impl(const Scenario& s, std::uint32_t incarnation)
+  Impl(const Scenario& s, std::uint32_t incarnation, std::int64_t start)
       : s_(s),
         n_(s.n()),
         d_(s.d),
         m_(s.graph.num_edges()),
         h_(1.0 / s.rate_hz),
         inc_(incarnation),
-        emu_(s.network, 1.0 / s.rate_hz, s.seed),
+        emu_(s),
         val_(s, kEstimatorId),
         obs_(s.graph, s.d, s.leader, s.centralized_gains, stacked_p0(s), stacked_v0(s)),
         sensing_(s.n()),
-        world_link_(kWorldId) {
+        world_link_(kWorldId),
+        start_(start) {
     for (int i = 0; i < n_; ++i) {
       const int leader = s.leader;
       inboxes_.emplace_back(
           i,
           [this, i, leader](std::int64_t stamp) {
             if (i == leader) {  // the leader's agent runs in this process: next tick, never lost
-              return LinkDecision{false, 0.0, stamp + 1, static_cast<double>(stamp) * h_};
+              LinkDecision dec{false, 0.0, stamp + 1, static_cast<double>(stamp) * h_};
+              if (emu_.down(leader, stamp)) {  // (nor sent while the process is down)
+                dec.dropped = true;
+                dec.cause = DropCause::kSenderDown;
+              }
+              return dec;
             }
             return emu_.neighbor(i, leader, stamp);
           },
           h_);
+      inboxes_.back().counter().count_windows(&emu_, i);
+      inboxes_.back().start_at(start);
     }
+    // Sensing of every agent: one bearing per incident edge end, and the leader's fix.
+    world_link_.count_windows(&emu_, -1, 2 * s.graph.num_edges() + 1);
     history_depth_ = detail::history_depth(emu_);
   }
 
@@ -71,7 +81,7 @@ class CentralEstimator::Impl {
   void on_sensing(const SensingMsg& m) {
     const CheckResult r = val_.check(m);
     log_reject(r, m.header.sender, "sensing");
-    if (r.verdict != Verdict::kAccept || m.tick <= last_tick_) return;
+    if (r.verdict != Verdict::kAccept || m.tick <= last_tick_ || m.tick < start_) return;
     for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
       world_link_.received();
     }
@@ -98,8 +108,10 @@ class CentralEstimator::Impl {
     const double t = static_cast<double>(k) * h_;
     const double dt = last_tick_ < 0 ? 0.0 : static_cast<double>(k - last_tick_) * h_;
     Vec u = Vec::Zero(d_ * n_);
+    world_link_.ran(k);
     for (int i = 0; i < n_; ++i) {
       auto& in = inboxes_[i];
+      in.counter().ran(k);
       if (realtime) {
         in.take_arrived(now);
       } else {
@@ -131,6 +143,7 @@ class CentralEstimator::Impl {
         const SensingMsg& msg = it->second;
         for (const BearingSample& b : msg.bearings) {
           world_link_.delivered(static_cast<double>(msg.tick - b.tick) * h_);
+          world_link_.delivered_stamp(b.tick);
           const int e = s_.graph.find_edge(i, b.neighbor);
           const int rank = s_.graph.edge(e).i == i ? 2 : 1;
           Measurements& mm = slot(b.tick);
@@ -139,7 +152,10 @@ class CentralEstimator::Impl {
             mm.gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
           }
         }
-        if (msg.has_fix) world_link_.delivered(static_cast<double>(msg.tick - msg.fix_tick) * h_);
+        if (msg.has_fix) {
+          world_link_.delivered(static_cast<double>(msg.tick - msg.fix_tick) * h_);
+          world_link_.delivered_stamp(msg.fix_tick);
+        }
         if (msg.has_fix) {
           Measurements& mm = slot(msg.fix_tick);
           if (!mm.fix_ok || msg.fix_tick > mm.fix_tick) {
@@ -318,12 +334,14 @@ class CentralEstimator::Impl {
   std::size_t history_depth_ = 0;
   std::deque<Entry> hist_;
   std::int64_t last_tick_ = -1;
+  std::int64_t start_ = 0;  ///< first tick of this incarnation
   std::uint64_t seq_est_ = 0;
   mutable std::uint64_t seq_status_ = 0;
 };
 
-CentralEstimator::CentralEstimator(const Scenario& scenario, std::uint32_t incarnation)
-    : impl_(std::make_unique<Impl>(scenario, incarnation)) {}
+CentralEstimator::CentralEstimator(const Scenario& scenario, std::uint32_t incarnation,
+                                   std::int64_t start_tick)
+    : impl_(std::make_unique<Impl>(scenario, incarnation, start_tick)) {}
 CentralEstimator::~CentralEstimator() = default;
 CentralEstimator::CentralEstimator(CentralEstimator&&) noexcept = default;
 CentralEstimator& CentralEstimator::operator=(CentralEstimator&&) noexcept = default;

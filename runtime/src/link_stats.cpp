@@ -38,6 +38,18 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
     s.latency_mean = sum / static_cast<double>(latencies_.size());
   }
   if (aoi_count_ > 0) s.aoi_mean = aoi_sum_ / static_cast<double>(aoi_count_);
+  s.duplicates = duplicates_;
+  s.superseded = superseded_;
+  s.windows.resize(windows_.size());
+  for (std::size_t f = 0; f < windows_.size(); ++f) {
+    // Sent: the stamps of the window up to the receiver's last tick at which the sender was up.
+    std::uint64_t sent = 0;
+    const std::int64_t from = emu_->tick_at(emu_->faults()[f].from);
+    for (std::int64_t k = from; k <= last_tick_ && emu_->active(f, k); ++k) {
+      if (sender_agent_ < 0 || !emu_->down(sender_agent_, k)) sent += per_tick_;
+    }
+    s.windows[f] = {sent, windows_[f]};
+  }
   return s;
 }
 
@@ -49,14 +61,26 @@ bool Inbox::queued(std::int64_t stamp) const {
 }
 
 void Inbox::receive(const EstimateMsg& m) {
+  if (m.tick < start_) return;  // sent to an earlier incarnation of this node
   counter_.received();
   const LinkDecision dec = decide_(m.tick);
   if (dec.dropped) {
     counter_.dropped();
     return;
   }
-  if (m.tick <= checked_ || queued(m.tick)) return;  // already handled (duplicate)
-  // Keep ascending stamps; samples of one sender normally arrive in order (append).
+  if (m.tick <= checked_ || queued(m.tick)) return;  // already handled (the bus repeated it)
+  enqueue(m, dec, false);
+  if (dec.duplicate) {
+    // The emulated network delivers a second copy one tick later.
+    LinkDecision again = dec;
+    again.delivery_tick += 1;
+    again.arrival_time += h_;
+    enqueue(m, again, true);
+  }
+}
+
+void Inbox::enqueue(const EstimateMsg& m, const LinkDecision& dec, bool copy) {
+  // Keep ascending delivery; samples of one sender normally arrive in order (append).
   Entry e;
   if (!spare_.empty()) {
     e = std::move(spare_.back());
@@ -64,6 +88,7 @@ void Inbox::receive(const EstimateMsg& m) {
   }
   e.msg = m;  // copy-assignment reuses the vectors' capacity
   e.dec = dec;
+  e.copy = copy;
   auto it = queue_.end();
   while (it != queue_.begin() && std::prev(it)->msg.tick > m.tick) --it;
   queue_.insert(it, std::move(e));
@@ -80,11 +105,18 @@ std::int64_t Inbox::missing(std::int64_t k) const {
   return -1;
 }
 
-void Inbox::accept(EstimateMsg&& m, double latency) {
+void Inbox::accept(EstimateMsg&& m, double latency, bool copy) {
+  if (copy) {  // the second copy of a sample already used: nothing new
+    counter_.duplicate();
+    return;
+  }
   counter_.delivered(latency);
-  if (!has_ || m.tick > newest_.tick) {  // an older sample overtaken by a newer one is stale
-    std::swap(newest_, m);               // keeps the storage of both for reuse
+  counter_.delivered_stamp(m.tick);
+  if (!has_ || m.tick > newest_.tick) {
+    std::swap(newest_, m);  // keeps the storage of both for reuse
     has_ = true;
+  } else {
+    counter_.superseded();  // overtaken by a newer sample (reorder): stale, not used
   }
 }
 
@@ -95,7 +127,7 @@ bool Inbox::take_due(std::int64_t k) {
     Entry& e = queue_[q];
     if (e.dec.delivery_tick <= k) {
       const double latency = static_cast<double>(e.dec.delivery_tick - e.msg.tick) * h_;
-      accept(std::move(e.msg), latency);
+      accept(std::move(e.msg), latency, e.copy);
       spare_.push_back(std::move(e));
     } else {
       if (kept != q) std::swap(queue_[kept], e);
@@ -120,7 +152,7 @@ bool Inbox::take_arrived(double now) {
     Entry& e = queue_[q];
     if (e.dec.arrival_time <= now) {
       const std::int64_t stamp = e.msg.tick;
-      accept(std::move(e.msg), now - static_cast<double>(stamp) * h_);
+      accept(std::move(e.msg), now - static_cast<double>(stamp) * h_, e.copy);
       spare_.push_back(std::move(e));
       checked_ = std::max(checked_, stamp);
     } else {

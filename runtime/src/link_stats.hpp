@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <algorithm>
 #include <map>
 #include <utility>
 #include <vector>
@@ -16,12 +17,30 @@ namespace bpe::detail {
 class LinkCounter {
  public:
   explicit LinkCounter(std::int32_t sender = -1) : sender_(sender) {}
+  /// Counts per fault window of `emu`'s schedule: the sender is agent `sender_agent` (sends one
+  /// sample per tick while up), or the world (-1), which sends `per_tick` samples per tick.
+  void count_windows(const NetworkEmulator* emu, int sender_agent, int per_tick = 1) {
+    emu_ = emu;
+    sender_agent_ = sender_agent;
+    per_tick_ = per_tick;
+    if (emu_ != nullptr) windows_.assign(emu_->faults().size(), 0);
+  }
   void received() { ++received_; }
   void dropped() { ++dropped_; }
   void delivered(double latency) {
     ++delivered_;
     latencies_.push_back(latency);
   }
+  /// A delivered sample stamped at tick s (measurement tick for sensing): per-window counts.
+  void delivered_stamp(std::int64_t s) {
+    for (std::size_t f = 0; f < windows_.size(); ++f) {
+      if (emu_->active(f, s)) ++windows_[f];
+    }
+  }
+  void duplicate() { ++duplicates_; }
+  void superseded() { ++superseded_; }
+  /// The receiver has run ticks up to `k`: per-window "sent" counts the stamps up to it.
+  void ran(std::int64_t k) { last_tick_ = std::max(last_tick_, k); }
   void age(double aoi) {
     aoi_sum_ += aoi;
     ++aoi_count_;
@@ -36,7 +55,12 @@ class LinkCounter {
  private:
   std::int32_t sender_;
   std::uint64_t received_ = 0, delivered_ = 0, dropped_ = 0;
+  std::uint64_t duplicates_ = 0, superseded_ = 0;
   std::vector<double> latencies_;
+  const NetworkEmulator* emu_ = nullptr;
+  int sender_agent_ = -1, per_tick_ = 1;
+  std::vector<std::uint64_t> windows_;  ///< delivered per fault window
+  std::int64_t last_tick_ = -1;
   double aoi_sum_ = 0.0;
   std::uint64_t aoi_count_ = 0;
 };
@@ -48,8 +72,13 @@ class Inbox {
   Inbox(std::int32_t sender, Decide decide, double h)
       : counter_(sender), decide_(std::move(decide)), h_(h) {}
 
-  /// A validated sample: dropped by the emulator, or queued until due.
+  /// A validated sample: dropped by the emulator, or queued until due (twice for a duplicate).
   void receive(const EstimateMsg& m);
+  /// A node that starts at tick k (a restarted incarnation) takes nothing stamped before k.
+  void start_at(std::int64_t k) {
+    start_ = k;
+    checked_ = std::max(checked_, k - 1);
+  }
   /// Lockstep: every sample stamped < k that is due by k and not dropped is in hand.
   bool ready(std::int64_t k) const;
   /// Lockstep: the oldest stamp that tick k still waits for, or -1 when ready(k).
@@ -67,7 +96,7 @@ class Inbox {
   const LinkCounter& counter() const { return counter_; }
 
  private:
-  void accept(EstimateMsg&& m, double latency);
+  void accept(EstimateMsg&& m, double latency, bool copy);
 
   LinkCounter counter_;
   Decide decide_;
@@ -75,11 +104,14 @@ class Inbox {
   struct Entry {
     EstimateMsg msg;
     LinkDecision dec;
+    bool copy = false;  ///< the second copy of a duplicated sample
   };
+  void enqueue(const EstimateMsg& m, const LinkDecision& dec, bool copy);
   std::vector<Entry> queue_;  ///< ascending stamp (samples of one sender arrive in order)
   std::vector<Entry> spare_;  ///< recycled entries: copying into them reuses their capacity
   bool queued(std::int64_t stamp) const;
   std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
+  std::int64_t start_ = 0;     ///< stamps before it are ignored (start_at)
   bool has_ = false;
   EstimateMsg newest_;
 };

@@ -15,7 +15,18 @@ Recorder::Recorder(const Scenario& scenario)
       centralized_(scenario.observer == ObserverKind::kCentralized),
       newest_p_hat_(Vec::Zero(scenario.d * scenario.n())),
       newest_v_hat_(Vec::Zero(scenario.d * scenario.n())),
-      newest_tick_(scenario.n(), -1) {}
+      newest_tick_(scenario.n(), -1),
+      schedule_(scenario),
+      process_faults_(schedule_.has_process_faults()),
+      held_p_hat_(Vec::Zero(scenario.d * scenario.n())),
+      held_v_hat_(Vec::Zero(scenario.d * scenario.n())),
+      held_run_(scenario.n(), 0),
+      lost_(scenario.n(), 0) {}
+
+bool Recorder::down_at(int agent, std::int64_t k) const {
+  if (!process_faults_) return false;
+  return schedule_.down(centralized_ ? scenario_->leader : agent, k);
+}
 
 namespace {
 
@@ -95,7 +106,15 @@ void Recorder::on_status(const StatusMsg& m) {
 }
 
 void Recorder::try_emit() {
-  while (!window_.empty() && window_.front().has_truth && window_.front().count == n_) {
+  auto complete = [&](const Pending& pd, std::int64_t k) {
+    if (!pd.has_truth) return false;
+    if (pd.count == n_) return true;
+    for (int i = 0; i < n_; ++i) {
+      if (!pd.have[i] && !down_at(i, k)) return false;
+    }
+    return true;
+  };
+  while (!window_.empty() && complete(window_.front(), next_tick_)) {
     emit(next_tick_, window_.front());
     spare_.push_back(std::move(window_.front()));
     window_.pop_front();
@@ -103,8 +122,33 @@ void Recorder::try_emit() {
   }
 }
 
-void Recorder::emit(std::int64_t k, const Pending& pd) {
+void Recorder::emit(std::int64_t k, Pending& pd) {
+  // Rows are emitted in tick order: an agent without an estimate of this tick holds the last one
+  // it had in a row, and a run of held rows longer than kLostAfter declares it lost.
+  const double h = 1.0 / scenario_->rate_hz;
+  int held = 0;
+  for (int i = 0; i < n_; ++i) {
+    if (pd.have[i]) {
+      held_p_hat_.segment(d_ * i, d_) = pd.p_hat.segment(d_ * i, d_);
+      held_v_hat_.segment(d_ * i, d_) = pd.v_hat.segment(d_ * i, d_);
+      if (lost_[i]) events_.push_back({i, false, pd.t});
+      lost_[i] = 0;
+      held_run_[i] = 0;
+      continue;
+    }
+    ++held;
+    if (down_at(i, k)) {
+      pd.p_hat.segment(d_ * i, d_) = held_p_hat_.segment(d_ * i, d_);
+      pd.v_hat.segment(d_ * i, d_) = held_v_hat_.segment(d_ * i, d_);
+    }
+    ++held_run_[i];
+    if (!lost_[i] && static_cast<double>(held_run_[i]) * h >= kLostAfter - 1e-9) {
+      lost_[i] = 1;
+      events_.push_back({i, true, pd.t});
+    }
+  }
   add(k, pd.t, pd.p, pd.v, pd.p_star, pd.v_star, pd.p_hat, pd.v_hat);
+  rows_.back().held = process_faults_ ? held : 0;
 }
 
 void Recorder::add(std::int64_t tick, double t, const Vec& p, const Vec& v, const Vec& p_star,
@@ -204,6 +248,7 @@ RunSummary Recorder::finish() {
   s.metrics.push_back(summarize_metric(rows_, "track_v", &Row::track_v));
   for (const auto& [id, n] : nodes_) s.nodes.push_back(n);
   s.incomplete_rows = incomplete_;
+  s.events = events_;
   if (incomplete_ > 0) {
     s.warnings.push_back(std::to_string(incomplete_) +
                          " rows were completed with stale estimates (samples missing)");

@@ -1,5 +1,6 @@
 #include "bpe/runtime/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -143,18 +144,36 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   rec_h.on_status = [&](const StatusMsg& m) { recorder.on_status(m); };
   const std::chrono::milliseconds no_wait{0};
 
+  // Process faults of the schedule, as the lockstep processes emulate them (dds/vehicle.cpp): a
+  // vehicle that is down neither computes nor publishes (it still receives: a paused process
+  // finds its samples waiting); one restarted after a crash is a new node, a new incarnation,
+  // starting from its initial estimate at the restart tick. The leader's process hosts the
+  // estimator.
+  const NetworkEmulator& schedule = world.emulator();
+  std::vector<std::uint32_t> incarnation(static_cast<std::size_t>(n), 0);
+  std::vector<std::vector<std::int64_t>> restarts(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) restarts[i] = schedule.restarts(i);
+  auto restarts_at = [&](int i, std::int64_t k) {
+    return std::find(restarts[i].begin(), restarts[i].end(), k) != restarts[i].end();
+  };
+
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {
     const WorldOutput& w = world.begin_tick(k);
     world_ep.publish(w.truth);
     for (const SensingMsg& m : w.sensing) world_ep.publish(m);
     if (centralized) {
+      if (restarts_at(s.leader, k)) estimator.emplace(s, incarnation[s.leader] + 1, k);
       est_ep->poll(est_h, no_wait);
-      BPE_DEMAND(estimator->ready(k));
-      for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
+      if (!schedule.down(s.leader, k)) {
+        BPE_DEMAND(estimator->ready(k));
+        for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
+      }
     }
     for (int i = 0; i < n; ++i) {
+      if (restarts_at(i, k)) agents[i] = AgentNode(s, i, ++incarnation[i], k);
       agent_ep[i]->poll(agent_h[i], no_wait);
+      if (schedule.down(i, k)) continue;
       BPE_DEMAND(agents[i].ready(k));
       const AgentOutput& o = agents[i].step(k);
       agent_ep[i]->publish(o.estimate);

@@ -22,7 +22,7 @@ WorldNode::WorldNode(const Scenario& scenario, std::uint32_t incarnation)
       n_(scenario.n()),
       d_(scenario.d),
       h_(1.0 / scenario.rate_hz),
-      emulator_(scenario.network, 1.0 / scenario.rate_hz, scenario.seed),
+      emulator_(scenario),
       validator_(scenario, kWorldId),
       p_(Vec::Zero(scenario.d * scenario.n())),
       v_(Vec::Zero(scenario.d * scenario.n())),
@@ -187,7 +187,8 @@ void WorldNode::on_command(const CommandMsg& m) {
 
 bool WorldNode::ready(std::int64_t k) const {
   for (int i = 0; i < n_; ++i) {
-    if (live_[i] && u_tick_[i] < k) return false;
+    // A vehicle whose process is down (crash, pause) sends nothing: its last command is held.
+    if (live_[i] && u_tick_[i] < k && !emulator_.down(i, k)) return false;
   }
   return true;
 }

@@ -31,6 +31,8 @@ enum class RandomStream : std::uint64_t {
   kSensingDelay = 3,
   kLinkLoss = 4,
   kLinkDelay = 5,
+  /// Fault f of a schedule, sub-stream q (0..7): kFault + 8 f + q (network_emulator.cpp).
+  kFault = 64,
 };
 
 }  // namespace bpe

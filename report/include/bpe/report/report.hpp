@@ -7,7 +7,9 @@
 //                   bit-identical files.
 //   summary.json    settings (seed, time model, rate, noise, the resolved scenario), per metric
 //                   the initial / final values, time to 10% and 1% of the initial value, RMS over
-//                   the last 20% of the run, network statistics when present, warnings.
+//                   the last 20% of the run, network statistics when present (per link: counts,
+//                   latency, age of information, per fault window sent / delivered), per fault
+//                   window the error figures (RunSummary::faults), process events, warnings.
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
 //                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp and the CSV.
 // Every file is written to a temporary name and renamed into place.
@@ -38,8 +40,11 @@ struct ReportResult {
   std::vector<std::string> warnings;  ///< e.g. gnuplot missing
 };
 
-/// The CSV text of rows (n agents).
-std::string timeseries_csv(const std::vector<Row>& rows, int n);
+/// The CSV text of rows (n agents); `held_column` appends `held` (agents whose estimate the row
+/// holds because their process was down: scenarios with crash or pause faults).
+std::string timeseries_csv(const std::vector<Row>& rows, int n, bool held_column = false);
+/// The scenario has crash or pause faults (timeseries.csv gets the `held` column).
+bool has_process_faults(const Scenario& s);
 /// The summary.json text.
 std::string summary_json(const Scenario& s, const RunSummary& summary, const RunInfo& info,
                          const ReportOptions& opt);

@@ -32,8 +32,12 @@ struct AgentOutput {
 class AgentNode {
  public:
   /// @param id 0-based agent index; `incarnation` goes into every header this node sends.
+  /// @param start_tick first tick this node runs: a vehicle restarted after a crash (fault
+  /// schedule) starts from its initial estimate at that tick and ignores every sample stamped
+  /// before it (sent to the process that died).
   /// The node keeps a pointer to `scenario`, which must outlive it.
-  AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation = 0);
+  AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation = 0,
+            std::int64_t start_tick = 0);
   ~AgentNode();
   AgentNode(AgentNode&&) noexcept;
   AgentNode& operator=(AgentNode&&) noexcept;

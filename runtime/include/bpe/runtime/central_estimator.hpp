@@ -20,8 +20,10 @@ namespace bpe {
 
 class CentralEstimator {
  public:
-  /// Keeps a pointer to `scenario`, which must outlive it.
-  explicit CentralEstimator(const Scenario& scenario, std::uint32_t incarnation = 0);
+  /// Keeps a pointer to `scenario`, which must outlive it. `start_tick`: as for AgentNode (the
+  /// leader's process restarted after a crash starts the observer afresh at that tick).
+  explicit CentralEstimator(const Scenario& scenario, std::uint32_t incarnation = 0,
+                            std::int64_t start_tick = 0);
   ~CentralEstimator();
   CentralEstimator(CentralEstimator&&) noexcept;
   CentralEstimator& operator=(CentralEstimator&&) noexcept;

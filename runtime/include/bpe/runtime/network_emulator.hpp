@@ -104,6 +104,7 @@ class NetworkEmulator {
   std::uint64_t seed_;
   std::vector<FaultSpec> faults_;
   int n_ = 0, leader_ = 0;
+  std::vector<std::int64_t> from_tick_, until_tick_;  ///< per fault: [from, until) in ticks
   std::int64_t max_neighbor_lag_ = 1;
   std::int64_t max_sensing_lag_ = 0;
   /// Gilbert-Elliott chains: per (burst fault, directed link), the state (1 = bad) of every tick

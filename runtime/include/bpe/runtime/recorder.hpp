@@ -11,6 +11,7 @@
 
 #include "bpe/core/types.hpp"
 #include "bpe/runtime/messages.hpp"
+#include "bpe/runtime/network_emulator.hpp"
 #include "bpe/scenario/scenario.hpp"
 
 namespace bpe {
@@ -22,6 +23,9 @@ struct Row {
   double t = 0.0;
   double err_p = 0.0, err_v = 0.0, track_p = 0.0, track_v = 0.0;
   std::vector<double> err_p_i, err_v_i, track_p_i, track_v_i;  ///< n entries each
+  /// Agents with no estimate of this tick because their process was down (fault schedule):
+  /// the row holds the last estimate each of them published.
+  int held = 0;
 };
 
 /// Summary figures of one metric's time series.
@@ -88,7 +92,11 @@ class Recorder {
 
   /// Samples from the bus (validated; invalid or unrelated ones are ignored). Estimates come from
   /// the agents themselves (decentralized) or from kEstimatorId (centralized). A row is emitted
-  /// when TruthMsg(k) and the n estimates of tick k are in, in tick order.
+  /// when TruthMsg(k) and the n estimates of tick k are in, in tick order; an agent whose process
+  /// the fault schedule has down at tick k (centralized: the leader's, which hosts the
+  /// estimator) is not waited for, and the row holds its last estimate (Row::held). An agent
+  /// held for kLostAfter seconds is declared lost, and back at its next estimate
+  /// (RunSummary::events).
   void on_truth(const TruthMsg& m);
   void on_estimate(const EstimateMsg& m);
   void on_status(const StatusMsg& m);
@@ -117,7 +125,9 @@ class Recorder {
   };
   Pending* pending(std::int64_t k);
   void try_emit();
-  void emit(std::int64_t k, const Pending& pd);
+  void emit(std::int64_t k, Pending& pd);
+
+  bool down_at(int agent, std::int64_t k) const;
 
   const Scenario* scenario_;
   int n_, d_;
@@ -130,6 +140,12 @@ class Recorder {
   std::vector<Row> rows_;
   std::int64_t next_tick_ = 0;
   std::uint64_t incomplete_ = 0;
+  NetworkEmulator schedule_;  ///< the fault schedule's process faults
+  bool process_faults_ = false;
+  Vec held_p_hat_, held_v_hat_;        ///< per agent, its last estimate emitted in a row
+  std::vector<std::int64_t> held_run_;  ///< per agent, consecutive rows held
+  std::vector<char> lost_;
+  std::vector<ProcessEvent> events_;
 };
 
 /// Summary of one metric over rows (exposed for tests and reports).

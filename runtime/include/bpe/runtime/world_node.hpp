@@ -44,7 +44,8 @@ class WorldNode {
   void on_command(const CommandMsg& m);
   /// Commands so far that corrected an interval already integrated.
   std::uint64_t late_commands() const { return late_commands_; }
-  /// Lockstep: CommandMsg(i, k) of every live agent in hand.
+  /// Lockstep: CommandMsg(i, k) of every live agent in hand (an agent whose process the fault
+  /// schedule has down at tick k is not waited for: its last command stays held).
   bool ready(std::int64_t k) const;
   /// Ends tick k: integrates [t_k, t_k+1) with the commands of tick k held (lockstep:
   /// BPE_DEMAND(ready(k))).
@@ -60,6 +61,8 @@ class WorldNode {
 
   StatusMsg status(std::int32_t state) const;
   std::uint64_t rejected() const { return validator_.rejected(); }
+  /// The run's link model (base network and fault schedule).
+  const NetworkEmulator& emulator() const { return emulator_; }
 
   // ---- Continuous model (in-process reference only).
   /// Controlled: (p, v) stacked, 2dn entries; prescribed: 0 (the truth is the trajectories).
