@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <utility>
 
 #include "bpe/core/excitation.hpp"
@@ -27,6 +29,139 @@ ScenarioError::ScenarioError(std::string file, int line, const std::string& what
 const LinkImpairment& NetworkSpec::link(int from, int to) const {
   const auto it = links.find({from, to});
   return it == links.end() ? neighbor : it->second;
+}
+
+const char* to_string(FaultKind k) {
+  switch (k) {
+    case FaultKind::kLoss:
+      return "loss";
+    case FaultKind::kBurstLoss:
+      return "burst_loss";
+    case FaultKind::kDelay:
+      return "delay";
+    case FaultKind::kDuplicate:
+      return "duplicate";
+    case FaultKind::kReorder:
+      return "reorder";
+    case FaultKind::kBandwidth:
+      return "bandwidth";
+    case FaultKind::kPartition:
+      return "partition";
+    case FaultKind::kSensingOutage:
+      return "sensing_outage";
+    case FaultKind::kFixOutage:
+      return "fix_outage";
+    case FaultKind::kCrash:
+      return "crash";
+    case FaultKind::kPause:
+      return "pause";
+    case FaultKind::kClock:
+      return "clock";
+  }
+  return "unknown";
+}
+
+bool FaultSpec::on_link(int from_agent, int to_agent) const {
+  return all_links ||
+         std::find(links.begin(), links.end(), std::pair{from_agent, to_agent}) != links.end();
+}
+
+namespace {
+
+/// A number for labels: at most 6 significant digits, no trailing zeros (0.3, 4, 1e-05).
+std::string short_num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", x);
+  return buf;
+}
+
+std::string agent_ids(const std::vector<int>& agents, const char* sep) {
+  std::string out;
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    if (k > 0) out += sep;
+    out += std::to_string(agents[k] + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string FaultSpec::label() const {
+  std::string out = to_string(kind);
+  const auto field = [&out](const char* name, double x) {
+    out += ' ';
+    out += name;
+    out += '=';
+    out += short_num(x);
+  };
+  const auto agent_text = [&out](int a) { out += " agent " + std::to_string(a + 1); };
+  switch (kind) {
+    case FaultKind::kLoss:
+    case FaultKind::kDuplicate:
+      field("p", p);
+      break;
+    case FaultKind::kBurstLoss:
+      field("p_enter", p_enter);
+      field("p_leave", p_leave);
+      field("p_bad", p_bad);
+      if (p_good != 0.0) field("p_good", p_good);
+      break;
+    case FaultKind::kDelay:
+      field("latency", latency);
+      if (jitter != 0.0) field("jitter", jitter);
+      break;
+    case FaultKind::kReorder:
+      field("p", p);
+      field("extra", extra);
+      break;
+    case FaultKind::kBandwidth:
+      field("rate", rate);
+      break;
+    case FaultKind::kPartition: {
+      out += " [";
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        if (g > 0) out += '|';
+        out += agent_ids(groups[g], ",");
+      }
+      out += ']';
+      break;
+    }
+    case FaultKind::kSensingOutage:
+      out += agents.size() == 1 ? " agent " : " agents ";
+      out += agent_ids(agents, ",");
+      break;
+    case FaultKind::kFixOutage:
+      break;
+    case FaultKind::kCrash:
+      agent_text(agent);
+      out += " at " + short_num(from) + " s";
+      if (restart) out += ", restart " + short_num(until) + " s";
+      return out;
+    case FaultKind::kPause:
+      agent_text(agent);
+      break;
+    case FaultKind::kClock:
+      agent_text(agent);
+      field("offset", offset);
+      field("drift_ppm", drift_ppm);
+      break;
+  }
+  const bool has_links = kind == FaultKind::kLoss || kind == FaultKind::kBurstLoss ||
+                         kind == FaultKind::kDelay || kind == FaultKind::kDuplicate ||
+                         kind == FaultKind::kReorder || kind == FaultKind::kBandwidth;
+  if (has_links && !all_links) {
+    out += " on ";
+    for (std::size_t k = 0; k < links.size(); ++k) {
+      if (k > 0) out += ',';
+      out += std::to_string(links[k].first + 1) + "->" + std::to_string(links[k].second + 1);
+    }
+  }
+  if (std::isinf(until)) {
+    out += " from " + short_num(from) + " s";
+  } else {
+    out += ' ' + short_num(from) + '-' + short_num(until) + " s";
+  }
+  return out;
 }
 
 std::vector<bool> Scenario::pe_flags() const {
