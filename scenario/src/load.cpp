@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -72,8 +73,9 @@ struct Entry {
 /// errors), with lookups by key.
 class MapView {
  public:
+  /// `name` names the map in messages (default: its path, or "the scenario" at the top).
   MapView(const Reader& reader, const YAML::Node& node, std::string path,
-          std::initializer_list<std::string_view> allowed);
+          std::initializer_list<std::string_view> allowed, std::string name = {});
 
   const Entry* find(std::string_view key) const {
     for (const Entry& e : entries_) {
@@ -84,12 +86,16 @@ class MapView {
   const Entry& require(std::string_view key) const;
   int line() const { return line_of(node_); }
   const std::string& path() const { return path_; }
-  std::string where() const { return path_.empty() ? "the scenario" : path_; }
+  std::string where() const {
+    if (!where_.empty()) return where_;
+    return path_.empty() ? "the scenario" : path_;
+  }
 
  private:
   const Reader& reader_;
   YAML::Node node_;
   std::string path_;
+  std::string where_;
   std::vector<Entry> entries_;
 };
 
@@ -208,8 +214,8 @@ class Reader {
 };
 
 MapView::MapView(const Reader& reader, const YAML::Node& node, std::string path,
-                 std::initializer_list<std::string_view> allowed)
-    : reader_(reader), node_(node), path_(std::move(path)) {
+                 std::initializer_list<std::string_view> allowed, std::string name)
+    : reader_(reader), node_(node), path_(std::move(path)), where_(std::move(name)) {
   const std::vector<std::string> names(allowed.begin(), allowed.end());
   for (auto it = node.begin(); it != node.end(); ++it) {
     const YAML::Node key_node = it->first;
@@ -379,6 +385,330 @@ std::vector<std::string> unreachable_agents(int n, const std::vector<Edge>& edge
   return out;
 }
 
+// --- faults: --------------------------------------------------------------------------------
+
+constexpr FaultKind kFaultKinds[] = {
+    FaultKind::kLoss,      FaultKind::kBurstLoss, FaultKind::kDelay,     FaultKind::kDuplicate,
+    FaultKind::kReorder,   FaultKind::kBandwidth, FaultKind::kPartition, FaultKind::kSensingOutage,
+    FaultKind::kFixOutage, FaultKind::kCrash,     FaultKind::kPause,     FaultKind::kClock};
+
+std::string fault_kind_names() {
+  std::vector<std::string> names;
+  for (const FaultKind k : kFaultKinds) names.emplace_back(to_string(k));
+  return join(names, ", ");
+}
+
+std::string seconds(double x) {
+  std::ostringstream os;
+  os << x << " s";
+  return os.str();
+}
+
+/// The keys an entry of the given kind may have (kind, its window unless a crash, its fields).
+MapView fault_map(const Reader& r, const YAML::Node& node, const std::string& path,
+                  const std::string& where, FaultKind kind) {
+  switch (kind) {
+    case FaultKind::kLoss:
+    case FaultKind::kDuplicate:
+      return MapView(r, node, path, {"kind", "from", "until", "links", "p"}, where);
+    case FaultKind::kBurstLoss:
+      return MapView(r, node, path,
+                     {"kind", "from", "until", "links", "p_enter", "p_leave", "p_bad", "p_good"},
+                     where);
+    case FaultKind::kDelay:
+      return MapView(r, node, path, {"kind", "from", "until", "links", "latency", "jitter"}, where);
+    case FaultKind::kReorder:
+      return MapView(r, node, path, {"kind", "from", "until", "links", "p", "extra"}, where);
+    case FaultKind::kBandwidth:
+      return MapView(r, node, path, {"kind", "from", "until", "links", "rate"}, where);
+    case FaultKind::kPartition:
+      return MapView(r, node, path, {"kind", "from", "until", "groups"}, where);
+    case FaultKind::kSensingOutage:
+      return MapView(r, node, path, {"kind", "from", "until", "agents"}, where);
+    case FaultKind::kFixOutage:
+      return MapView(r, node, path, {"kind", "from", "until"}, where);
+    case FaultKind::kCrash:
+      return MapView(r, node, path, {"kind", "agent", "at", "restart"}, where);
+    case FaultKind::kPause:
+      return MapView(r, node, path, {"kind", "from", "until", "agent"}, where);
+    case FaultKind::kClock:
+      return MapView(r, node, path, {"kind", "from", "until", "agent", "offset", "drift_ppm"},
+                     where);
+  }
+  r.fail(node, path + ": unhandled fault kind");
+}
+
+/// from (default 0) and until (default +inf) inside the run [0, duration].
+void parse_window(const Reader& r, const MapView& m, double duration, FaultSpec& f) {
+  f.from = 0.0;
+  f.until = std::numeric_limits<double>::infinity();
+  if (const Entry* e = m.find("from")) {
+    f.from = r.non_negative(*e);
+    if (f.from >= duration) {
+      r.fail(*e, e->path + " must be before the end of the run (duration " + seconds(duration) +
+                     "), got " + e->value.Scalar());
+    }
+  }
+  if (const Entry* e = m.find("until")) {
+    f.until = r.number(*e);
+    if (!(f.until > f.from)) {
+      r.fail(*e,
+             e->path + " must be after from (" + seconds(f.from) + "), got " + e->value.Scalar());
+    }
+    if (f.until > duration) {
+      r.fail(*e, e->path + " must not be after the end of the run (duration " + seconds(duration) +
+                     "), got " + e->value.Scalar());
+    }
+  }
+}
+
+/// links: all (the default) or a list of directed [from, to] pairs, each along an edge.
+void parse_links(const Reader& r, const MapView& m, const Graph& graph, FaultSpec& f) {
+  f.all_links = true;
+  const Entry* e = m.find("links");
+  if (e == nullptr || (e->value.IsScalar() && e->value.Scalar() == "all")) return;
+  if (!e->value.IsSequence()) {
+    r.fail(*e,
+           e->path + " must be 'all' or a list of links [[from, to], ...], got " + shown(e->value));
+  }
+  if (e->value.size() == 0) {
+    r.fail(*e, e->path + " must list at least one link [from, to] (or be 'all')");
+  }
+  f.all_links = false;
+  for (std::size_t q = 0; q < e->value.size(); ++q) {
+    const YAML::Node& item = e->value[q];
+    const std::string where = e->path + "[" + std::to_string(q) + "]";
+    const Edge link = agent_pair(r, item, where, e->line(), graph.num_agents());
+    const int line = line_of(item) > 0 ? line_of(item) : e->line();
+    if (graph.find_edge(link.i, link.j) < 0) {
+      r.fail(line, where + ": agents " + std::to_string(link.i + 1) + " and " +
+                       std::to_string(link.j + 1) + " are not neighbours (no edge joins them)");
+    }
+    const std::pair<int, int> directed{link.i, link.j};
+    if (std::find(f.links.begin(), f.links.end(), directed) != f.links.end()) {
+      r.fail(line, where + ": the link " + std::to_string(link.i + 1) + " -> " +
+                       std::to_string(link.j + 1) + " is listed twice");
+    }
+    f.links.push_back(directed);
+  }
+}
+
+/// A non-empty list of distinct agent ids (0-based out).
+std::vector<int> parse_agent_list(const Reader& r, const Entry& e, int n) {
+  const YAML::Node& seq = r.sequence(e);
+  if (seq.size() == 0) r.fail(e, e.path + " must list at least one agent");
+  std::vector<int> out;
+  for (std::size_t q = 0; q < seq.size(); ++q) {
+    const std::string where = e.path + "[" + std::to_string(q) + "]";
+    const int a = agent_index(r, seq[q], where, e.line(), n);
+    if (std::find(out.begin(), out.end(), a) != out.end()) {
+      r.fail(line_of(seq[q]) > 0 ? line_of(seq[q]) : e.line(),
+             where + ": agent " + std::to_string(a + 1) + " is listed twice");
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
+/// groups: at least 2 non-empty lists of agent ids; every agent in exactly one.
+std::vector<std::vector<int>> parse_groups(const Reader& r, const Entry& e, int n) {
+  const YAML::Node& seq = r.sequence(e);
+  if (seq.size() < 2) {
+    r.fail(e, e.path + " must list at least 2 groups, got " + std::to_string(seq.size()));
+  }
+  std::vector<std::vector<int>> groups;
+  std::vector<int> group_of(n, -1);
+  for (std::size_t g = 0; g < seq.size(); ++g) {
+    const YAML::Node& item = seq[g];
+    const std::string where = e.path + "[" + std::to_string(g) + "]";
+    const int line = line_of(item) > 0 ? line_of(item) : e.line();
+    if (!item.IsSequence()) {
+      r.fail(line, where + " must be a list of agent ids, got " + shown(item));
+    }
+    if (item.size() == 0) r.fail(line, where + " is an empty group");
+    std::vector<int> group;
+    for (std::size_t q = 0; q < item.size(); ++q) {
+      const std::string at = where + "[" + std::to_string(q) + "]";
+      const int a = agent_index(r, item[q], at, line, n);
+      const int item_line = line_of(item[q]) > 0 ? line_of(item[q]) : line;
+      if (group_of[a] == static_cast<int>(g)) {
+        r.fail(item_line, at + ": agent " + std::to_string(a + 1) + " is listed twice in " + where);
+      }
+      if (group_of[a] >= 0) {
+        r.fail(item_line, at + ": agent " + std::to_string(a + 1) + " is already in " + e.path +
+                              "[" + std::to_string(group_of[a]) +
+                              "] (every agent must be in exactly one group)");
+      }
+      group_of[a] = static_cast<int>(g);
+      group.push_back(a);
+    }
+    groups.push_back(std::move(group));
+  }
+  std::vector<std::string> missing;
+  for (int a = 0; a < n; ++a) {
+    if (group_of[a] < 0) missing.push_back(std::to_string(a + 1));
+  }
+  if (!missing.empty()) {
+    r.fail(e, e.path + " leaves out agent(s) " + join(missing, ", ") +
+                  " (every agent must be in exactly one group)");
+  }
+  return groups;
+}
+
+FaultSpec parse_fault(const Reader& r, const YAML::Node& item, const std::string& path,
+                      int fallback_line, const Scenario& s) {
+  const int n = s.n();
+  const int line = line_of(item) > 0 ? line_of(item) : fallback_line;
+  if (!item.IsMap()) r.fail(line, path + " must be a map with a 'kind', got " + shown(item));
+  // The kind decides which keys the entry may have.
+  auto kind_it = item.begin();
+  while (kind_it != item.end() &&
+         !(kind_it->first.IsScalar() && kind_it->first.Scalar() == "kind")) {
+    ++kind_it;
+  }
+  if (kind_it == item.end()) {
+    r.fail(line,
+           "missing required key 'kind' in " + path + "; allowed kinds: " + fault_kind_names());
+  }
+  const Entry kind_e{"kind", kind_it->first, kind_it->second, path + ".kind"};
+  const YAML::Node& kind_value = kind_e.value;
+  const FaultKind* const kind = std::find_if(
+      std::begin(kFaultKinds), std::end(kFaultKinds),
+      [&](FaultKind k) { return kind_value.IsScalar() && kind_value.Scalar() == to_string(k); });
+  if (kind == std::end(kFaultKinds)) {
+    r.fail(kind_e,
+           kind_e.path + " must be one of " + fault_kind_names() + "; got " + shown(kind_value));
+  }
+  FaultSpec f;
+  f.kind = *kind;
+  f.line = line;
+  const MapView m =
+      fault_map(r, item, path, path + " (kind " + std::string(to_string(f.kind)) + ")", f.kind);
+  const double duration = s.duration;
+  if (f.kind != FaultKind::kCrash) parse_window(r, m, duration, f);
+  switch (f.kind) {
+    case FaultKind::kLoss:
+    case FaultKind::kDuplicate:
+      parse_links(r, m, s.graph, f);
+      f.p = r.probability(m.require("p"));
+      break;
+    case FaultKind::kBurstLoss: {
+      parse_links(r, m, s.graph, f);
+      f.p_enter = r.probability(m.require("p_enter"));
+      const Entry& leave = m.require("p_leave");
+      f.p_leave = r.probability(leave);
+      if (!(f.p_leave > 0.0)) {
+        r.fail(leave, leave.path + " must be > 0 (a burst lasts 1/p_leave samples on average), " +
+                          "got " + leave.value.Scalar());
+      }
+      f.p_bad = r.probability(m.require("p_bad"));
+      f.p_good = 0.0;
+      if (const Entry* x = m.find("p_good")) f.p_good = r.probability(*x);
+      break;
+    }
+    case FaultKind::kDelay:
+      parse_links(r, m, s.graph, f);
+      f.latency = r.non_negative(m.require("latency"));
+      if (const Entry* x = m.find("jitter")) f.jitter = r.non_negative(*x);
+      break;
+    case FaultKind::kReorder:
+      parse_links(r, m, s.graph, f);
+      f.p = r.probability(m.require("p"));
+      f.extra = r.positive(m.require("extra"));
+      break;
+    case FaultKind::kBandwidth:
+      parse_links(r, m, s.graph, f);
+      f.rate = r.positive(m.require("rate"));
+      break;
+    case FaultKind::kPartition:
+      f.groups = parse_groups(r, m.require("groups"), n);
+      break;
+    case FaultKind::kSensingOutage:
+      f.agents = parse_agent_list(r, m.require("agents"), n);
+      break;
+    case FaultKind::kFixOutage:
+      break;
+    case FaultKind::kCrash: {
+      const Entry& agent = m.require("agent");
+      f.agent = agent_index(r, agent.value, agent.path, agent.line(), n);
+      const Entry& at = m.require("at");
+      f.from = r.non_negative(at);
+      if (f.from >= duration) {
+        r.fail(at, at.path + " must be before the end of the run (duration " + seconds(duration) +
+                       "), got " + at.value.Scalar());
+      }
+      f.until = std::numeric_limits<double>::infinity();
+      if (const Entry* x = m.find("restart")) {
+        f.restart = true;
+        f.until = r.number(*x);
+        if (!(f.until > f.from)) {
+          r.fail(*x,
+                 x->path + " must be after at (" + seconds(f.from) + "), got " + x->value.Scalar());
+        }
+        if (f.until >= duration) {
+          r.fail(*x, x->path + " must be before the end of the run (duration " + seconds(duration) +
+                         "), got " + x->value.Scalar());
+        }
+      }
+      break;
+    }
+    case FaultKind::kPause:
+    case FaultKind::kClock: {
+      const Entry& agent = m.require("agent");
+      f.agent = agent_index(r, agent.value, agent.path, agent.line(), n);
+      if (f.kind == FaultKind::kPause) break;
+      if (const Entry* x = m.find("offset")) f.offset = r.number(*x);
+      if (const Entry* x = m.find("drift_ppm")) {
+        f.drift_ppm = r.number(*x);
+        constexpr double kStoppedClockPpm = -1e6;  // the clock would stand still
+        if (!(f.drift_ppm > kStoppedClockPpm)) {
+          r.fail(*x, x->path + " must be > -1000000 (the clock would stop or run backwards), got " +
+                         x->value.Scalar());
+        }
+      }
+      break;
+    }
+  }
+  return f;
+}
+
+std::string window_text(const FaultSpec& f) {
+  std::ostringstream os;
+  os << "[" << f.from << ", ";
+  if (std::isinf(f.until)) {
+    os << "end";
+  } else {
+    os << f.until;
+  }
+  os << ")";
+  return os.str();
+}
+
+/// The `faults:` list; needs the graph and the duration of `s`.
+std::vector<FaultSpec> parse_faults(const Reader& r, const Entry& e, const Scenario& s) {
+  const YAML::Node& seq = r.sequence(e);
+  std::vector<FaultSpec> faults;
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const std::string where = e.path + "[" + std::to_string(k) + "]";
+    FaultSpec f = parse_fault(r, seq[k], where, e.line(), s);
+    // One agent's process cannot be crashed or paused twice at once.
+    if (f.process_fault()) {
+      for (const FaultSpec& g : faults) {
+        if (!g.process_fault() || g.agent != f.agent) continue;
+        if (f.from < g.until && g.from < f.until) {
+          r.fail(f.line, where + ": the " + to_string(f.kind) + " of agent " +
+                             std::to_string(f.agent + 1) + " over " + window_text(f) +
+                             " overlaps the " + to_string(g.kind) + " of agent " +
+                             std::to_string(g.agent + 1) + " over " + window_text(g) + " at line " +
+                             std::to_string(g.line));
+        }
+      }
+    }
+    faults.push_back(std::move(f));
+  }
+  return faults;
+}
+
 Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& path) {
   Scenario s;
   s.source_path = path;
@@ -386,7 +716,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   const MapView top(
       r, root, "",
       {"name", "description", "dimension", "agents", "edges", "leader", "pe_edges", "motion",
-       "observer", "controller", "sensing", "network", "time_model", "duration", "seed"});
+       "observer", "controller", "sensing", "network", "faults", "time_model", "duration", "seed"});
 
   // name defaults to the file's stem.
   if (const Entry* e = top.find("name")) {
@@ -620,6 +950,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
     }
     s.seed = seed;
   }
+  // faults: read last, once the graph and the duration (given anywhere in the file) are known.
+  if (const Entry* e = top.find("faults")) s.faults = parse_faults(r, *e, s);
 
   // BPE analysis of the desired / prescribed motion; resolves pe_edges: auto.
   try {
