@@ -2,6 +2,7 @@
 // that reads back to the same double, so that to_yaml's output loads to the same Scenario.
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -97,6 +98,78 @@ void write_term(std::ostringstream& os, const TrajectoryTerm& t) {
   os << "\n";
 }
 
+std::string agent_list(const std::vector<int>& agents) {
+  std::string out = "[";
+  for (std::size_t k = 0; k < agents.size(); ++k) out += (k > 0 ? ", " : "") + id(agents[k]);
+  return out + "]";
+}
+
+std::string links(const FaultSpec& f) {
+  if (f.all_links) return "all";
+  std::string out = "[";
+  for (std::size_t k = 0; k < f.links.size(); ++k) {
+    out += (k > 0 ? ", [" : "[") + id(f.links[k].first) + ", " + id(f.links[k].second) + "]";
+  }
+  return out + "]";
+}
+
+/// One entry of `faults:` with every field of its kind (defaults written out): the agent first,
+/// then the window (until omitted when infinite; a crash as at / restart), then the fields.
+void write_fault(std::ostringstream& os, const FaultSpec& f) {
+  os << "  - {kind: " << to_string(f.kind);
+  const bool one_agent =
+      f.kind == FaultKind::kCrash || f.kind == FaultKind::kPause || f.kind == FaultKind::kClock;
+  if (one_agent) os << ", agent: " << id(f.agent);
+  if (f.kind == FaultKind::kCrash) {
+    os << ", at: " << num(f.from);
+    if (f.restart) os << ", restart: " << num(f.until);
+    os << "}\n";
+    return;
+  }
+  os << ", from: " << num(f.from);
+  if (!std::isinf(f.until)) os << ", until: " << num(f.until);
+  switch (f.kind) {
+    case FaultKind::kLoss:
+    case FaultKind::kDuplicate:
+      os << ", links: " << links(f) << ", p: " << num(f.p);
+      break;
+    case FaultKind::kBurstLoss:
+      os << ", links: " << links(f) << ", p_enter: " << num(f.p_enter)
+         << ", p_leave: " << num(f.p_leave) << ", p_bad: " << num(f.p_bad)
+         << ", p_good: " << num(f.p_good);
+      break;
+    case FaultKind::kDelay:
+      os << ", links: " << links(f) << ", latency: " << num(f.latency)
+         << ", jitter: " << num(f.jitter);
+      break;
+    case FaultKind::kReorder:
+      os << ", links: " << links(f) << ", p: " << num(f.p) << ", extra: " << num(f.extra);
+      break;
+    case FaultKind::kBandwidth:
+      os << ", links: " << links(f) << ", rate: " << num(f.rate);
+      break;
+    case FaultKind::kPartition: {
+      os << ", groups: [";
+      for (std::size_t g = 0; g < f.groups.size(); ++g) {
+        os << (g > 0 ? ", " : "") << agent_list(f.groups[g]);
+      }
+      os << "]";
+      break;
+    }
+    case FaultKind::kSensingOutage:
+      os << ", agents: " << agent_list(f.agents);
+      break;
+    case FaultKind::kClock:
+      os << ", offset: " << num(f.offset) << ", drift_ppm: " << num(f.drift_ppm);
+      break;
+    case FaultKind::kFixOutage:
+    case FaultKind::kCrash:
+    case FaultKind::kPause:
+      break;
+  }
+  os << "}\n";
+}
+
 }  // namespace
 
 std::string to_yaml(const Scenario& s) {
@@ -155,6 +228,8 @@ std::string to_yaml(const Scenario& s) {
     os << "    - {from: " << id(key.first) << ", to: " << id(key.second) << ", " << impairment(li)
        << "}\n";
   }
+  os << "faults:" << (s.faults.empty() ? " []" : "") << "\n";
+  for (const FaultSpec& f : s.faults) write_fault(os, f);
   os << "time_model: " << (s.time_model == TimeModel::kContinuous ? "continuous" : "sampled")
      << "\n";
   os << "duration: " << num(s.duration) << "\n";
