@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -97,6 +98,32 @@ std::string join_warnings(const Scenario& s) {
   return ::testing::AssertionSuccess();
 }
 
+/// Every field of a fault (not line, which is provenance).
+::testing::AssertionResult SameFault(const FaultSpec& a, const FaultSpec& b) {
+  BPE_SAME(kind);
+  BPE_SAME(from);
+  BPE_SAME(until);
+  BPE_SAME(all_links);
+  BPE_SAME(links);
+  BPE_SAME(p);
+  BPE_SAME(p_enter);
+  BPE_SAME(p_leave);
+  BPE_SAME(p_bad);
+  BPE_SAME(p_good);
+  BPE_SAME(latency);
+  BPE_SAME(jitter);
+  BPE_SAME(extra);
+  BPE_SAME(rate);
+  BPE_SAME(groups);
+  BPE_SAME(agents);
+  BPE_SAME(agent);
+  BPE_SAME(restart);
+  BPE_SAME(offset);
+  BPE_SAME(drift_ppm);
+  BPE_SAME(emulated);
+  return ::testing::AssertionSuccess();
+}
+
 /// Everything that defines a run (not source_path or pe_edges_auto, which are provenance).
 ::testing::AssertionResult SameScenario(const Scenario& a, const Scenario& b) {
   BPE_SAME(name);
@@ -119,6 +146,10 @@ std::string join_warnings(const Scenario& s) {
   BPE_SAME(time_model);
   BPE_SAME(pe_flags());
   BPE_SAME(warnings);
+  BPE_SAME(faults.size());
+  for (std::size_t k = 0; k < a.faults.size(); ++k) {
+    if (auto r = SameFault(a.faults[k], b.faults[k]); !r) return r << " (faults[" << k << "])";
+  }
   if (auto r = SameGains(a.centralized_gains, b.centralized_gains); !r)
     return r << " (centralized)";
   if (auto r = SameGains(a.edge_gains, b.edge_gains); !r) return r << " (edge)";
@@ -618,6 +649,436 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"DegenerateDesiredMotion", "constant: [0, 2.8, 0]", "constant: [2.8, 2.8, 0]",
                  "edges:", "degenerate"}),
     [](const ::testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+
+// --- fault schedules -------------------------------------------------------------------------
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// One fault of every kind (kBase: agents 1..4, edges 1-2, 2-3, 3-4, 1-4, duration 4), placed
+// before `duration:` in the file; block and flow maps.
+const std::string kEveryFault = R"(faults:
+  - {kind: loss, from: 1, until: 3, p: 0.3}
+  - kind: burst_loss
+    links: [[1, 2], [2, 1]]
+    p_enter: 0.05
+    p_leave: 0.25
+    p_bad: 0.9
+  - {kind: delay, from: 0.5, links: [[4, 1]], latency: 0.2}
+  - {kind: duplicate, until: 2, links: all, p: 0.1}
+  - {kind: reorder, links: [[3, 2]], p: 0.2, extra: 0.05}
+  - {kind: bandwidth, from: 2, rate: 20}
+  - {kind: partition, from: 3, until: 3.5, groups: [[1, 2], [4, 3]]}
+  - {kind: sensing_outage, from: 1, until: 2, agents: [2, 3]}
+  - {kind: fix_outage, from: 2.5, until: 3}
+  - {kind: crash, agent: 2, at: 1.5, restart: 2.5}
+  - {kind: crash, agent: 1, at: 3}
+  - {kind: pause, agent: 2, from: 2.5, until: 3}
+  - {kind: clock, agent: 4, offset: 0.02, drift_ppm: 50}
+)";
+
+std::string with_every_fault() {
+  return replaced(kBase, "time_model:", kEveryFault + "time_model:");
+}
+
+TEST(FaultSchedule, NoFaultsListMeansNoFaults) {
+  EXPECT_TRUE(parse_scenario(kBase, "base.yaml").faults.empty());
+  const Scenario s = parse_scenario(kBase + "faults: []\n", "empty.yaml");
+  EXPECT_TRUE(s.faults.empty());
+  EXPECT_NE(to_yaml(s).find("\nfaults: []\n"), std::string::npos) << to_yaml(s);
+}
+
+TEST(FaultSchedule, EveryKindParsesToItsFields) {
+  const std::string text = with_every_fault();
+  const Scenario s = parse_scenario(text, "faults.yaml");
+  ASSERT_EQ(s.faults.size(), 13u);
+  const auto& f = s.faults;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    EXPECT_EQ(f[k].line, line_in(text, "faults:") + 1 + static_cast<int>(k) + (k > 1 ? 4 : 0))
+        << "faults[" << k << "] is at the line of its map";
+  }
+
+  EXPECT_EQ(f[0].kind, FaultKind::kLoss);
+  EXPECT_EQ(f[0].from, 1.0);
+  EXPECT_EQ(f[0].until, 3.0);
+  EXPECT_TRUE(f[0].all_links) << "links default to all";
+  EXPECT_EQ(f[0].p, 0.3);
+
+  EXPECT_EQ(f[1].kind, FaultKind::kBurstLoss);
+  EXPECT_EQ(f[1].from, 0.0) << "from defaults to 0";
+  EXPECT_EQ(f[1].until, kInf) << "until defaults to the end";
+  EXPECT_FALSE(f[1].all_links);
+  EXPECT_EQ(f[1].links, (std::vector<std::pair<int, int>>{{0, 1}, {1, 0}}));
+  EXPECT_EQ(f[1].p_enter, 0.05);
+  EXPECT_EQ(f[1].p_leave, 0.25);
+  EXPECT_EQ(f[1].p_bad, 0.9);
+  EXPECT_EQ(f[1].p_good, 0.0) << "p_good defaults to 0";
+
+  EXPECT_EQ(f[2].kind, FaultKind::kDelay);
+  EXPECT_EQ(f[2].from, 0.5);
+  EXPECT_EQ(f[2].links, (std::vector<std::pair<int, int>>{{3, 0}}))
+      << "a link along the edge (1, 4) in the other orientation";
+  EXPECT_EQ(f[2].latency, 0.2);
+  EXPECT_EQ(f[2].jitter, 0.0) << "jitter defaults to 0";
+
+  EXPECT_EQ(f[3].kind, FaultKind::kDuplicate);
+  EXPECT_EQ(f[3].from, 0.0);
+  EXPECT_EQ(f[3].until, 2.0);
+  EXPECT_TRUE(f[3].all_links);
+  EXPECT_EQ(f[3].p, 0.1);
+
+  EXPECT_EQ(f[4].kind, FaultKind::kReorder);
+  EXPECT_EQ(f[4].links, (std::vector<std::pair<int, int>>{{2, 1}}));
+  EXPECT_EQ(f[4].p, 0.2);
+  EXPECT_EQ(f[4].extra, 0.05);
+
+  EXPECT_EQ(f[5].kind, FaultKind::kBandwidth);
+  EXPECT_EQ(f[5].rate, 20.0);
+  EXPECT_TRUE(f[5].all_links);
+
+  EXPECT_EQ(f[6].kind, FaultKind::kPartition);
+  EXPECT_EQ(f[6].groups, (std::vector<std::vector<int>>{{0, 1}, {3, 2}}));
+
+  EXPECT_EQ(f[7].kind, FaultKind::kSensingOutage);
+  EXPECT_EQ(f[7].agents, (std::vector<int>{1, 2}));
+
+  EXPECT_EQ(f[8].kind, FaultKind::kFixOutage);
+  EXPECT_EQ(f[8].from, 2.5);
+  EXPECT_EQ(f[8].until, 3.0);
+
+  EXPECT_EQ(f[9].kind, FaultKind::kCrash);
+  EXPECT_EQ(f[9].agent, 1);
+  EXPECT_EQ(f[9].from, 1.5) << "crash: from = at";
+  EXPECT_EQ(f[9].until, 2.5) << "crash: until = restart";
+  EXPECT_TRUE(f[9].restart);
+
+  EXPECT_EQ(f[10].kind, FaultKind::kCrash);
+  EXPECT_EQ(f[10].agent, 0) << "the leader may crash";
+  EXPECT_EQ(f[10].from, 3.0);
+  EXPECT_EQ(f[10].until, kInf) << "no restart: dead to the end";
+  EXPECT_FALSE(f[10].restart);
+
+  EXPECT_EQ(f[11].kind, FaultKind::kPause);
+  EXPECT_EQ(f[11].agent, 1);
+  EXPECT_EQ(f[11].from, 2.5) << "a pause may start where a crash of the same agent ends";
+  EXPECT_EQ(f[11].until, 3.0);
+
+  EXPECT_EQ(f[12].kind, FaultKind::kClock);
+  EXPECT_EQ(f[12].agent, 3);
+  EXPECT_EQ(f[12].offset, 0.02);
+  EXPECT_EQ(f[12].drift_ppm, 50.0);
+  EXPECT_EQ(f[12].until, kInf);
+
+  for (const FaultSpec& x : f) {
+    EXPECT_EQ(x.process_fault(), x.kind == FaultKind::kCrash || x.kind == FaultKind::kPause);
+  }
+}
+
+TEST(FaultSchedule, OptionalFieldsTakeTheirDefaults) {
+  const Scenario s = parse_scenario(kBase + R"(faults:
+  - {kind: clock, agent: 2}
+  - {kind: pause, agent: 3, from: 1}
+)",
+                                    "defaults.yaml");
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_EQ(s.faults[0].offset, 0.0);
+  EXPECT_EQ(s.faults[0].drift_ppm, 0.0);
+  EXPECT_EQ(s.faults[0].from, 0.0);
+  EXPECT_EQ(s.faults[0].until, kInf);
+  EXPECT_EQ(s.faults[1].from, 1.0);
+  EXPECT_EQ(s.faults[1].until, kInf) << "a pause without until lasts to the end";
+}
+
+TEST(FaultSchedule, ActiveOverFromUntilExclusive) {
+  const Scenario s = parse_scenario(with_every_fault(), "faults.yaml");
+  const FaultSpec& loss = s.faults[0];  // [1, 3)
+  EXPECT_FALSE(loss.active(0.999));
+  EXPECT_TRUE(loss.active(1.0));
+  EXPECT_TRUE(loss.active(2.999));
+  EXPECT_FALSE(loss.active(3.0));
+  EXPECT_TRUE(s.faults[10].active(1e9)) << "a crash without restart lasts forever";
+}
+
+TEST(FaultSchedule, OnLinkIsDirected) {
+  const Scenario s = parse_scenario(with_every_fault(), "faults.yaml");
+  EXPECT_TRUE(s.faults[0].on_link(0, 1)) << "links: all";
+  EXPECT_TRUE(s.faults[0].on_link(3, 2));
+  const FaultSpec& delay = s.faults[2];  // [[4, 1]]
+  EXPECT_TRUE(delay.on_link(3, 0));
+  EXPECT_FALSE(delay.on_link(0, 3)) << "the other direction of the edge";
+  EXPECT_FALSE(delay.on_link(0, 1));
+  const FaultSpec& burst = s.faults[1];  // [[1, 2], [2, 1]]
+  EXPECT_TRUE(burst.on_link(0, 1));
+  EXPECT_TRUE(burst.on_link(1, 0));
+  EXPECT_FALSE(burst.on_link(1, 2));
+}
+
+TEST(FaultSchedule, LabelsAreShortAndNumberAgentsFromOne) {
+  const Scenario s = parse_scenario(with_every_fault(), "faults.yaml");
+  const std::vector<std::string> expected = {
+      "loss p=0.3 1-3 s",
+      "burst_loss p_enter=0.05 p_leave=0.25 p_bad=0.9 on 1->2,2->1 from 0 s",
+      "delay latency=0.2 on 4->1 from 0.5 s",
+      "duplicate p=0.1 0-2 s",
+      "reorder p=0.2 extra=0.05 on 3->2 from 0 s",
+      "bandwidth rate=20 from 2 s",
+      "partition [1,2|4,3] 3-3.5 s",
+      "sensing_outage agents 2,3 1-2 s",
+      "fix_outage 2.5-3 s",
+      "crash agent 2 at 1.5 s, restart 2.5 s",
+      "crash agent 1 at 3 s",
+      "pause agent 2 2.5-3 s",
+      "clock agent 4 offset=0.02 drift_ppm=50 from 0 s",
+  };
+  ASSERT_EQ(s.faults.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(s.faults[k].label(), expected[k]);
+}
+
+TEST(FaultSchedule, KindNamesAreTheFileNames) {
+  EXPECT_STREQ(to_string(FaultKind::kLoss), "loss");
+  EXPECT_STREQ(to_string(FaultKind::kBurstLoss), "burst_loss");
+  EXPECT_STREQ(to_string(FaultKind::kSensingOutage), "sensing_outage");
+  EXPECT_STREQ(to_string(FaultKind::kFixOutage), "fix_outage");
+  EXPECT_STREQ(to_string(FaultKind::kClock), "clock");
+}
+
+TEST(FaultSchedule, OneFaultOfEveryKindRoundTrips) {
+  const Scenario s = parse_scenario(with_every_fault(), "faults.yaml");
+  const std::string text = to_yaml(s);
+  const Scenario back = parse_scenario(text, "round-trip.yaml");
+  EXPECT_TRUE(SameScenario(s, back)) << text;
+  Scenario same_provenance = back;
+  same_provenance.source_path = s.source_path;
+  same_provenance.pe_edges_auto = s.pe_edges_auto;
+  EXPECT_EQ(to_yaml(same_provenance), text) << "to_yaml is a fixed point after one round";
+  EXPECT_NE(text.find("{kind: pause, agent: 2, from: 2.5, until: 3}"), std::string::npos) << text;
+  EXPECT_NE(text.find("{kind: crash, agent: 2, at: 1.5, restart: 2.5}"), std::string::npos) << text;
+  EXPECT_NE(text.find("{kind: crash, agent: 1, at: 3}"), std::string::npos) << text;
+  EXPECT_EQ(text.find("until: inf"), std::string::npos) << "an infinite until is omitted";
+}
+
+TEST(FaultSchedule, WindowsAreCheckedAgainstTheDurationGivenLaterOrByDefault) {
+  const std::string fault = "faults:\n  - {kind: loss, from: 1, until: 8, p: 0.5}\n";
+  // kBase's duration (4) comes after the faults: until 8 is past the end.
+  const std::string text = replaced(kBase, "time_model:", fault + "time_model:");
+  try {
+    parse_scenario(text, "late-duration.yaml");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), line_in(text, "until: 8")) << e.what();
+    EXPECT_NE(e.reason().find("after the end of the run (duration 4 s)"), std::string::npos)
+        << e.what();
+  }
+  // Without duration the run lasts 10 s.
+  const std::string no_duration = replaced(text, "duration: 4\n", "");
+  Scenario s;
+  ASSERT_NO_THROW(s = parse_scenario(no_duration, "default-duration.yaml"));
+  EXPECT_EQ(s.duration, 10.0);
+  EXPECT_EQ(s.faults.at(0).until, 8.0);
+}
+
+struct BadFault {
+  const char* name;
+  std::string list;    ///< text after "faults:" appended to kBase (duration 4)
+  std::string at;      ///< text of `list` whose line the error must name
+  std::string reason;  ///< part of the message
+};
+
+void PrintTo(const BadFault& c, std::ostream* os) { *os << c.name; }
+
+class RejectsBadFault : public ::testing::TestWithParam<BadFault> {};
+
+TEST_P(RejectsBadFault, WithItsReasonAtItsLine) {
+  const BadFault& c = GetParam();
+  const std::string faults = "faults:" + c.list;
+  ASSERT_GT(line_in(faults, c.at), 0) << c.at;
+  const int line = line_in(kBase + "faults:", "faults:") - 1 + line_in(faults, c.at);
+  try {
+    const Scenario s = parse_scenario(kBase + faults, "bad.yaml");
+    FAIL() << "accepted: " << c.name;
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), line) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FaultSchedule, RejectsBadFault,
+    ::testing::Values(
+        // shape
+        BadFault{"NotAList", " {kind: loss, p: 0.1}\n", "faults:", "faults must be a list"},
+        BadFault{"EntryNotAMap", "\n  - {kind: loss, p: 0.1}\n  - loss\n", "- loss",
+                 "faults[1] must be a map with a 'kind', got 'loss'"},
+        BadFault{"MissingKind", "\n  - {kind: loss, p: 0.1}\n  - p: 0.3\n    from: 1\n", "p: 0.3",
+                 "missing required key 'kind' in faults[1]; allowed kinds: loss, burst_loss, "
+                 "delay, duplicate, reorder, bandwidth, partition, sensing_outage, fix_outage, "
+                 "crash, pause, clock"},
+        BadFault{"UnknownKind", "\n  - kind: jam\n", "kind: jam",
+                 "faults[0].kind must be one of loss, burst_loss, delay, duplicate, reorder, "
+                 "bandwidth, partition, sensing_outage, fix_outage, crash, pause, clock; got "
+                 "'jam'"},
+        BadFault{"UnknownFieldForTheKind", "\n  - kind: loss\n    p: 0.3\n    latency: 0.1\n",
+                 "latency: 0.1",
+                 "unknown key 'latency' in faults[0] (kind loss); allowed keys: kind, from, until, "
+                 "links, p"},
+        BadFault{"WindowOnACrash", "\n  - kind: crash\n    agent: 2\n    at: 1\n    until: 2\n",
+                 "until: 2",
+                 "unknown key 'until' in faults[0] (kind crash); allowed keys: kind, agent, at, "
+                 "restart"},
+        BadFault{"OwnFieldOfFixOutage", "\n  - {kind: fix_outage, agents: [1]}\n", "kind:",
+                 "unknown key 'agents' in faults[0] (kind fix_outage); allowed keys: kind, from, "
+                 "until"},
+        BadFault{"RepeatedField", "\n  - kind: loss\n    p: 0.3\n    p: 0.4\n", "p: 0.4",
+                 "key 'p' repeated in faults[0] (kind loss)"},
+        // required fields (reported at the entry)
+        BadFault{"LossWithoutP", "\n  - {kind: loss, p: 0.1}\n  - kind: loss\n    from: 1\n",
+                 "kind: loss\n    from", "missing required key 'p' in faults[1] (kind loss)"},
+        BadFault{"DuplicateWithoutP", "\n  - {kind: duplicate}\n",
+                 "kind:", "missing required key 'p' in faults[0] (kind duplicate)"},
+        BadFault{"ReorderWithoutP", "\n  - {kind: reorder, extra: 0.1}\n",
+                 "kind:", "missing required key 'p' in faults[0] (kind reorder)"},
+        BadFault{"ReorderWithoutExtra", "\n  - {kind: reorder, p: 0.1}\n",
+                 "kind:", "missing required key 'extra' in faults[0] (kind reorder)"},
+        BadFault{"BurstLossWithoutPEnter", "\n  - {kind: burst_loss, p_leave: 0.5, p_bad: 1}\n",
+                 "kind:", "missing required key 'p_enter' in faults[0] (kind burst_loss)"},
+        BadFault{"BurstLossWithoutPLeave", "\n  - {kind: burst_loss, p_enter: 0.5, p_bad: 1}\n",
+                 "kind:", "missing required key 'p_leave'"},
+        BadFault{"BurstLossWithoutPBad", "\n  - {kind: burst_loss, p_enter: 0.5, p_leave: 1}\n",
+                 "kind:", "missing required key 'p_bad'"},
+        BadFault{"DelayWithoutLatency", "\n  - {kind: delay, jitter: 0.1}\n",
+                 "kind:", "missing required key 'latency' in faults[0] (kind delay)"},
+        BadFault{"BandwidthWithoutRate", "\n  - {kind: bandwidth}\n",
+                 "kind:", "missing required key 'rate' in faults[0] (kind bandwidth)"},
+        BadFault{"PartitionWithoutGroups", "\n  - {kind: partition, from: 1}\n",
+                 "kind:", "missing required key 'groups' in faults[0] (kind partition)"},
+        BadFault{"SensingOutageWithoutAgents", "\n  - {kind: sensing_outage}\n",
+                 "kind:", "missing required key 'agents' in faults[0] (kind sensing_outage)"},
+        BadFault{"CrashWithoutAgent", "\n  - {kind: crash, at: 1}\n",
+                 "kind:", "missing required key 'agent' in faults[0] (kind crash)"},
+        BadFault{"CrashWithoutAt", "\n  - {kind: crash, agent: 2}\n",
+                 "kind:", "missing required key 'at' in faults[0] (kind crash)"},
+        BadFault{"PauseWithoutAgent", "\n  - {kind: pause, from: 1, until: 2}\n",
+                 "kind:", "missing required key 'agent' in faults[0] (kind pause)"},
+        BadFault{"ClockWithoutAgent", "\n  - {kind: clock, offset: 0.1}\n",
+                 "kind:", "missing required key 'agent' in faults[0] (kind clock)"},
+        // windows (duration 4)
+        BadFault{"FromNegative", "\n  - kind: loss\n    p: 0.1\n    from: -1\n", "from: -1",
+                 "faults[0].from must be >= 0, got -1"},
+        BadFault{"FromAtTheEnd", "\n  - kind: loss\n    p: 0.1\n    from: 4\n", "from: 4",
+                 "faults[0].from must be before the end of the run (duration 4 s), got 4"},
+        BadFault{"UntilNotAfterFrom", "\n  - kind: loss\n    p: 0.1\n    from: 2\n    until: 2\n",
+                 "until: 2", "faults[0].until must be after from (2 s), got 2"},
+        BadFault{"UntilBeforeDefaultFrom", "\n  - kind: fix_outage\n    until: -1\n", "until: -1",
+                 "faults[0].until must be after from (0 s), got -1"},
+        BadFault{"UntilAfterTheEnd", "\n  - kind: pause\n    agent: 1\n    until: 4.5\n",
+                 "until: 4.5",
+                 "faults[0].until must not be after the end of the run (duration 4 s), got 4.5"},
+        BadFault{"UntilNotANumber", "\n  - kind: fix_outage\n    until: never\n", "until: never",
+                 "faults[0].until must be a number, got 'never'"},
+        BadFault{"CrashAtNegative", "\n  - kind: crash\n    agent: 2\n    at: -0.5\n", "at: -0.5",
+                 "faults[0].at must be >= 0, got -0.5"},
+        BadFault{"CrashAtTheEnd", "\n  - kind: crash\n    agent: 2\n    at: 4\n", "at: 4",
+                 "faults[0].at must be before the end of the run (duration 4 s), got 4"},
+        BadFault{"RestartNotAfterAt",
+                 "\n  - kind: crash\n    agent: 2\n    at: 2\n    restart: 1\n", "restart: 1",
+                 "faults[0].restart must be after at (2 s), got 1"},
+        BadFault{"RestartAtTheEnd", "\n  - kind: crash\n    agent: 2\n    at: 2\n    restart: 4\n",
+                 "restart: 4",
+                 "faults[0].restart must be before the end of the run (duration 4 s), got 4"},
+        // values
+        BadFault{"LossPAboveOne", "\n  - kind: loss\n    p: 1.5\n", "p: 1.5",
+                 "faults[0].p must be in [0, 1], got 1.5"},
+        BadFault{"DuplicatePBelowZero", "\n  - kind: duplicate\n    p: -0.1\n", "p: -0.1",
+                 "faults[0].p must be in [0, 1], got -0.1"},
+        BadFault{"BurstPBadAboveOne",
+                 "\n  - kind: burst_loss\n    p_enter: 0.1\n    p_leave: 0.5\n    p_bad: 2\n",
+                 "p_bad: 2", "faults[0].p_bad must be in [0, 1], got 2"},
+        BadFault{"BurstPGoodBelowZero",
+                 "\n  - kind: burst_loss\n    p_enter: 0.1\n    p_leave: 0.5\n    p_bad: 1\n"
+                 "    p_good: -1\n",
+                 "p_good: -1", "faults[0].p_good must be in [0, 1], got -1"},
+        BadFault{"BurstPLeaveZero",
+                 "\n  - kind: burst_loss\n    p_enter: 0.1\n    p_leave: 0\n    p_bad: 1\n",
+                 "p_leave: 0", "faults[0].p_leave must be > 0 (a burst lasts 1/p_leave samples"},
+        BadFault{"NegativeLatency", "\n  - kind: delay\n    latency: -0.1\n", "latency: -0.1",
+                 "faults[0].latency must be >= 0, got -0.1"},
+        BadFault{"NegativeJitter", "\n  - kind: delay\n    latency: 0.1\n    jitter: -0.1\n",
+                 "jitter: -0.1", "faults[0].jitter must be >= 0, got -0.1"},
+        BadFault{"ReorderExtraZero", "\n  - kind: reorder\n    p: 0.1\n    extra: 0\n", "extra: 0",
+                 "faults[0].extra must be positive, got 0"},
+        BadFault{"BandwidthRateZero", "\n  - kind: bandwidth\n    rate: 0\n", "rate: 0",
+                 "faults[0].rate must be positive, got 0"},
+        BadFault{"ClockThatStops", "\n  - kind: clock\n    agent: 1\n    drift_ppm: -1000000\n",
+                 "drift_ppm:", "faults[0].drift_ppm must be > -1000000"},
+        // agents and links
+        BadFault{"CrashOfAnUnknownAgent", "\n  - kind: crash\n    agent: 5\n    at: 1\n",
+                 "agent: 5", "faults[0].agent names agent 5, but the agents are 1..4"},
+        BadFault{"PauseOfAgentZero", "\n  - kind: pause\n    agent: 0\n", "agent: 0",
+                 "faults[0].agent names agent 0, but the agents are 1..4"},
+        BadFault{"ClockOfAnUnknownAgent", "\n  - kind: clock\n    agent: 9\n", "agent: 9",
+                 "names agent 9"},
+        BadFault{"SensingOutageOfAnUnknownAgent",
+                 "\n  - kind: sensing_outage\n    agents: [2, 7]\n",
+                 "agents:", "faults[0].agents[1] names agent 7, but the agents are 1..4"},
+        BadFault{"SensingOutageWithNoAgents", "\n  - kind: sensing_outage\n    agents: []\n",
+                 "agents:", "faults[0].agents must list at least one agent"},
+        BadFault{"SensingOutageAgentTwice", "\n  - kind: sensing_outage\n    agents: [2, 2]\n",
+                 "agents:", "faults[0].agents[1]: agent 2 is listed twice"},
+        BadFault{"LinkBetweenNonNeighbours",
+                 "\n  - kind: loss\n    p: 0.1\n    links:\n      - [1, 2]\n      - [1, 3]\n",
+                 "[1, 3]", "faults[0].links[1]: agents 1 and 3 are not neighbours"},
+        BadFault{"LinkOfAnUnknownAgent", "\n  - kind: loss\n    p: 0.1\n    links: [[1, 5]]\n",
+                 "links:", "faults[0].links[0][1] names agent 5, but the agents are 1..4"},
+        BadFault{"LinkNotAPair", "\n  - kind: loss\n    p: 0.1\n    links: [[1, 2, 3]]\n",
+                 "links:", "faults[0].links[0] must be a pair of agent ids [i, j]"},
+        BadFault{"LinkListedTwice",
+                 "\n  - kind: delay\n    latency: 0.1\n    links: [[2, 3], [2, 3]]\n",
+                 "links:", "faults[0].links[1]: the link 2 -> 3 is listed twice"},
+        BadFault{"LinksEmpty", "\n  - kind: loss\n    p: 0.1\n    links: []\n",
+                 "links:", "faults[0].links must list at least one link [from, to] (or be 'all')"},
+        BadFault{"LinksNeitherAllNorAList", "\n  - kind: loss\n    p: 0.1\n    links: some\n",
+                 "links: some",
+                 "faults[0].links must be 'all' or a list of links [[from, to], ...], got 'some'"},
+        // partitions
+        BadFault{"PartitionGroupsOverlap",
+                 "\n  - kind: partition\n    groups:\n      - [1, 2]\n      - [2, 3, 4]\n",
+                 "[2, 3, 4]",
+                 "faults[0].groups[1][0]: agent 2 is already in faults[0].groups[0] (every agent "
+                 "must be in exactly one group)"},
+        BadFault{"PartitionAgentTwiceInAGroup",
+                 "\n  - kind: partition\n    groups: [[1, 1, 2], [3, 4]]\n",
+                 "groups:", "agent 1 is listed twice in faults[0].groups[0]"},
+        BadFault{"PartitionMissesAnAgent", "\n  - kind: partition\n    groups: [[1, 2], [3]]\n",
+                 "groups:",
+                 "faults[0].groups leaves out agent(s) 4 (every agent must be in exactly one "
+                 "group)"},
+        BadFault{"PartitionOfOneGroup", "\n  - kind: partition\n    groups: [[1, 2, 3, 4]]\n",
+                 "groups:", "faults[0].groups must list at least 2 groups, got 1"},
+        BadFault{"PartitionWithAnEmptyGroup",
+                 "\n  - kind: partition\n    groups:\n      - [1, 2, 3, 4]\n      - []\n", "- []",
+                 "faults[0].groups[1] is an empty group"},
+        BadFault{"PartitionGroupNotAList", "\n  - kind: partition\n    groups: [[1, 2], 3]\n",
+                 "groups:", "faults[0].groups[1] must be a list of agent ids, got '3'"},
+        BadFault{"PartitionOfAnUnknownAgent",
+                 "\n  - kind: partition\n    groups: [[1, 2], [3, 4, 9]]\n",
+                 "groups:", "faults[0].groups[1][2] names agent 9"},
+        // process faults of one agent
+        BadFault{"CrashOverlapsCrash",
+                 "\n  - {kind: crash, agent: 2, at: 1, restart: 3}\n"
+                 "  - {kind: crash, agent: 3, at: 2}\n  - {kind: crash, agent: 2, at: 2.5}\n",
+                 "agent: 2, at: 2.5",
+                 "faults[2]: the crash of agent 2 over [2.5, end) overlaps the crash of agent 2 "
+                 "over [1, 3) at line"},
+        BadFault{"PauseOverlapsCrash",
+                 "\n  - {kind: crash, agent: 2, at: 1}\n  - {kind: pause, agent: 2, from: 3, "
+                 "until: 3.5}\n",
+                 "kind: pause",
+                 "faults[1]: the pause of agent 2 over [3, 3.5) overlaps the crash of agent 2 "
+                 "over [1, end)"},
+        BadFault{"PauseOverlapsPause",
+                 "\n  - {kind: pause, agent: 4, from: 1, until: 2}\n  - {kind: pause, agent: 4, "
+                 "from: 0.5, until: 1.5}\n",
+                 "from: 0.5", "overlaps the pause of agent 4 over [1, 2)"}),
+    [](const ::testing::TestParamInfo<BadFault>& info) { return info.param.name; });
 
 // --- warnings ---------------------------------------------------------------------------------
 
