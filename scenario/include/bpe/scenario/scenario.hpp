@@ -3,6 +3,7 @@
 // Agent indices are 0-based here; files number agents from 1 as the paper does.
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -71,7 +72,7 @@ const char* to_string(FaultKind k);
 struct FaultSpec {
   FaultKind kind = FaultKind::kLoss;
   double from = 0.0;
-  double until = 0.0;     ///< +inf: to the end of the run
+  double until = std::numeric_limits<double>::infinity();  ///< +inf: to the end of the run
   bool all_links = true;  ///< links: all
   std::vector<std::pair<int, int>> links;  ///< directed (from, to), 0-based, when !all_links
   double p = 0.0;                          ///< loss, duplicate, reorder
@@ -95,7 +96,7 @@ struct FaultSpec {
   bool on_link(int from_agent, int to_agent) const;
   /// A process fault (crash, pause): the agent's process neither computes nor sends.
   bool process_fault() const { return kind == FaultKind::kCrash || kind == FaultKind::kPause; }
-  /// A short label for reports: "partition 3-5 s", "crash agent 2 at 4 s".
+  /// A short label for reports: "partition [1,2|3,4] 3-5 s", "crash agent 2 at 4 s".
   std::string label() const;
 };
 
