@@ -179,14 +179,15 @@ std::vector<LinkCount> links_from_network_json(const nlohmann::json& j, int n) {
   return out;
 }
 
-/// Lost / back declarations the monitor wrote into summary.json (agents numbered from 1).
+/// Lost / back declarations the monitor wrote into summary.json (`process_events`, agents
+/// numbered from 1).
 std::vector<ProcessEvent> events_from_summary(const nlohmann::json& j) {
   std::vector<ProcessEvent> out;
-  if (!j.contains("events") || !j["events"].is_array()) return out;
-  for (const auto& e : j["events"]) {
+  if (!j.contains("process_events") || !j["process_events"].is_array()) return out;
+  for (const auto& e : j["process_events"]) {
     ProcessEvent ev;
     ev.agent = e.value("agent", 0) - 1;
-    ev.lost = e.value("lost", true);
+    ev.lost = e.value("event", std::string("lost")) == "lost";
     ev.t = e.value("t", 0.0);
     out.push_back(ev);
   }
@@ -257,7 +258,9 @@ std::vector<Row> read_timeseries(const std::string& path, int n, double rate_hz)
   if (!std::getline(in, line) || line.rfind("t,err_p,err_v,track_p,track_v", 0) != 0) {
     throw std::runtime_error(path + ":1: not a bpe timeseries.csv header");
   }
-  const std::size_t columns = 5 + 4 * static_cast<std::size_t>(n);
+  // Runs with crash or pause faults have a last column `held` (agents whose estimate is held).
+  const bool held = line.size() >= 5 && line.compare(line.size() - 5, 5, ",held") == 0;
+  const std::size_t columns = 5 + 4 * static_cast<std::size_t>(n) + (held ? 1 : 0);
   std::vector<Row> rows;
   std::vector<double> x;
   for (int number = 2; std::getline(in, line); ++number) {
@@ -289,6 +292,7 @@ std::vector<Row> read_timeseries(const std::string& path, int n, double rate_hz)
       r.track_p_i.push_back(x[7 + 4 * i]);
       r.track_v_i.push_back(x[8 + 4 * i]);
     }
+    if (held) r.held = static_cast<int>(x.back());
     rows.push_back(std::move(r));
   }
   if (rows.empty()) throw std::runtime_error(path + ": no rows");

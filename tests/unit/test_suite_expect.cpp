@@ -247,6 +247,13 @@ TEST(SuiteTimeseries, ReadsBackWhatTheReportWrites) {
     EXPECT_EQ(back[k].track_p_i, rs[k].track_p_i);
   }
   EXPECT_THROW(read_timeseries(path.string(), 3, 100.0), std::runtime_error);  // column count
+  // Runs with process faults have a `held` column.
+  rs[1].held = 1;
+  std::ofstream(path) << bpe::report::timeseries_csv(rs, 2, true);
+  const auto with_held = read_timeseries(path.string(), 2, 100.0);
+  ASSERT_EQ(with_held.size(), 3u);
+  EXPECT_EQ(with_held[1].held, 1);
+  EXPECT_EQ(with_held[2].track_p_i, rs[2].track_p_i);
   std::filesystem::remove(path);
 }
 
