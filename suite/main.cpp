@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
   try {
     fs::create_directories(opt.out_dir);
     records = bpe::suite::run_suite(
-        suite, bases, runs, opt, [&](std::size_t k, const bpe::suite::RunRecord& rec) {
+        bases, runs, opt, [&](std::size_t k, const bpe::suite::RunRecord& rec) {
           progress.finished(runs[k].dir, rec.verdict);
         });
   } catch (const std::exception& e) {

@@ -127,7 +127,7 @@ std::string failure_text(const SuiteRun& run, std::size_t k) {
   const RunRecord& rec = (*run.records)[k];
   if (rec.verdict == Verdict::kError) return "error: " + rec.error;
   if (rec.verdict == Verdict::kUnexpectedPass) {
-    return "unexpected pass: every expectation held, but the case says expect_fail";
+    return "unexpected pass: every expectation held, but the case expects them to fail";
   }
   std::string out;
   for (const std::string& f : rec.failed) out += (out.empty() ? "" : "; ") + f;
@@ -205,7 +205,7 @@ bool any_sweep(const SuiteRun& run) {
 
 std::string case_title(const SuiteRun& run, const Group& g) {
   const CaseSpec& c = run.suite->cases[g.case_index];
-  return c.name + (c.expect_fail ? " (expect_fail)" : "");
+  return c.name + ((*run.runs)[g.runs.front()].expect_fail ? " (expect_fail)" : "");
 }
 
 }  // namespace

@@ -298,6 +298,17 @@ Sweep parse_sweep(const Reader& r, const Entry& e) {
   return sw;
 }
 
+std::vector<Mode> parse_modes(const Reader& r, const Entry& e) {
+  const YAML::Node& seq = r.sequence(e);
+  if (seq.size() == 0) r.fail(e, e.path + " must list at least one mode");
+  std::vector<Mode> out;
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const Mode m = r.mode(seq[k], e.path + "[" + std::to_string(k) + "]", e.line());
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  }
+  return out;
+}
+
 Expectations parse_expect(const Reader& r, const Entry& e) {
   const MapView m = r.map(e, std::vector<std::string>(std::begin(kExpectKeys), std::end(kExpectKeys)));
   Expectations x;
@@ -315,20 +326,9 @@ Expectations parse_expect(const Reader& r, const Entry& e) {
   return x;
 }
 
-std::vector<Mode> parse_modes(const Reader& r, const Entry& e) {
-  const YAML::Node& seq = r.sequence(e);
-  if (seq.size() == 0) r.fail(e, e.path + " must list at least one mode");
-  std::vector<Mode> out;
-  for (std::size_t k = 0; k < seq.size(); ++k) {
-    const Mode m = r.mode(seq[k], e.path + "[" + std::to_string(k) + "]", e.line());
-    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
-  }
-  return out;
-}
-
 std::vector<ScenarioOverride> parse_per_scenario(const Reader& r, const Entry& e) {
   if (!e.value.IsMap()) {
-    r.fail(e, e.path + " must be a map from scenario names to {faults, set}, got " +
+    r.fail(e, e.path + " must be a map from scenario names to {faults, set, expect, expect_fail}, got " +
                   shown(e.value));
   }
   std::vector<ScenarioOverride> out;
@@ -345,12 +345,17 @@ std::vector<ScenarioOverride> parse_per_scenario(const Reader& r, const Entry& e
       }
     }
     const Entry item{o.scenario, it->first, it->second, e.path + "." + o.scenario};
-    const MapView m = r.map(item, {"faults", "set"});
+    const MapView m = r.map(item, {"faults", "set", "expect", "expect_fail"});
     if (const Entry* f = m.find("faults")) {
       o.faults = parse_faults(r, *f);
       o.faults_line = f->line();
     }
     if (const Entry* s = m.find("set")) o.set = parse_set(r, *s);
+    if (const Entry* x = m.find("expect")) {
+      o.expect = parse_expect(r, *x);
+      o.expect_line = x->line();
+    }
+    if (const Entry* x = m.find("expect_fail")) o.expect_fail = r.boolean(*x);
     out.push_back(std::move(o));
   }
   return out;

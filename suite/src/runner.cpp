@@ -73,11 +73,11 @@ void keep_series(RunRecord& rec, const std::vector<Row>& rows) {
   }
 }
 
-void judge(RunRecord& rec, const CaseSpec& c, const Scenario& s, const std::vector<Row>& rows,
-           double rms, const std::vector<LinkCount>& links) {
-  rec.figures = compute_figures(s, rows, rms, rec.windows, links);
-  rec.failed = check(c.expect, *rec.figures);
-  rec.verdict = verdict_of(c.expect_fail, rec.failed);
+void judge(RunRecord& rec, const RunSpec& r, const std::vector<Row>& rows, double rms,
+           const std::vector<LinkCount>& links) {
+  rec.figures = compute_figures(r.scenario, rows, rms, rec.windows, links);
+  rec.failed = check(r.expect, *rec.figures);
+  rec.verdict = verdict_of(r.expect_fail, rec.failed);
   keep_series(rec, rows);
 }
 
@@ -90,8 +90,7 @@ Scenario reference_scenario(const BaseScenario& b, std::uint64_t seed) {
 
 // ---- in process --------------------------------------------------------------------------
 
-RunRecord run_in_process(const RunSpec& r, const CaseSpec& c, const SimResult& ref,
-                         const RunnerOptions& opt) {
+RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOptions& opt) {
   RunRecord rec;
   SimResult own;
   const SimResult* res = &ref;
@@ -113,8 +112,7 @@ RunRecord run_in_process(const RunSpec& r, const CaseSpec& c, const SimResult& r
   info.integrator = res->integrator;
   info.messages = res->messages;
   report::write_report(dir.string(), r.scenario, res->rows, summary, info, ro);
-  judge(rec, c, r.scenario, res->rows, rms_of(res->summary),
-        neighbour_links(summary, r.scenario.n()));
+  judge(rec, r, res->rows, rms_of(res->summary), neighbour_links(summary, r.scenario.n()));
   return rec;
 }
 
@@ -198,8 +196,7 @@ double number_or(const nlohmann::json& j, const char* key, double fallback) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
 
-RunRecord run_distributed(const RunSpec& r, const CaseSpec& c, const SimResult& ref,
-                          const RunnerOptions& opt) {
+RunRecord run_distributed(const RunSpec& r, const SimResult& ref, const RunnerOptions& opt) {
   RunRecord rec;
   const fs::path dir = fs::absolute(fs::path(opt.out_dir) / r.dir);
   fs::create_directories(dir);
@@ -230,7 +227,7 @@ RunRecord run_distributed(const RunSpec& r, const CaseSpec& c, const SimResult& 
   if (fs::exists(dir / "network.json")) {
     links = links_from_network_json(read_json(dir / "network.json"), s.n());
   }
-  judge(rec, c, s, rows, rms, links);
+  judge(rec, r, rows, rms, links);
   return rec;
 }
 
@@ -299,7 +296,7 @@ std::vector<Row> read_timeseries(const std::string& path, int n, double rate_hz)
   return rows;
 }
 
-std::vector<RunRecord> run_suite(const SuiteSpec& suite, const std::vector<BaseScenario>& bases,
+std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
                                  const std::vector<RunSpec>& runs, const RunnerOptions& opt,
                                  const RunDone& done) {
   std::vector<RunRecord> records(runs.size());
@@ -341,9 +338,8 @@ std::vector<RunRecord> run_suite(const SuiteSpec& suite, const std::vector<BaseS
     const std::size_t ref = ref_index.at({r.scenario_index, r.seed});
     try {
       if (!ref_errors[ref].empty()) throw std::runtime_error(ref_errors[ref]);
-      const CaseSpec& c = suite.cases[r.case_index];
-      rec = r.mode == Mode::kSim ? run_in_process(r, c, refs[ref], opt)
-                                 : run_distributed(r, c, refs[ref], opt);
+      rec = r.mode == Mode::kSim ? run_in_process(r, refs[ref], opt)
+                                 : run_distributed(r, refs[ref], opt);
     } catch (const std::exception& e) {
       rec = RunRecord{};
       rec.verdict = Verdict::kError;

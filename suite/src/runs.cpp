@@ -79,22 +79,32 @@ std::string run_label(const CaseSpec& c, const BaseScenario& b) {
   return "case '" + c.name + "' on scenario " + b.name + " (" + b.ref.as_written + ")";
 }
 
-/// The expectations of c must be measurable on s; else a SuiteError at the expect: line.
-void check_expectations_apply(const SuiteSpec& suite, const CaseSpec& c, const BaseScenario& b,
-                              const Scenario& s) {
-  const int line = c.expect_line > 0 ? c.expect_line : c.line;
+bool has_bounds(const Expectations& x) {
+  return x.final_err_p_max || x.rms_err_p_max || x.peak_err_p_max || x.reconverge_s_max ||
+         x.delivery_ratio_tol || x.detect_s_max || x.track_p_final_max;
+}
+
+/// The expectations of the case on this scenario must be measurable on s; else a SuiteError at
+/// the expect: line.
+void check_expectations_apply(const SuiteSpec& suite, const CaseSpec& c, const CaseChange& ch,
+                              const BaseScenario& b, const Scenario& s) {
+  const int line = ch.expect_line > 0 ? ch.expect_line : c.line;
   const auto fail = [&](const std::string& what) {
     throw SuiteError(suite.path, line, run_label(c, b) + ": " + what);
   };
-  if (c.expect.reconverge_s_max && s.faults.empty()) {
+  const Expectations& x = ch.expect;
+  if (ch.expect_fail && !has_bounds(x)) {
+    fail("expect_fail: true needs an expect: that the runs are expected to violate");
+  }
+  if (x.reconverge_s_max && s.faults.empty()) {
     fail("reconverge_s_max needs a fault window, and the run has no faults");
   }
-  if (c.expect.detect_s_max) {
+  if (x.detect_s_max) {
     bool process = false;
     for (const FaultSpec& f : s.faults) process = process || f.process_fault();
     if (!process) fail("detect_s_max needs a crash or pause fault, and the run has none");
   }
-  if (c.expect.delivery_ratio_tol) {
+  if (x.delivery_ratio_tol) {
     for (const FaultSpec& f : s.faults) {
       if (f.kind != FaultKind::kLoss) {
         fail("delivery_ratio_tol compares delivery with the configured loss: the run may have "
@@ -187,6 +197,9 @@ CaseChange change_for(const CaseSpec& c, const BaseScenario& base) {
   ch.faults = c.change.faults ? c.change.faults : YAML::Node(YAML::NodeType::Sequence);
   ch.faults_line = c.change.faults_line;
   ch.set = c.change.set;
+  ch.expect = c.expect;
+  ch.expect_line = c.expect_line;
+  ch.expect_fail = c.expect_fail;
   for (const ScenarioOverride& o : c.per_scenario) {
     if (o.scenario != base.name && o.scenario != base.stem) continue;
     if (o.faults) {
@@ -194,6 +207,11 @@ CaseChange change_for(const CaseSpec& c, const BaseScenario& base) {
       ch.faults_line = o.faults_line;
     }
     if (o.set) ch.set = *o.set;
+    if (o.expect) {
+      ch.expect = *o.expect;
+      ch.expect_line = o.expect_line;
+    }
+    if (o.expect_fail) ch.expect_fail = *o.expect_fail;
   }
   return ch;
 }
@@ -280,6 +298,8 @@ std::vector<RunSpec> expand(const SuiteSpec& suite, const std::vector<BaseScenar
           proto.sweep_value = c.sweep->values[v].Scalar();
         }
         proto.is_reference = change.empty() && !c.sweep && b.parsed.faults.empty();
+        proto.expect = change.expect;
+        proto.expect_fail = change.expect_fail;
         // The seed changes no check of the loader: load once, then set each seed.
         Scenario loaded;
         if (!skipped) {
@@ -306,7 +326,7 @@ std::vector<RunSpec> expand(const SuiteSpec& suite, const std::vector<BaseScenar
           } catch (const std::exception& e) {
             throw SuiteError(suite.path, c.line, run_label(c, b) + ": " + e.what());
           }
-          check_expectations_apply(suite, c, b, loaded);
+          check_expectations_apply(suite, c, change, b, loaded);
         }
         for (std::uint64_t seed : suite.seeds) {
           RunSpec r = proto;

@@ -148,6 +148,35 @@ TEST(SuiteExpand, PerScenarioReplacesOnlyTheKeysGiven) {
   EXPECT_DOUBLE_EQ(runs[2].scenario.network.neighbor.loss, 0.2);
 }
 
+TEST(SuiteExpand, PerScenarioExpectations) {
+  const SuiteSpec s = suite_of(
+      "  - name: c\n"
+      "    expect: {final_err_p_max: 0.5}\n"
+      "    per_scenario:\n"
+      "      ring10-bpe: {expect: {final_err_p_max: 9, peak_err_p_max: 20}, expect_fail: true}\n"
+      "  - name: d\n"
+      "    per_scenario:\n"
+      "      paper-closed-loop: {expect_fail: true}\n");
+  const auto bases = load_scenarios(s);
+  try {
+    expand(s, bases, Mode::kSim);
+    FAIL() << "expect_fail without any bound accepted";
+  } catch (const SuiteError& e) {
+    EXPECT_EQ(e.line(), 10) << e.what();
+    EXPECT_NE(e.reason().find("expect_fail: true needs an expect"), std::string::npos) << e.what();
+  }
+  SuiteSpec ok = s;
+  ok.cases.pop_back();
+  const auto runs = expand(ok, bases, Mode::kSim);
+  ASSERT_EQ(runs.size(), 4u);
+  EXPECT_DOUBLE_EQ(*runs[0].expect.final_err_p_max, 0.5);
+  EXPECT_FALSE(runs[0].expect.peak_err_p_max);
+  EXPECT_FALSE(runs[0].expect_fail);
+  EXPECT_DOUBLE_EQ(*runs[2].expect.final_err_p_max, 9.0);
+  EXPECT_DOUBLE_EQ(*runs[2].expect.peak_err_p_max, 20.0);
+  EXPECT_TRUE(runs[2].expect_fail);
+}
+
 TEST(SuiteExpand, PerScenarioMustNameAScenario) {
   const SuiteSpec s = suite_of(
       "  - name: c\n"

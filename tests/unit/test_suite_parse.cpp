@@ -197,9 +197,13 @@ const BadFile kBad[] = {
     {"reconverge factor below 1", "scenarios: [a.yaml]\nreconverge_factor: 0.5\ncases: [{name: x}]\n",
      2, "must be >= 1"},
     {"per_scenario with an unknown key",
-     "scenarios: [a.yaml]\ncases:\n  - name: x\n    per_scenario:\n      a: {faults: [], expect: "
-     "{}}\n",
-     5, "unknown key 'expect'"},
+     "scenarios: [a.yaml]\ncases:\n  - name: x\n    per_scenario:\n      a: {faults: [], modes: "
+     "[sim]}\n",
+     5, "unknown key 'modes'"},
+    {"per_scenario expect_fail without any expect",
+     "scenarios: [a.yaml]\ncases:\n  - name: x\n    per_scenario:\n      a:\n        "
+     "expect_fail: yes\n        expect: {final_err_p_max: x}\n",
+     7, "must be a finite number"},
     {"YAML syntax error", "scenarios: [a.yaml\ncases: [{name: x}]\n", 2, "YAML syntax error"},
     {"not a map", "- a\n- b\n", 1, "must be a map"},
     {"empty file", "", 0, "empty"},

@@ -42,9 +42,9 @@ struct RunnerOptions {
 /// Called once per run as it finishes (from any worker thread, one call at a time).
 using RunDone = std::function<void(std::size_t run, const RunRecord& record)>;
 
-/// Runs every run that is not skipped and judges it against its case's expectations.
+/// Runs every run that is not skipped and judges it against its expectations (RunSpec::expect).
 /// Results in the order of `runs`. A run that throws is recorded as an error, never rethrown.
-std::vector<RunRecord> run_suite(const SuiteSpec& suite, const std::vector<BaseScenario>& bases,
+std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
                                  const std::vector<RunSpec>& runs, const RunnerOptions& options,
                                  const RunDone& done = {});
 

@@ -25,11 +25,15 @@ struct BaseScenario {
   Scenario parsed;   ///< the file with the suite's duration (n, leader, its own faults)
 };
 
-/// What a case does to one scenario once `per_scenario` is applied.
+/// What a case does to one scenario, and expects of it, once `per_scenario` is applied.
 struct CaseChange {
   YAML::Node faults;  ///< sequence (possibly empty) of the case's faults, words not yet replaced
   int faults_line = 0;
   std::vector<Setting> set;
+  Expectations expect;
+  int expect_line = 0;  ///< 0: the case has no expect:
+  bool expect_fail = false;
+  /// No faults and no settings: the run is the scenario as it is.
   bool empty() const { return faults.size() == 0 && set.empty(); }
 };
 
@@ -45,6 +49,8 @@ struct RunSpec {
   std::string yaml;          ///< the run's scenario file (empty when skipped)
   Scenario scenario;         ///< yaml loaded (default when skipped)
   std::string dir;           ///< case/scenario/seed-S[-KEY=VALUE], relative to the output folder
+  Expectations expect;       ///< the case's, or its per_scenario entry's for this scenario
+  bool expect_fail = false;
 };
 
 /// Loads every scenario of the suite (with the suite's duration).
@@ -61,7 +67,8 @@ YAML::Node substitute_words(const YAML::Node& fault, int n, int leader);
 /// @throws std::invalid_argument naming the part of the key that is not a map.
 void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value);
 
-/// The case's faults and settings for one scenario (its per_scenario entry applied).
+/// The case's faults, settings and expectations for one scenario (its per_scenario entry
+/// applied).
 CaseChange change_for(const CaseSpec& c, const BaseScenario& base);
 
 /// Where fault k of a run's text came from: the case's fault k lies on `text_line` of the text.

@@ -63,12 +63,16 @@ struct Sweep {
 };
 
 /// A `per_scenario:` entry: for the scenario `scenario` (its name or file stem), the keys given
-/// replace the case's `faults:` and `set:`; a key not given keeps the case's.
+/// replace the case's `faults:`, `set:`, `expect:` and `expect_fail:`; a key not given keeps the
+/// case's. (One case then covers scenarios on which the same fault has different outcomes.)
 struct ScenarioOverride {
   std::string scenario;
   std::optional<YAML::Node> faults;
   int faults_line = 0;
   std::optional<std::vector<Setting>> set;
+  std::optional<Expectations> expect;
+  int expect_line = 0;
+  std::optional<bool> expect_fail;
   int line = 0;
 };
 
