@@ -8,6 +8,7 @@ add_library(bpe_suite STATIC
   src/runner.cpp
   src/outputs.cpp
   src/plots.cpp
+  src/workers.cpp
 )
 add_library(bpe::suite ALIAS bpe_suite)
 target_include_directories(bpe_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -24,6 +24,7 @@
 #include "bpe/report/report.hpp"
 #include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/simulator.hpp"
+#include "workers.hpp"
 
 extern char** environ;
 
@@ -326,14 +327,10 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
     }
   });
 
-  parallel_for(runs.size(), opt.jobs, [&](std::size_t k) {
+  // One run, judged; whatever it throws makes it an error.
+  const auto one = [&](std::size_t k) {
     const RunSpec& r = runs[k];
-    RunRecord& rec = records[k];
-    if (r.skipped) {
-      rec.verdict = Verdict::kSkipped;
-      finish(k);
-      return;
-    }
+    RunRecord rec;
     const auto t0 = Clock::now();
     const std::size_t ref = ref_index.at({r.scenario_index, r.seed});
     try {
@@ -346,8 +343,37 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
       rec.error = e.what();
     }
     rec.seconds = since(t0);
+    return rec;
+  };
+
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (!runs[k].skipped) {
+      todo.push_back(k);
+      continue;
+    }
+    records[k].verdict = Verdict::kSkipped;
     finish(k);
-  });
+  }
+  if (opt.mode == Mode::kSim) {
+    // Worker processes rather than threads: a run that aborts the simulator costs only itself.
+    const auto log_path = [&](std::size_t k) {
+      const fs::path dir = fs::path(opt.out_dir) / runs[k].dir;
+      std::error_code ec;
+      fs::create_directories(dir, ec);
+      return (dir / "sim.log").string();
+    };
+    detail::run_in_workers(todo, opt.jobs, one, log_path, [&](std::size_t k, RunRecord&& rec) {
+      records[k] = std::move(rec);
+      finish(k);
+    });
+  } else {
+    // Each thread waits for its bpe-launch: the processes do the work.
+    parallel_for(todo.size(), opt.jobs, [&](std::size_t i) {
+      records[todo[i]] = one(todo[i]);
+      finish(todo[i]);
+    });
+  }
   return records;
 }
 
