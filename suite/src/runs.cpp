@@ -4,6 +4,7 @@
 
 #include "bpe/suite/runs.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
