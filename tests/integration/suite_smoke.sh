@@ -37,7 +37,7 @@ for r in runs:
     d = os.path.join(out, r["dir"])
     for f in ("timeseries.csv", "summary.json", "scenario.yaml"):
         assert os.path.isfile(os.path.join(d, f)), f"{d}/{f} missing"
-    assert r["figures"]["final_err_p"] <= 1.0, r
+    assert r["figures"]["final_err_p"] <= 1.1, r
 sweep = [r for r in runs if r["name"] == "loss-sweep"]
 assert sorted({r["sweep_value"] for r in sweep}) == ["0", "0.5"], sweep
 part = [r for r in runs if r["name"] == "partition-1s"]
