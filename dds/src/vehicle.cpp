@@ -159,21 +159,32 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // a new node, a new incarnation, from its initial estimate. Real time leaves them to bpe-launch
   // (SIGKILL, SIGSTOP), which does them to the real process.
   const NetworkEmulator schedule(s);
-  std::int64_t node_start = 0;  // first tick of the current node
+  // The agent and the estimator each start their new node when they reach the restart tick
+  // (one may still be finishing the ticks before the crash when the other gets there).
+  std::int64_t agent_start = 0, estimator_start = 0;  // first tick of the current nodes
+  std::uint32_t restarted_incarnation = incarnation;
   auto skip_down = [&] {
     while (ka <= K && schedule.down(id, ka)) ++ka;
     if (estimator) {
       while (ke <= K && schedule.down(id, ke)) ++ke;
     }
-    const std::int64_t start = ka <= K ? schedule.incarnation_start(id, ka) : node_start;
-    if (start != node_start) {
-      node_start = start;
-      const std::uint32_t inc = new_incarnation();
-      agent = AgentNode(s, id, inc, start);
-      if (estimator) estimator.emplace(s, inc, start);
+    const std::int64_t a_start = ka <= K ? schedule.incarnation_start(id, ka) : agent_start;
+    const std::int64_t e_start = ke <= K ? schedule.incarnation_start(id, ke) : estimator_start;
+    if (a_start != agent_start || (estimator && e_start != estimator_start)) {
+      if (std::max(a_start, e_start) > std::max(agent_start, estimator_start)) {
+        restarted_incarnation = new_incarnation();
+      }
+    }
+    if (a_start != agent_start) {
+      agent_start = a_start;
+      agent = AgentNode(s, id, restarted_incarnation, a_start);
       spdlog::warn("restarted at tick {} (fault schedule): a new incarnation from the initial "
                    "estimate",
-                   start);
+                   a_start);
+    }
+    if (estimator && e_start != estimator_start) {
+      estimator_start = e_start;
+      estimator.emplace(s, restarted_incarnation, e_start);
     }
   };
   if (o.mode == RunMode::kLockstep) {

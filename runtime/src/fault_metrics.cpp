@@ -82,10 +82,7 @@ std::vector<FaultWindowMetrics> fault_window_metrics(const Scenario& s, const st
     }
     if (spec.process_fault()) {
       for (const ProcessEvent& e : events) {
-        const bool mine = s.observer == ObserverKind::kCentralized && spec.agent == s.leader
-                              ? true
-                              : e.agent == spec.agent;
-        if (!mine) continue;
+        if (e.agent != spec.agent) continue;
         if (e.lost && m.detect_s < 0.0 && e.t >= spec.from - kEps && e.t <= m.until + kEps) {
           m.detect_s = e.t - spec.from;
         }

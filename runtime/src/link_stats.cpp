@@ -94,11 +94,15 @@ void Inbox::enqueue(const EstimateMsg& m, const LinkDecision& dec, bool copy) {
   queue_.insert(it, std::move(e));
 }
 
+bool Inbox::taken(std::int64_t stamp) const {
+  return std::find(taken_.begin(), taken_.end(), stamp) != taken_.end();
+}
+
 bool Inbox::ready(std::int64_t k) const { return missing(k) < 0; }
 
 std::int64_t Inbox::missing(std::int64_t k) const {
   for (std::int64_t s = checked_ + 1; s < k; ++s) {
-    if (queued(s)) continue;
+    if (queued(s) || taken(s)) continue;
     const LinkDecision dec = decide_(s);
     if (!dec.dropped && dec.delivery_tick <= k) return s;
   }
@@ -127,6 +131,7 @@ bool Inbox::take_due(std::int64_t k) {
     Entry& e = queue_[q];
     if (e.dec.delivery_tick <= k) {
       const double latency = static_cast<double>(e.dec.delivery_tick - e.msg.tick) * h_;
+      if (!e.copy && e.msg.tick > checked_ + 1) taken_.push_back(e.msg.tick);
       accept(std::move(e.msg), latency, e.copy);
       spare_.push_back(std::move(e));
     } else {
@@ -138,6 +143,11 @@ bool Inbox::take_due(std::int64_t k) {
   while (checked_ + 1 < k) {
     const std::int64_t s = checked_ + 1;
     if (queued(s)) break;
+    if (const auto t = std::find(taken_.begin(), taken_.end(), s); t != taken_.end()) {
+      taken_.erase(t);  // handed over out of order earlier
+      checked_ = s;
+      continue;
+    }
     const LinkDecision dec = decide_(s);
     if (!dec.dropped && dec.delivery_tick > k) break;
     checked_ = s;

@@ -110,6 +110,9 @@ class Inbox {
   std::vector<Entry> queue_;  ///< ascending stamp (samples of one sender arrive in order)
   std::vector<Entry> spare_;  ///< recycled entries: copying into them reuses their capacity
   bool queued(std::int64_t stamp) const;
+  bool taken(std::int64_t stamp) const;
+  /// Stamps above checked_ already handed over (a reordered sample lets later ones pass it).
+  std::vector<std::int64_t> taken_;
   std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
   std::int64_t start_ = 0;     ///< stamps before it are ignored (start_at)
   bool has_ = false;

@@ -21,7 +21,8 @@ Recorder::Recorder(const Scenario& scenario)
       held_p_hat_(Vec::Zero(scenario.d * scenario.n())),
       held_v_hat_(Vec::Zero(scenario.d * scenario.n())),
       held_run_(scenario.n(), 0),
-      lost_(scenario.n(), 0) {}
+      lost_(scenario.n(), 0),
+      newest_own_(scenario.n(), -1) {}
 
 bool Recorder::down_at(int agent, std::int64_t k) const {
   if (!process_faults_) return false;
@@ -78,6 +79,10 @@ void Recorder::on_estimate(const EstimateMsg& m) {
   // Decentralized: each agent's own estimate; centralized: the estimator's.
   const bool from_right =
       centralized_ ? m.header.sender == kEstimatorId : (m.header.sender == m.agent);
+  // Centralized: an agent's own messages (its input for the estimator) say it is alive.
+  if (centralized_ && m.header.sender == m.agent && m.agent >= 0 && m.agent < n_) {
+    newest_own_[m.agent] = std::max(newest_own_[m.agent], m.tick);
+  }
   const auto d = static_cast<std::size_t>(d_);
   if (!from_right || m.agent < 0 || m.agent >= n_ || m.p_hat.size() != d || m.v_hat.size() != d) {
     return;
@@ -131,8 +136,10 @@ void Recorder::emit(std::int64_t k, Pending& pd) {
     if (pd.have[i]) {
       held_p_hat_.segment(d_ * i, d_) = pd.p_hat.segment(d_ * i, d_);
       held_v_hat_.segment(d_ * i, d_) = pd.v_hat.segment(d_ * i, d_);
-      if (lost_[i]) events_.push_back({i, false, pd.t});
-      lost_[i] = 0;
+      if (lost_[i] && !centralized_) {
+        events_.push_back({i, false, pd.t});
+        lost_[i] = 0;
+      }
       held_run_[i] = 0;
       continue;
     }
@@ -142,9 +149,19 @@ void Recorder::emit(std::int64_t k, Pending& pd) {
       pd.v_hat.segment(d_ * i, d_) = held_v_hat_.segment(d_ * i, d_);
     }
     ++held_run_[i];
-    if (!lost_[i] && static_cast<double>(held_run_[i]) * h >= kLostAfter - 1e-9) {
+  }
+  for (int i = 0; i < n_; ++i) {
+    // Decentralized: the rows this agent's own estimate was missing from; centralized: how long
+    // since its own last message (the estimator's estimates of it go on without it).
+    const double silent =
+        centralized_ ? static_cast<double>(k - newest_own_[i]) * h
+                     : static_cast<double>(held_run_[i]) * h;
+    if (!lost_[i] && silent >= kLostAfter - 1e-9) {
       lost_[i] = 1;
       events_.push_back({i, true, pd.t});
+    } else if (lost_[i] && silent < kLostAfter - 1e-9 && centralized_) {
+      lost_[i] = 0;
+      events_.push_back({i, false, pd.t});
     }
   }
   add(k, pd.t, pd.p, pd.v, pd.p_star, pd.v_star, pd.p_hat, pd.v_hat);

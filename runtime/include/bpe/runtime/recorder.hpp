@@ -46,8 +46,9 @@ struct NodeStats {
   StatusMsg last;
 };
 
-/// A vehicle's estimates stopped (lost) or came again (back), as the recorder saw them: lost when
-/// the newest estimate of the agent is more than kLostAfter seconds older than the newest truth.
+/// A vehicle's estimates stopped (lost) or came again (back), as the recorder saw them, row by
+/// row: lost once the vehicle's own estimate has been missing from kLostAfter seconds of rows
+/// (centralized: its own messages, since the estimator's estimates of it go on), back at its next.
 struct ProcessEvent {
   int agent = -1;   ///< 0-based
   bool lost = true;  ///< false: back
@@ -146,6 +147,7 @@ class Recorder {
   std::vector<std::int64_t> held_run_;  ///< per agent, consecutive rows held
   std::vector<char> lost_;
   std::vector<ProcessEvent> events_;
+  std::vector<std::int64_t> newest_own_;  ///< centralized: newest tick of each agent's own message
 };
 
 /// Summary of one metric over rows (exposed for tests and reports).
