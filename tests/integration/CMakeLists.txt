@@ -26,6 +26,7 @@ bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
 bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 240)
+bpe_add_script_test(distributed.lockstep_faults_match_sim lockstep_faults_match_sim.sh 38 180)
 # Real-time runs keep the wall clock: they run alone, not beside another test on the two cores.
 set_tests_properties(distributed.realtime_converges distributed.killed_agent_reported
                      distributed.lan_lossy_namespaces PROPERTIES RUN_SERIAL TRUE)

@@ -22,11 +22,15 @@ bpe_add_test(NAME test_sim_determinism
   SOURCES ${_rt_dir}/test_sim_determinism.cpp LIBS ${_rt_libs} bpe::report LABELS unit sim)
 bpe_add_test(NAME test_sim_cross_check
   SOURCES ${_rt_dir}/test_sim_cross_check.cpp LIBS ${_rt_libs} LABELS unit sim cross_check)
+bpe_add_test(NAME test_runtime_faults
+  SOURCES ${_rt_dir}/test_runtime_faults.cpp LIBS ${_rt_libs} LABELS unit runtime)
+# The neighbour-sample inbox is internal to the nodes (runtime/src).
+target_include_directories(test_runtime_faults PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 bpe_add_test(NAME test_report
   SOURCES ${_rt_dir}/test_report.cpp LIBS ${_rt_libs} bpe::report nlohmann_json::nlohmann_json
   LABELS unit report)
 foreach(_t test_runtime_network_emulator test_runtime_validation test_runtime_bus
            test_runtime_lockstep test_runtime_late_sensing test_sim_convergence test_sim_time_models test_sim_determinism
-           test_sim_cross_check test_report)
+           test_sim_cross_check test_report test_runtime_faults)
   target_compile_definitions(${_t} PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
