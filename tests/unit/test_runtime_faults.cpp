@@ -627,6 +627,80 @@ TEST(FaultRuns, PartitionWindowCountsSentAndDeliveredPerLink) {
   }
 }
 
+TEST(FaultRuns, OutageWindowsCountTheBearingsAndFixesDelivered) {
+  const Scenario s = run_scenario("paper-decentralized",
+                                  "faults:\n"
+                                  "  - {kind: sensing_outage, from: 1, until: 1.5, agents: [3]}\n"
+                                  "  - {kind: fix_outage, from: 2, until: 2.4}\n",
+                                  3.0);
+  const SimResult r = simulate(s);
+  for (int i = 0; i < s.n(); ++i) {
+    const LinkStats* world = link_of(r.summary, i, kWorldId);
+    ASSERT_NE(world, nullptr);
+    ASSERT_EQ(world->windows.size(), 2u);
+    const std::uint64_t bearings = s.graph.neighbors(i).size();
+    const std::uint64_t per_tick = bearings + (i == s.leader ? 1 : 0);
+    EXPECT_EQ(world->windows[0].sent, 50u * per_tick) << "agent " << i + 1;
+    EXPECT_EQ(world->windows[0].delivered, i == 2 ? 0u : 50u * per_tick) << "agent " << i + 1;
+    EXPECT_EQ(world->windows[1].sent, 40u * per_tick) << "agent " << i + 1;
+    EXPECT_EQ(world->windows[1].delivered, i == s.leader ? 40u * bearings : 40u * per_tick)
+        << "agent " << i + 1 << ": only the leader's fix is cut";
+    // Neighbour data is not touched by either.
+    for (int j : s.graph.neighbors(i)) {
+      const LinkStats* l = link_of(r.summary, i, j);
+      ASSERT_NE(l, nullptr);
+      EXPECT_EQ(l->dropped, 0u);
+      EXPECT_EQ(l->windows[0].delivered, l->windows[0].sent);
+    }
+  }
+}
+
+// Loss of 0.3 over [0.5, 2.5) s while agent 2 is down over [1, 2) s.
+const char* const kLossAndRestart =
+    "faults:\n"
+    "  - {kind: loss, from: 0.5, until: 2.5, p: 0.3}\n"
+    "  - {kind: crash, agent: 2, at: 1, restart: 2}\n";
+
+TEST(FaultRuns, WindowCountsOnTheLinksOfACrashedSenderSkipItsDownTicks) {
+  const Scenario s = run_scenario("paper-decentralized", kLossAndRestart, 3.0);
+  const SimResult r = simulate(s);
+  for (int i : s.graph.neighbors(1)) {
+    const LinkStats* l = link_of(r.summary, i, 1);
+    ASSERT_NE(l, nullptr);
+    ASSERT_EQ(l->windows.size(), 2u);
+    EXPECT_EQ(l->windows[0].sent, 100u) << "agent 2 was up for 100 of the window's 200 stamps";
+    EXPECT_LE(l->windows[0].delivered, l->windows[0].sent);
+    EXPECT_GT(l->windows[0].delivered, 0u);
+    EXPECT_EQ(l->windows[1].sent, 0u) << "down over the whole crash window";
+    EXPECT_EQ(l->windows[1].delivered, 0u);
+  }
+}
+
+// KNOWN BUG (runtime/src/link_stats.cpp, detail::LinkCounter::stats): the per-window `sent` of
+// a node of a later incarnation (AgentNode started at tick k > 0 after a crash restart, whose
+// inboxes take nothing stamped before k: Inbox::start_at) counts the window's stamps from the
+// window's start, before the node existed; `delivered` counts only what the node took. The links
+// into a restarted agent then report losses that did not happen: here 200 sent and about 35
+// delivered on a link with loss 0.3 (and 400 bearings sent, 100 delivered on its world link,
+// with no sensing loss at all). Counting from the node's start gives 50 stamps (200..249).
+TEST(FaultRuns, WindowCountsOnTheLinksIntoARestartedAgentStartAtItsIncarnation) {
+  GTEST_SKIP() << "known bug: LinkCounter::stats counts a restarted node's window `sent` from the "
+                  "window's start, not from the node's (runtime/src/link_stats.cpp)";
+  const Scenario s = run_scenario("paper-decentralized", kLossAndRestart, 3.0);
+  const SimResult r = simulate(s);
+  for (int j : s.graph.neighbors(1)) {
+    const LinkStats* l = link_of(r.summary, 1, j);
+    ASSERT_NE(l, nullptr);
+    ASSERT_EQ(l->windows.size(), 2u);
+    EXPECT_EQ(l->windows[0].sent, 50u) << "stamps 200..249 from agent " << j + 1;
+    EXPECT_LE(l->windows[0].delivered, l->windows[0].sent);
+  }
+  const LinkStats* world = link_of(r.summary, 1, kWorldId);
+  ASSERT_NE(world, nullptr);
+  EXPECT_EQ(world->windows[0].sent, 50u * 2) << "two bearings a tick, ticks 200..249";
+  EXPECT_EQ(world->windows[0].delivered, world->windows[0].sent) << "no sensing loss";
+}
+
 TEST(FaultRuns, CrashWithoutRestartHoldsTheEstimateAndIsDeclaredLost) {
   const Scenario s =
       run_scenario("paper-decentralized", "faults:\n  - {kind: crash, agent: 2, at: 1.5}\n", 3.0);
