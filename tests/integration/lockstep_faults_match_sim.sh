@@ -28,11 +28,30 @@ $REORDER
   - {kind: crash, agent: 2, at: 1.5, restart: 2.0}
   - {kind: pause, agent: 3, from: 2.2, until: 2.5}
 "
-for name in paper-closed-loop paper-centralized; do
+# KNOWN BUG (dds/src/vehicle.cpp, run_vehicle, skip_down): a centralized leader that crashes and
+# restarts replaces its estimator as soon as the leader's agent reaches the crash, even when the
+# estimator has not run the ticks before it yet (it lags when neighbour data takes two ticks or
+# more): the followers then wait --dead-timeout for the estimate stamped just before the crash and
+# the rows differ from bpe-sim's from there. BPE_IT_LEADER_RESTART=1 adds that case.
+LEADER_FAULTS="
+network: {neighbor: {latency: 0.03}}
+faults:
+  - {kind: loss, from: 0.3, until: 2.5, p: 0.2}
+  - {kind: crash, agent: 1, at: 1.5, restart: 2.0}
+"
+CASES=(paper-closed-loop paper-centralized)
+[ "${BPE_IT_LEADER_RESTART:-0}" = 1 ] && CASES+=(paper-centralized:leader)
+for case in "${CASES[@]}"; do
+  name=${case%%:*}
   BASE="$SRC/scenarios/$name.yaml"
   [ -f "$BASE" ] || fail "no $BASE"
   SCEN="$WORK/$name-faults.yaml"
   { cat "$BASE"; printf '%s' "$FAULTS"; } >"$SCEN"
+  if [ "$case" != "$name" ]; then
+    name=$name-leader-restart
+    SCEN="$WORK/$name.yaml"
+    { cat "$BASE"; printf '%s' "$LEADER_FAULTS"; } >"$SCEN"
+  fi
   OPTS=(--duration 3 --seed 7)
   "$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/sim-$name" \
     >"$WORK/sim-$name.out" 2>&1 || { cat "$WORK/sim-$name.out"; fail "bpe-sim failed on $name"; }
@@ -58,12 +77,15 @@ for name in paper-closed-loop paper-centralized; do
   [ "$rows" -eq 301 ] || fail "$name: $rows rows, expected 301 (ticks 0..300)"
   # The schedule acted: agent 2 restarted (a new incarnation) at 1.5 s + 0.5 s = tick 200, and
   # the decentralized rows hold the estimates of the crashed and the paused agent (50 + 30 rows).
-  grep -q "restarted at tick 200" "$WORK/dds-$name/logs/agent-2.log" ||
-    fail "$name: agent 2 did not restart at tick 200"
+  restarted=agent-2
+  [ "$case" != "${case%%:*}" ] && restarted=leader
+  grep -q "restarted at tick 200" "$WORK/dds-$name/logs/$restarted.log" ||
+    fail "$name: $restarted did not restart at tick 200"
   held=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "held") c = i; next }
                   $c > 0 { ++n } END { print n + 0 }' "$DDS_CSV")
   expected_held=80
   [ "$name" = paper-centralized ] && expected_held=0  # the estimator (leader) was never down
+  [ "$name" = paper-centralized-leader-restart ] && expected_held=50  # down over [1.5, 2) s
   [ "$held" -eq "$expected_held" ] || fail "$name: $held held rows, expected $expected_held"
   echo "OK $name: $rows rows with the fault schedule identical to bpe-sim ($held held)"
 done
