@@ -112,7 +112,7 @@ cases:
         expect_fail: true
         expect: {reconverge_s_max: 5.0}   # measured: never, every seed
 
-  # ---- latency and jitter on every neighbour link, the whole run -----------------------------
+  # ---- latency on every neighbour link for the whole run; jitter and reordering 8-11 s -------
   - name: latency-20ms
     set: {network.neighbor.latency: 0.02}
     expect:
@@ -130,11 +130,18 @@ cases:
           final_err_p_max: 1.4      # measured worst 1.12
           rms_err_p_max: 1.4        # measured worst 1.07
   - name: jitter-reorder
-    description: 10 ms + U[0, 20 ms] per sample, so samples overtake each other by up to 2 ticks
-    set: {network.neighbor.latency: 0.01, network.neighbor.jitter: 0.02}
+    description: 10 ms + U[0, 50 ms] more latency, and 20% of the samples held back 50 ms, 8-11 s
+    faults:
+      - {kind: delay, latency: 0.01, jitter: 0.05, from: 8, until: 11}
+      - {kind: reorder, p: 0.2, extra: 0.05, from: 8, until: 11}
     expect:
-      final_err_p_max: 0.3      # measured worst 0.188 (paper), 0.239 (ring)
-      rms_err_p_max: 0.32       # measured worst 0.132 (paper), 0.25 (ring)
+      reconverge_s_max: 0.5     # measured 0 on every seed (paper)
+      final_err_p_max: 0.24     # measured worst 0.186
+    per_scenario:
+      ring10-bpe:
+        # Never re-converges: err_p 1.6 worst at the end.
+        expect_fail: true
+        expect: {reconverge_s_max: 5.0}   # measured: never, every seed
 
   # ---- duplication, 8-11 s -------------------------------------------------------------------
   - name: duplicate
