@@ -50,6 +50,11 @@ std::optional<Delivery> run_delivery(const Scenario& s, const std::vector<LinkCo
 
 }  // namespace
 
+bool ends_inside(const FaultSpec& f, const Scenario& s) {
+  constexpr double kEps = 1e-9;
+  return std::isfinite(f.until) && f.until < s.duration - kEps;
+}
+
 std::optional<Delivery> delivery(const Scenario& s, const std::vector<LinkCount>& links) {
   for (const FaultSpec& f : s.faults) {
     if (f.kind != FaultKind::kLoss) return std::nullopt;
@@ -87,10 +92,12 @@ Figures compute_figures(const Scenario& s, const std::vector<Row>& rows, double 
     if (r.t >= start) f.peak_err_p = std::max(f.peak_err_p, r.err_p);
   }
   for (const FaultWindowMetrics& w : windows) {
-    f.reconverge_s.push_back(w.reconverge_s);
-    const bool process = w.fault >= 0 && static_cast<std::size_t>(w.fault) < s.faults.size() &&
-                         s.faults[static_cast<std::size_t>(w.fault)].process_fault();
-    if (process) f.detect_s.push_back(w.detect_s);
+    if (w.fault < 0 || static_cast<std::size_t>(w.fault) >= s.faults.size()) continue;
+    const FaultSpec& spec = s.faults[static_cast<std::size_t>(w.fault)];
+    // A window that lasts to the end (a crash without restart, a clock error) has nothing to
+    // re-converge from: it has no re-convergence time rather than a null one.
+    if (ends_inside(spec, s)) f.reconverge_s.push_back(w.reconverge_s);
+    if (spec.process_fault()) f.detect_s.push_back(w.detect_s);
   }
   if (const auto d = delivery(s, links)) {
     f.delivery_ratio = d->measured;

@@ -4,6 +4,8 @@
 
 #include "bpe/suite/runs.hpp"
 
+#include "bpe/suite/expect.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -97,8 +99,14 @@ void check_expectations_apply(const SuiteSpec& suite, const CaseSpec& c, const C
   if (ch.expect_fail && !has_bounds(x)) {
     fail("expect_fail: true needs an expect: that the runs are expected to violate");
   }
-  if (x.reconverge_s_max && s.faults.empty()) {
-    fail("reconverge_s_max needs a fault window, and the run has no faults");
+  if (x.reconverge_s_max) {
+    bool closed = false;
+    for (const FaultSpec& f : s.faults) closed = closed || ends_inside(f, s);
+    if (!closed) {
+      fail(s.faults.empty() ? "reconverge_s_max needs a fault window, and the run has no faults"
+                            : "reconverge_s_max needs a fault window that ends before the run "
+                              "does, and every fault of the run lasts to the end");
+    }
   }
   if (x.detect_s_max) {
     bool process = false;

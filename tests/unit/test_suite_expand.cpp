@@ -222,14 +222,17 @@ TEST(SuiteExpand, KeyIntoAValueIsASuiteError) {
 TEST(SuiteExpand, ExpectationsNeedWhatTheyMeasure) {
   const std::string cases[] = {
       "  - name: c\n    expect: {reconverge_s_max: 1}\n",
+      "  - name: c\n    faults: [{kind: crash, agent: last, at: 1}]\n    expect: "
+      "{reconverge_s_max: 1}\n",
       "  - name: c\n    faults: [{kind: loss, p: 0.1, from: 0.5, until: 1}]\n    expect: "
       "{detect_s_max: 1}\n",
       "  - name: c\n    faults: [{kind: partition, from: 0.5, until: 1, groups: halves}]\n    "
       "expect: {delivery_ratio_tol: 0.1}\n",
   };
-  const char* says[] = {"reconverge_s_max needs a fault window", "detect_s_max needs a crash",
+  const char* says[] = {"reconverge_s_max needs a fault window",
+                        "every fault of the run lasts to the end", "detect_s_max needs a crash",
                         "loss faults only"};
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 4; ++k) {
     const SuiteSpec s = suite_of(cases[k]);
     const auto bases = load_scenarios(s);
     try {

@@ -67,6 +67,21 @@ TEST(SuiteFigures, FromRowsWindowsAndLinks) {
   EXPECT_FALSE(f.delivery_ratio);                      // a partition is not a loss
 }
 
+TEST(SuiteFigures, NoReconvergenceForWindowsThatLastToTheEnd) {
+  bpe::Scenario s;
+  s.duration = 10.0;
+  s.faults = {fault(bpe::FaultKind::kLoss, 3.0, 5.0),
+              fault(bpe::FaultKind::kCrash, 6.0, std::numeric_limits<double>::infinity()),
+              fault(bpe::FaultKind::kClock, 0.0, 10.0)};
+  const auto f = compute_figures(s, rows(), 0.0,
+                                 {window(0, 0.5), window(1, -1.0, 0.2), window(2, -1.0)}, {});
+  EXPECT_EQ(f.reconverge_s, (std::vector<double>{0.5}));
+  EXPECT_EQ(f.detect_s, (std::vector<double>{0.2}));
+  EXPECT_TRUE(ends_inside(s.faults[0], s));
+  EXPECT_FALSE(ends_inside(s.faults[1], s));
+  EXPECT_FALSE(ends_inside(s.faults[2], s));
+}
+
 TEST(SuiteFigures, PeakOverTheWholeRunWithoutFaults) {
   const bpe::Scenario s;
   const auto f = compute_figures(s, rows(), 0.0, {}, {});

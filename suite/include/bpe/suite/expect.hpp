@@ -5,7 +5,8 @@
 //   peak_err_p     largest err_p from the start of the first fault window on (the whole run
 //                  without faults)
 //   track_p_final  track_p of the last row
-//   reconverge_s   per fault window, FaultWindowMetrics::reconverge_s (-1: never re-converged)
+//   reconverge_s   per fault window that ends before the run does,
+//                  FaultWindowMetrics::reconverge_s (-1: never re-converged)
 //   detect_s       per process fault (crash, pause), FaultWindowMetrics::detect_s (-1: never)
 //   delivery_ratio neighbour links' delivered / sent, against what the configured loss gives
 //                  (see delivery() below)
@@ -45,6 +46,9 @@ struct Delivery {
 ///    sum received x (1 - loss of the link) / sum received.
 std::optional<Delivery> delivery(const Scenario& s, const std::vector<LinkCount>& links);
 
+/// The fault's window closes before the end of the run (so that the run can re-converge after it).
+bool ends_inside(const FaultSpec& f, const Scenario& s);
+
 /// The neighbour links of an in-process run's status reports.
 std::vector<LinkCount> neighbour_links(const RunSummary& summary, int n);
 
@@ -53,7 +57,7 @@ struct Figures {
   double rms_err_p = 0.0;
   double peak_err_p = 0.0;
   double track_p_final = 0.0;
-  std::vector<double> reconverge_s;  ///< per fault window; -1 = null
+  std::vector<double> reconverge_s;  ///< per fault window that ends inside the run; -1 = null
   std::vector<double> detect_s;      ///< per process fault; -1 = null
   std::optional<double> delivery_ratio;
   std::optional<double> delivery_expected;
