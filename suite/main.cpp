@@ -1,5 +1,5 @@
-// bpe-suite SUITE.yaml [--out DIR] [--jobs N] [--mode sim|lockstep|realtime] [--quiet]
-//           [--gnuplot PROGRAM]
+// bpe-suite SUITE.yaml [--out DIR] [--jobs N] [--mode sim|lockstep|realtime] [--case NAME]...
+//           [--quiet] [--gnuplot PROGRAM]
 // Runs every case of a suite on every scenario and seed, judges each run against the case's
 // expectations and writes report.json, report.md, report.html and the plots into DIR (default
 // out/suite-<name>). Exit 0: every run passed or failed as expected; 1: one failed; 2: a bad
@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -16,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "bpe/suite/expect.hpp"
 #include "bpe/suite/outputs.hpp"
@@ -82,6 +84,38 @@ fs::path self_dir() {
   return ec ? fs::current_path() : exe.parent_path();
 }
 
+/// Keeps only the cases named by --case (all of them without it).
+/// @throws bpe::suite::SuiteError naming a case the suite does not have.
+void select_cases(bpe::suite::SuiteSpec& suite, const std::vector<std::string>& only) {
+  if (only.empty()) return;
+  std::vector<bpe::suite::CaseSpec> kept;
+  for (const std::string& name : only) {
+    bool found = false;
+    for (const bpe::suite::CaseSpec& c : suite.cases) {
+      if (c.name != name) continue;
+      found = true;
+      const bool twice = std::any_of(kept.begin(), kept.end(),
+                                     [&](const bpe::suite::CaseSpec& k) { return k.name == name; });
+      if (!twice) kept.push_back(c);
+    }
+    if (!found) {
+      std::string names;
+      for (const bpe::suite::CaseSpec& c : suite.cases) names += (names.empty() ? "" : ", ") + c.name;
+      throw bpe::suite::SuiteError(suite.path, 0, "--case " + name + ": no such case (the cases: " +
+                                                      names + ")");
+    }
+  }
+  // In the suite's order, whatever the order of the options.
+  std::vector<bpe::suite::CaseSpec> ordered;
+  for (const bpe::suite::CaseSpec& c : suite.cases) {
+    if (std::any_of(kept.begin(), kept.end(),
+                    [&](const bpe::suite::CaseSpec& k) { return k.name == c.name; })) {
+      ordered.push_back(c);
+    }
+  }
+  suite.cases = std::move(ordered);
+}
+
 void write_text(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -99,6 +133,7 @@ int main(int argc, char** argv) {
                "case's expectations"};
   std::string path, out_dir, mode_word, gnuplot = "gnuplot";
   std::optional<int> jobs;
+  std::vector<std::string> only;
   bool quiet = false;
   app.add_option("suite", path, "suite YAML file")->required();
   app.add_option("--out", out_dir, "output directory (default out/suite-<name>)");
@@ -108,6 +143,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--mode", mode_word, "sim, lockstep or realtime (default: the suite's, else sim)")
       ->check(CLI::IsMember({"sim", "lockstep", "realtime"}));
+  app.add_option("--case", only, "run only this case (repeatable; default: every case)");
   app.add_option("--gnuplot", gnuplot, "gnuplot program (default: gnuplot on PATH)");
   app.add_flag("--quiet", quiet, "no progress lines");
   CLI11_PARSE(app, argc, argv);
@@ -123,6 +159,7 @@ int main(int argc, char** argv) {
     } else if (suite.mode) {
       mode = *suite.mode;
     }
+    select_cases(suite, only);
     bases = bpe::suite::load_scenarios(suite);
     runs = bpe::suite::expand(suite, bases, mode);
   } catch (const bpe::suite::SuiteError& e) {
