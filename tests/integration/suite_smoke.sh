@@ -3,7 +3,7 @@
 # report.json with one entry per run (4 cases: 3 x 2 seeds + a 2-value sweep x 2 seeds = 10), each
 # run's folder with its timeseries.csv and summary.json. Then the exit codes of the other
 # outcomes: a violated expectation (1), an expect_fail case that passes (1), a bad suite file (2,
-# FILE:LINE). In process only: no DDS.
+# FILE:LINE); and the reports without gnuplot. In process only: no DDS.
 set -u
 BIN=${BPE_BIN_DIR:?BPE_BIN_DIR not set (run through ctest)}
 SRC=${BPE_SOURCE_DIR:?BPE_SOURCE_DIR not set (run through ctest)}
@@ -59,11 +59,16 @@ cases:
     expect: {final_err_p_max: 100}
     expect_fail: true
 YAML
-"$BIN/bpe-suite" "$WORK/tight.yaml" --out "$WORK/tight" --quiet >"$WORK/tight.out" 2>&1
+# Without gnuplot (a program that does not exist) the reports are written without plots.
+"$BIN/bpe-suite" "$WORK/tight.yaml" --out "$WORK/tight" --quiet --gnuplot "$WORK/no/gnuplot" \
+  >"$WORK/tight.out" 2>&1
 rc=$?
 [ "$rc" -eq 1 ] || { cat "$WORK/tight.out"; fail "a violated expectation gave exit $rc, expected 1"; }
 grep -q "final_err_p .* > 1e-06" "$WORK/tight/report.md" || fail "report.md does not list the violation"
 grep -q "unexpected-pass" "$WORK/tight/report.md" || fail "report.md does not list the unexpected pass"
+grep -q "gnuplot not found" "$WORK/tight.out" || { cat "$WORK/tight.out"; fail "no word on the missing gnuplot"; }
+[ -s "$WORK/tight/report.html" ] || fail "report.html missing without gnuplot"
+if grep -q "<svg" "$WORK/tight/report.html"; then fail "plots without gnuplot?"; fi
 
 # A bad suite file: exit 2 and FILE:LINE: problem.
 printf 'scenarios: [%s]\ncases:\n  - name: x\n    expect: {final_err_max: 1}\n' \
