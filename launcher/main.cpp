@@ -1,53 +1,82 @@
 // bpe-launch: starts every process of a distributed run on this machine (world, monitor, leader,
 // one bpe-agent per other vehicle), each in its own process group, over the loopback DDS
-// configuration; supervises them, forwards SIGINT/SIGTERM, stops stragglers after a timeout and
-// reports each exit code. Exit status 0 only if every process exited 0.
-#include <fcntl.h>
+// configuration or in network namespaces of its own (--substrate netns); supervises them,
+// applies the real-time part of the scenario's fault schedule (crash, pause; on netns also loss,
+// burst_loss and partition in the switch), forwards SIGINT/SIGTERM, stops stragglers after a
+// timeout and reports each exit code. Exit status 0 only if every process exited 0 (a process
+// killed by the schedule counts as its schedule says, its restarted incarnation must exit 0).
 #include <signal.h>
-#include <spawn.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "bpe/scenario/scenario.hpp"
-
-extern char** environ;
+#include "fault_timeline.hpp"
+#include "netns.hpp"
+#include "process.hpp"
 
 namespace fs = std::filesystem;
+using namespace bpe::launch;
 
 namespace {
 
 std::atomic<int> g_signal{0};
 void on_signal(int sig) { g_signal.store(sig); }
 
+/// A usage problem found after parsing (exit code 2, as for a bad scenario).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct Child {
   std::string name;  ///< "world", "monitor", "leader", "agent-3"
+  int agent = -1;    ///< 0-based vehicle, -1 for world and monitor
   std::vector<std::string> argv;
   fs::path log;
   bool stdout_to_terminal = false;
   pid_t pid = -1;
   bool running = false;
-  int status = 0;  ///< waitpid status once exited
+  int status = 0;  ///< waitpid status of the latest incarnation once exited
   bool stopped_by_us = false;
+  bool paused = false;           ///< SIGSTOP sent by the schedule, no SIGCONT yet
+  bool killed_by_schedule = false;  ///< the latest incarnation was crashed by the schedule
+  int incarnations = 0;
+  std::vector<std::string> history;  ///< "crashed by schedule at 3.00 s (restarted at 5.00 s)"
 };
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double realtime_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
 }
 
 fs::path self_dir() {
@@ -86,56 +115,23 @@ fs::path find_program(const fs::path& bin_dir, const std::string& name) {
   return p;
 }
 
-void spawn(Child& c) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  if (!c.stdout_to_terminal) {
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.log.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  } else {
-    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, c.log.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  }
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  // Own process group (Ctrl-C on the terminal reaches only the launcher, which forwards it),
-  // default signal dispositions and an empty mask.
-  posix_spawnattr_setpgroup(&attr, 0);
-  sigset_t none, def;
-  sigemptyset(&none);
-  sigemptyset(&def);
-  sigaddset(&def, SIGINT);
-  sigaddset(&def, SIGTERM);
-  sigaddset(&def, SIGPIPE);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setsigdefault(&attr, &def);
-  posix_spawnattr_setflags(&attr,
-                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  std::vector<char*> argv;
-  for (std::string& a : c.argv) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const int rc = posix_spawn(&c.pid, argv[0], &fa, &attr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) {
-    throw std::runtime_error("cannot start " + c.name + ": " + std::strerror(rc));
-  }
-  c.running = true;
-}
+bool exited_ok(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
+
+/// The latest incarnation ended as it should: exit 0, or killed by the schedule (not restarted).
+bool ok(const Child& c) { return exited_ok(c) || c.killed_by_schedule; }
 
 std::string describe(const Child& c) {
-  if (WIFEXITED(c.status)) return "exit code " + std::to_string(WEXITSTATUS(c.status));
+  std::string s;
+  for (const std::string& h : c.history) s += h + "; ";
+  if (c.killed_by_schedule) return s.substr(0, s.size() - 2) + " (not restarted)";
+  if (WIFEXITED(c.status)) return s + "exit code " + std::to_string(WEXITSTATUS(c.status));
   if (WIFSIGNALED(c.status)) {
     const int sig = WTERMSIG(c.status);
-    return std::string("killed by signal ") + std::to_string(sig) + " (" + strsignal(sig) + ")" +
+    return s + "killed by signal " + std::to_string(sig) + " (" + strsignal(sig) + ")" +
            (c.stopped_by_us ? ", stopped by bpe-launch" : "");
   }
-  return "unknown status";
+  return s + "unknown status";
 }
-
-bool ok(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
 
 void tail_log(const Child& c, int lines) {
   std::ifstream in(c.log);
@@ -145,11 +141,56 @@ void tail_log(const Child& c, int lines) {
   for (std::size_t k = from; k < all.size(); ++k) std::cerr << "    | " << all[k] << "\n";
 }
 
+/// Lines for stdout (or stderr) and logs/launcher.log.
+class LaunchLog {
+ public:
+  void open(const fs::path& p) { file_.open(p, std::ios::out | std::ios::trunc); }
+  void out(const std::string& line) {
+    std::cout << line << std::endl;
+    file(line);
+  }
+  void err(const std::string& line) {
+    std::cerr << line << std::endl;
+    file(line);
+  }
+  void file(const std::string& line) {
+    if (file_) file_ << line << std::endl;
+  }
+
+ private:
+  std::ofstream file_;
+};
+
+/// Kills and reaps whatever is still running when main leaves early (an exception), before the
+/// namespaces the processes run in are deleted.
+struct ChildrenGuard {
+  std::vector<Child>* children;
+  ~ChildrenGuard() {
+    for (Child& c : *children) {
+      if (!c.running) continue;
+      kill(-c.pid, SIGKILL);
+      kill(-c.pid, SIGCONT);
+      int st = 0;
+      waitpid(c.pid, &st, 0);
+      c.running = false;
+    }
+  }
+};
+
+/// The time origin bpe-world wrote (CLOCK_REALTIME seconds of t = 0), if it has.
+std::optional<double> read_time_origin(const fs::path& p) {
+  std::ifstream in(p);
+  double t0 = 0.0;
+  if (in >> t0 && std::isfinite(t0) && t0 > 0.0) return t0;
+  return std::nullopt;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"bpe-launch: run a scenario as one process per vehicle over Cyclone DDS"};
-  std::string scenario_path, out, mode = "lockstep", config, partition, bin_dir;
+  std::string scenario_path, out, mode = "lockstep", config, partition, bin_dir,
+                                  substrate_name = "emulated";
   std::optional<double> rate, duration, timeout, dead_timeout;
   std::optional<std::string> noise;
   std::optional<std::uint64_t> seed;
@@ -158,6 +199,11 @@ int main(int argc, char** argv) {
   app.add_option("scenario", scenario_path, "scenario file (YAML)")->required();
   app.add_option("--mode", mode, "lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--substrate", substrate_name,
+                 "emulated (loopback; every fault emulated by the processes) | netns (one network "
+                 "namespace per vehicle on a bridge; root; real time: loss, burst_loss and "
+                 "partition applied by nftables in the switch)")
+      ->check(CLI::IsMember({"emulated", "netns"}));
   app.add_option("--out", out, "output directory (default out/<scenario name>)");
   app.add_option("--rate", rate, "sample rate in Hz (overrides the scenario)");
   app.add_option("--noise", noise, "on | off (overrides the scenario)")
@@ -175,15 +221,95 @@ int main(int argc, char** argv) {
                  "lockstep: seconds without an answer before an agent is declared dead");
   app.add_option("--bin-dir", bin_dir, "where bpe-world, bpe-agent, ... are (default: here)");
   CLI11_PARSE(app, argc, argv);
+  signal(SIGPIPE, SIG_IGN);
+  // From here on SIGINT/SIGTERM/SIGHUP only set a flag: the loop stops every process and the
+  // namespaces (netns) are deleted on the way out.
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
 
+  std::vector<Child> children;
+  LaunchLog lg;
   try {
     const bpe::Scenario s = bpe::load_scenario(scenario_path);
     const int n = s.n();
     const double dur = duration.value_or(s.duration);
+    const double h = 1.0 / rate.value_or(s.rate_hz);
+    const bool realtime = mode == "realtime";
+    const Substrate substrate = substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
+    const Timeline timeline = fault_timeline(s.faults, n, dur, realtime, substrate);
 
-    // ---- Network configuration: loopback unless told otherwise.
+    // ---- The netns substrate needs root and iproute2 (and nftables for network faults).
+    std::vector<NetFault> net_faults;
+    std::vector<std::string> net_notes;
+    std::string ip, nft;
+    if (substrate == Substrate::kNetns) {
+      if (!config.empty()) {
+        throw UsageError("--config cannot be used with --substrate netns: the launcher writes the "
+                         "Cyclone configuration of its namespaces");
+      }
+      if (geteuid() != 0) {
+        throw UsageError("--substrate netns needs root (network namespaces, veth pairs, nftables); "
+                         "run as root or without --substrate netns");
+      }
+      ip = find_in_path("ip");
+      if (ip.empty() || !run_command({ip, "netns", "list"}).ok()) {
+        throw UsageError("--substrate netns needs `ip netns` (iproute2): " +
+                         (ip.empty() ? std::string("ip is not installed")
+                                     : "`ip netns list` fails here"));
+      }
+      if (n > NetnsPlan::kMaxVehicles) {
+        throw UsageError("--substrate netns: at most " + std::to_string(NetnsPlan::kMaxVehicles) +
+                         " vehicles");
+      }
+      if (realtime) {
+        for (std::size_t i = 0; i < s.faults.size(); ++i) {
+          const bpe::FaultSpec& f = s.faults[i];
+          if (!applied_by_network(f.kind)) continue;
+          NetFault nf{i, f, fault_pairs(f, n)};
+          if (nf.pairs.empty()) {
+            net_notes.push_back("fault " + std::to_string(i + 1) + " (" + describe_fault(f) +
+                                ") concerns no pair of vehicles: nothing to drop");
+            continue;
+          }
+          net_faults.push_back(std::move(nf));
+        }
+      }
+      nft = find_in_path("nft");
+      if (!net_faults.empty() && nft.empty()) {
+        throw UsageError("--substrate netns: the schedule's network faults need nftables (nft is "
+                         "not installed)");
+      }
+    }
+
+    std::mt19937_64 rng(std::random_device{}() ^ static_cast<std::uint64_t>(getpid()));
+    const int dom = domain.value_or(1 + static_cast<int>(rng() % 200));
+    if (partition.empty())
+      partition = "bpe" + std::to_string(getpid()) + "x" + std::to_string(rng() % 100000);
+    if (out.empty()) out = (fs::path("out") / s.name).string();
+    const fs::path out_dir = fs::absolute(out);
+    fs::create_directories(out_dir / "logs");
+    lg.open(out_dir / "logs" / "launcher.log");
+    const fs::path bins = bin_dir.empty() ? self_dir() : fs::path(bin_dir);
+    const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
+    const fs::path t0_file = out_dir / "logs" / "t0";
+    fs::remove(t0_file);
+
+    // ---- Network: loopback unless told otherwise; on netns, the namespaces and their own
+    // configuration.
+    std::unique_ptr<Netns> netns;
     fs::path cfg;
-    if (!config.empty()) {
+    if (substrate == Substrate::kNetns) {
+      for (const std::string& ns : Netns::remove_leftovers(ip)) {
+        lg.out("bpe-launch: removed namespace " + ns + " of an earlier run that did not end");
+      }
+      NetnsPlan plan{std::string(kNetnsPrefix) + std::to_string(getpid()), n};
+      netns = std::make_unique<Netns>(plan, ip, nft);
+      cfg = out_dir / "logs" / "cyclonedds-netns.xml";
+      std::ofstream(cfg) << netns_cyclone_config(plan);
+      if (!net_faults.empty()) netns->nft_apply(nft_table(net_faults, n, dom, h));
+    } else if (!config.empty()) {
       cfg = fs::absolute(config);
       if (!fs::is_regular_file(cfg)) throw std::runtime_error("no such file: " + cfg.string());
     } else {
@@ -195,16 +321,6 @@ int main(int argc, char** argv) {
       cfg = *found;
     }
     setenv("CYCLONEDDS_URI", ("file://" + cfg.string()).c_str(), 1);
-
-    std::mt19937_64 rng(std::random_device{}() ^ static_cast<std::uint64_t>(getpid()));
-    const int dom = domain.value_or(1 + static_cast<int>(rng() % 200));
-    if (partition.empty())
-      partition = "bpe" + std::to_string(getpid()) + "x" + std::to_string(rng() % 100000);
-    if (out.empty()) out = (fs::path("out") / s.name).string();
-    const fs::path out_dir = fs::absolute(out);
-    fs::create_directories(out_dir / "logs");
-    const fs::path bins = bin_dir.empty() ? self_dir() : fs::path(bin_dir);
-    const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
 
     std::vector<std::string> common{scenario_path,       "--mode",      mode,     "--domain",
                                     std::to_string(dom), "--partition", partition};
@@ -218,13 +334,19 @@ int main(int argc, char** argv) {
     }
     if (dead_timeout)
       common.insert(common.end(), {"--dead-timeout", std::to_string(*dead_timeout)});
+    if (substrate == Substrate::kNetns) common.insert(common.end(), {"--substrate", "netns"});
     if (quiet) common.push_back("--quiet");
 
-    std::vector<Child> children;
-    auto add = [&](const std::string& name, const std::string& prog, std::vector<std::string> extra,
-                   bool to_terminal) {
+    ChildrenGuard guard{&children};
+    auto add = [&](const std::string& name, int agent, const std::string& prog,
+                   std::vector<std::string> extra, bool to_terminal) {
       Child c;
       c.name = name;
+      c.agent = agent;
+      if (netns) {
+        c.argv = netns->exec_prefix(agent < 0 ? netns->plan().ground_ns()
+                                              : netns->plan().vehicle_ns(agent));
+      }
       c.argv.push_back(find_program(bins, prog).string());
       c.argv.insert(c.argv.end(), common.begin(), common.end());
       c.argv.insert(c.argv.end(), extra.begin(), extra.end());
@@ -232,45 +354,176 @@ int main(int argc, char** argv) {
       c.stdout_to_terminal = to_terminal;
       children.push_back(std::move(c));
     };
-    add("monitor", "bpe-monitor", {"--out", out_dir.string()}, !quiet);
-    add("leader", "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
+    add("monitor", -1, "bpe-monitor", {"--out", out_dir.string()}, !quiet);
+    add("leader", s.leader, "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
     for (int i = 0; i < n; ++i) {
       if (i != s.leader)
-        add("agent-" + std::to_string(i + 1), "bpe-agent", {"--id", std::to_string(i + 1)}, false);
+        add("agent-" + std::to_string(i + 1), i, "bpe-agent", {"--id", std::to_string(i + 1)},
+            false);
     }
-    add("world", "bpe-world", {}, false);
+    std::vector<std::string> world_extra;
+    if (realtime) world_extra = {"--t0-file", t0_file.string()};
+    add("world", -1, "bpe-world", world_extra, false);
+    std::map<int, std::size_t> child_of_agent;
+    for (std::size_t k = 0; k < children.size(); ++k) {
+      if (children[k].agent >= 0) child_of_agent[children[k].agent] = k;
+    }
 
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-    signal(SIGPIPE, SIG_IGN);
-
-    if (!quiet) {
-      std::cout << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain "
-                << dom << ", partition " << partition << "\n  CYCLONEDDS_URI=file://"
-                << cfg.string() << "\n";
+    std::ostringstream head;
+    head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
+         << ", partition " << partition << ", substrate " << substrate_name
+         << "\n  CYCLONEDDS_URI=file://" << cfg.string();
+    if (netns) {
+      head << "\n  namespaces " << netns->plan().prefix << "-*: switch " << netns->plan().switch_ns()
+           << ", world and monitor " << NetnsPlan::ground_address();
+      for (int i = 0; i < n; ++i) {
+        head << (i % 6 == 0 ? "\n   " : ",") << " agent " << i + 1 << " "
+             << NetnsPlan::vehicle_address(i);
+      }
+    }
+    if (quiet) {
+      lg.file(head.str());
+    } else {
+      lg.out(head.str());
+    }
+    for (const std::string& note : timeline.notes) lg.out("bpe-launch: fault schedule: " + note);
+    for (const std::string& note : net_notes) lg.out("bpe-launch: fault schedule: " + note);
+    if (!timeline.actions.empty()) {
+      std::ostringstream plan;
+      plan << "bpe-launch: fault schedule, " << timeline.actions.size()
+           << " action(s) from the world's t = 0:";
+      for (const FaultAction& a : timeline.actions) {
+        plan << "\n  t = " << fmt("%.2f", a.t) << " s: " << to_string(a.kind);
+        if (a.agent >= 0) plan << " agent " << a.agent + 1;
+        plan << " (" << describe_fault(s.faults[a.fault]) << ")";
+      }
+      lg.out(plan.str());
     }
     for (Child& c : children) {
-      spawn(c);
-      if (!quiet) std::cout << "  started " << c.name << ": pid " << c.pid << "\n";
+      c.pid = spawn_supervised(c.argv, c.log, false, c.stdout_to_terminal);
+      c.running = true;
+      c.incarnations = 1;
+      const std::string line = "  started " + c.name + ": pid " + std::to_string(c.pid);
+      if (quiet) {
+        lg.file(line);
+      } else {
+        lg.out(line);
+      }
     }
-    std::cout.flush();
 
     const double t0 = now_s();
     double world_exit = -1.0, stop_sent = -1.0;
     constexpr double kGraceAfterWorld = 15.0;  // s for the others to finish after the world
     constexpr double kTermToKill = 3.0;        // s between SIGTERM and SIGKILL
     int forwarded = 0;
+    std::optional<double> origin;  // CLOCK_REALTIME of scenario t = 0, once the world wrote it
+    std::size_t next_action = 0;
     auto stop_all = [&](int sig) {
       for (Child& c : children) {
         if (c.running) {
           kill(-c.pid, sig);
+          if (c.paused) kill(-c.pid, SIGCONT);  // a stopped process acts on signals only then
+          c.paused = false;
           c.stopped_by_us = true;
         }
       }
     };
+    auto counters_line = [&](const NetFault& f) {
+      const auto cs = netns->counters();
+      const std::string c = "f" + std::to_string(f.index);
+      auto get = [&](const std::string& k) {
+        const auto it = cs.find(k);
+        return it == cs.end() ? std::string("?") : std::to_string(it->second);
+      };
+      return "switch counters of fault " + std::to_string(f.index + 1) + ": " + get(c + "_cross") +
+             " DDS packets between its vehicles, " + get(c + "_dropped") + " dropped";
+    };
+    auto net_fault = [&](std::size_t index) -> const NetFault* {
+      for (const NetFault& f : net_faults)
+        if (f.index == index) return &f;
+      return nullptr;
+    };
+    // One action of the schedule, at scenario time `t`.
+    auto apply = [&](const FaultAction& a, double t) {
+      const bpe::FaultSpec& f = s.faults[a.fault];
+      std::string head = "bpe-launch: t = " + fmt("%.3f", t) + " s: ";
+      const std::string what = " (fault " + std::to_string(a.fault + 1) + ", " + describe_fault(f) +
+                               ", due at " + fmt("%.2f", a.t) + " s)";
+      if (a.kind == ActionKind::kNetOn || a.kind == ActionKind::kNetOff) {
+        const NetFault* nf = net_fault(a.fault);
+        if (nf == nullptr) return;
+        const bool on = a.kind == ActionKind::kNetOn;
+        netns->nft_apply(on ? nft_window_on(*nf, h) : nft_window_off(*nf));
+        lg.out(head + (on ? "network fault on" : "network fault off") + what + ": " +
+               std::to_string(nf->pairs.size()) + " directed vehicle pair(s); " +
+               counters_line(*nf));
+        return;
+      }
+      Child& c = children[child_of_agent.at(a.agent)];
+      switch (a.kind) {
+        case ActionKind::kKill:
+          if (!c.running) {
+            lg.out(head + "crash " + c.name + what + ": not running, nothing to kill");
+            return;
+          }
+          kill(-c.pid, SIGKILL);
+          if (c.paused) kill(-c.pid, SIGCONT);
+          c.paused = false;
+          c.killed_by_schedule = true;
+          c.history.push_back("crashed by schedule at " + fmt("%.2f", f.from) + " s");
+          lg.out(head + "crash " + c.name + what + ": SIGKILL to process group " +
+                 std::to_string(c.pid));
+          return;
+        case ActionKind::kRestart: {
+          if (c.running || !c.killed_by_schedule) {
+            lg.out(head + "restart " + c.name + what + ": " +
+                   (c.running ? "still running" : "did not crash by schedule") + ", not restarted");
+            return;
+          }
+          if (world_exit > 0) {
+            lg.out(head + "restart " + c.name + what + ": the world has finished, not restarted");
+            return;
+          }
+          std::ofstream(c.log, std::ios::app)
+              << "---- bpe-launch: restarted by schedule at t = " << fmt("%.3f", t)
+              << " s (incarnation " << c.incarnations + 1 << ") ----" << std::endl;
+          c.pid = spawn_supervised(c.argv, c.log, true, false);
+          c.running = true;
+          c.status = 0;
+          c.killed_by_schedule = false;
+          ++c.incarnations;
+          c.history.back() += " (restarted at " + fmt("%.2f", f.until) + " s)";
+          lg.out(head + "restart " + c.name + what + ": new incarnation, pid " +
+                 std::to_string(c.pid));
+          return;
+        }
+        case ActionKind::kStop:
+          if (!c.running) {
+            lg.out(head + "pause " + c.name + what + ": not running, nothing to stop");
+            return;
+          }
+          kill(-c.pid, SIGSTOP);
+          c.paused = true;
+          lg.out(head + "pause " + c.name + what + ": SIGSTOP to process group " +
+                 std::to_string(c.pid));
+          return;
+        case ActionKind::kCont:
+          if (!c.running || !c.paused) {
+            lg.out(head + "resume " + c.name + what + ": not paused, nothing to continue");
+            return;
+          }
+          kill(-c.pid, SIGCONT);
+          c.paused = false;
+          c.history.push_back("paused by schedule " + fmt("%.2f", f.from) + "-" +
+                              fmt("%.2f", std::min(f.until, dur)) + " s");
+          lg.out(head + "resume " + c.name + what + ": SIGCONT to process group " +
+                 std::to_string(c.pid));
+          return;
+        default:
+          return;
+      }
+    };
+
     for (;;) {
       int running = 0;
       for (Child& c : children) {
@@ -279,14 +532,21 @@ int main(int argc, char** argv) {
         const pid_t r = waitpid(c.pid, &st, WNOHANG);
         if (r == c.pid) {
           c.running = false;
+          c.paused = false;
           c.status = st;
           if (c.name == "world") world_exit = now_s();
-          if (!ok(c) && !c.stopped_by_us) {
-            std::cerr << "bpe-launch: " << c.name << " (pid " << c.pid
-                      << ") FAILED: " << describe(c) << " after " << static_cast<int>(now_s() - t0)
-                      << " s; the others go on\n";
+          if (c.killed_by_schedule) {
+            lg.out("  " + c.name + " (pid " + std::to_string(c.pid) +
+                   ") gone as scheduled: " +
+                   (WIFSIGNALED(st) ? std::string("killed by signal ") +
+                                          std::to_string(WTERMSIG(st))
+                                    : "exit code " + std::to_string(WEXITSTATUS(st))));
+          } else if (!exited_ok(c) && !c.stopped_by_us) {
+            lg.err("bpe-launch: " + c.name + " (pid " + std::to_string(c.pid) +
+                   ") FAILED: " + describe(c) + " after " +
+                   std::to_string(static_cast<int>(now_s() - t0)) + " s; the others go on");
           } else if (!quiet) {
-            std::cout << "  " << c.name << " finished: " << describe(c) << "\n";
+            lg.out("  " + c.name + " finished: " + describe(c));
           }
         } else {
           ++running;
@@ -296,7 +556,7 @@ int main(int argc, char** argv) {
       const int sig = g_signal.exchange(0);
       const double t = now_s();
       if (sig != 0) {
-        std::cerr << "bpe-launch: " << strsignal(sig) << ", stopping every process\n";
+        lg.err(std::string("bpe-launch: ") + strsignal(sig) + ", stopping every process");
         stop_all(SIGTERM);
         ++forwarded;
         if (stop_sent < 0) stop_sent = t;
@@ -304,32 +564,76 @@ int main(int argc, char** argv) {
       }
       const bool too_long = t - t0 > limit || (world_exit > 0 && t - world_exit > kGraceAfterWorld);
       if (too_long && stop_sent < 0) {
-        std::cerr << "bpe-launch: timeout, stopping the " << running
-                  << " process(es) still running\n";
+        lg.err("bpe-launch: timeout, stopping the " + std::to_string(running) +
+               " process(es) still running");
         stop_all(SIGTERM);
         stop_sent = t;
       }
       if (stop_sent > 0 && t - stop_sent > kTermToKill) stop_all(SIGKILL);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+
+      // ---- The fault schedule, on the world's clock (none once the run is being stopped).
+      double sleep = 0.02;
+      if (next_action < timeline.actions.size() && stop_sent < 0) {
+        if (!origin) origin = read_time_origin(t0_file);
+        if (origin) {
+          const double ts = realtime_s() - *origin;
+          while (next_action < timeline.actions.size() && timeline.actions[next_action].t <= ts) {
+            apply(timeline.actions[next_action++], ts);
+          }
+          if (next_action < timeline.actions.size()) {
+            sleep = std::clamp(timeline.actions[next_action].t - ts, 0.0005, 0.02);
+          }
+        }
+      }
+      if (world_exit > 0) {
+        // Nothing of the run is left to pause for: let every paused process finish.
+        for (Child& c : children) {
+          if (c.running && c.paused) {
+            kill(-c.pid, SIGCONT);
+            c.paused = false;
+            lg.out("bpe-launch: the world has finished: " + c.name + " continued");
+          }
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(sleep));
     }
+
+    if (!timeline.actions.empty() && next_action < timeline.actions.size()) {
+      if (!origin) {
+        lg.err("bpe-launch: the world never started the run (no time origin in " +
+               t0_file.string() + "): the fault schedule was not applied (" +
+               std::to_string(timeline.actions.size()) + " action(s))");
+      } else {
+        lg.out("bpe-launch: the run ended before " +
+               std::to_string(timeline.actions.size() - next_action) +
+               " action(s) of the fault schedule were due; not applied");
+      }
+    }
+    for (const NetFault& f : net_faults) lg.out("bpe-launch: at the end: " + counters_line(f));
 
     bool all_ok = true;
     for (const Child& c : children) all_ok = all_ok && ok(c);
-    std::cout << (all_ok ? "bpe-launch: every process exited 0" : "bpe-launch: FAILED") << "\n";
+    lg.out(all_ok ? "bpe-launch: every process exited 0" : "bpe-launch: FAILED");
     for (const Child& c : children) {
-      if (!ok(c) || !quiet) {
-        std::cout << "  " << c.name << ": " << describe(c) << "  (log " << c.log.string() << ")\n";
+      if (!ok(c) || !quiet || !c.history.empty() || c.killed_by_schedule) {
+        lg.out("  " + c.name + ": " + describe(c) + "  (log " + c.log.string() + ")");
       }
       if (!ok(c) && !c.stopped_by_us) tail_log(c, 5);
     }
-    std::cout << "outputs in " << out_dir.string() << "\n";
+    lg.out("outputs in " + out_dir.string());
     if (forwarded > 0) return 130;
     return all_ok ? 0 : 1;
   } catch (const bpe::ScenarioError& e) {
-    std::cerr << "bpe-launch: " << e.what() << "\n";
+    lg.err(std::string("bpe-launch: ") + e.what());
+    return 2;
+  } catch (const UsageError& e) {
+    lg.err(std::string("bpe-launch: ") + e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    lg.err(std::string("bpe-launch: ") + scenario_path + ": " + e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "bpe-launch: " << e.what() << "\n";
+    lg.err(std::string("bpe-launch: ") + e.what());
     return 2;
   }
 }

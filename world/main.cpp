@@ -4,10 +4,15 @@
 // for. Real time: ticks on the wall clock, each agent's newest command held.
 #include <spdlog/spdlog.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,7 +46,24 @@ std::string name_of(std::int32_t id) {
   return "agent " + std::to_string(id + 1);
 }
 
-int run(const bpe::dds::ProcessOptions& o) {
+/// Real time: writes the wall-clock instant (CLOCK_REALTIME, seconds) of scenario t = 0 to
+/// `path`, whole or not at all (written beside it, then renamed), for bpe-launch's fault schedule.
+void write_time_origin(const std::string& path, double t0_realtime) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write the time origin to " + tmp);
+  std::fprintf(f, "%.9f\n", t0_realtime);
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot write the time origin to " + tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+double realtime_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
   const int n = s.n();
@@ -130,6 +152,11 @@ int run(const bpe::dds::ProcessOptions& o) {
   std::uint64_t overruns = 0;
   bool interrupted = false;
   const double t_start = bpe::dds::wall_seconds();
+  if (o.mode == RunMode::kRealtime && !t0_file.empty()) {
+    // The same instant on the system clock: CLOCK_REALTIME now minus the steady time elapsed
+    // since t_start.
+    write_time_origin(t0_file, realtime_seconds() - (bpe::dds::wall_seconds() - t_start));
+  }
   if (o.mode == RunMode::kLockstep) {
     for (std::int64_t k = 0; k <= K && !interrupted; ++k) {
       publish(world.begin_tick(k));
@@ -216,6 +243,9 @@ int main(int argc, char** argv) {
   CLI::App app{"bpe-world: ground truth and sensors of a distributed bpe run (one process)"};
   bpe::dds::ProcessOptions o;
   bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/false);
+  std::string t0_file;
+  app.add_option("--t0-file", t0_file,
+                 "real time: write the wall-clock instant (CLOCK_REALTIME, s) of t = 0 here");
   return bpe::dds::run_process(
-      app, argc, argv, o, [] { return std::string("world"); }, [&] { return run(o); });
+      app, argc, argv, o, [] { return std::string("world"); }, [&] { return run(o, t0_file); });
 }

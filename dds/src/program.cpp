@@ -47,6 +47,12 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
   app.add_option("--start-timeout", o.start_timeout,
                  "seconds to wait for every process of the run at start")
       ->check(CLI::PositiveNumber);
+  const std::map<std::string, Substrate> substrates{{"emulated", Substrate::kEmulated},
+                                                    {"netns", Substrate::kNetns}};
+  app.add_option("--substrate", o.substrate,
+                 "emulated | netns (bpe-launch's namespaces apply loss, burst_loss and partition "
+                 "in real time; the process then does not emulate them)")
+      ->transform(CLI::CheckedTransformer(substrates, CLI::ignore_case));
 }
 
 Scenario load_scenario_with_overrides(const ProcessOptions& o) {
@@ -55,7 +61,25 @@ Scenario load_scenario_with_overrides(const ProcessOptions& o) {
   if (o.noise) s.noise_on = (*o.noise == "on");
   if (o.seed) s.seed = *o.seed;
   if (o.duration) s.duration = *o.duration;
+  if (o.substrate == Substrate::kNetns && o.mode == RunMode::kRealtime) {
+    for (FaultSpec& f : s.faults) {
+      if (f.kind == FaultKind::kLoss || f.kind == FaultKind::kBurstLoss ||
+          f.kind == FaultKind::kPartition) {
+        f.emulated = false;
+      }
+    }
+  }
   return s;
+}
+
+std::vector<ClockFault> clock_faults_of(const Scenario& s, int agent) {
+  std::vector<ClockFault> v;
+  for (const FaultSpec& f : s.faults) {
+    if (f.kind == FaultKind::kClock && f.agent == agent) {
+      v.push_back({f.from, f.until, f.offset, f.drift_ppm});
+    }
+  }
+  return v;
 }
 
 void require_network_config(const ProcessOptions& o) {

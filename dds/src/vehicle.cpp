@@ -27,6 +27,9 @@ constexpr double kDegradedGrace = 0.2;  // s
 constexpr double kStallReport = 1.0;  // s
 /// Real time: shorter waits than this are not slept.
 constexpr double kMinSleep = 0.0002;  // s
+/// Real time: the longest sleep between two looks at the bus and the stop flag (a clock fault
+/// that sets the run clock back makes the next tick far away).
+constexpr double kMaxSleep = 0.1;  // s
 
 }  // namespace
 
@@ -96,7 +99,20 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
   double sensing_wall = 0.0;       // when it came
   bool finished = false;
-  RunClock clock;
+  // Clock faults of this vehicle (real time): its run clock reads a faulted wall clock.
+  const std::vector<ClockFault> clock_faults = clock_faults_of(s, id);
+  RunClock clock(o.mode == RunMode::kRealtime ? clock_faults : std::vector<ClockFault>{});
+  for (const ClockFault& f : clock_faults) {
+    if (o.mode == RunMode::kRealtime) {
+      spdlog::warn(
+          "clock fault active: offset {:+.6g} s, drift {:+.6g} ppm over scenario time [{:g}, {:g}) "
+          "s; the run clock reads wall + offset + drift (wall - window start) there",
+          f.offset, f.drift_ppm, f.from, f.until);
+    } else {
+      spdlog::info("clock fault (offset {:+.6g} s, drift {:+.6g} ppm) has no effect in lockstep",
+                   f.offset, f.drift_ppm);
+    }
+  }
   BusHandlers handlers;
   handlers.on_sensing = [&](const SensingMsg& m) {
     agent.on_sensing(m);
@@ -213,6 +229,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   } else {
     // Real time: wait for the world's start, then tick at t_k + h/2.
     std::int64_t last = -1;
+    int clock_faults_active = 0;
     while (!finished) {
       if (stop) {
         interrupted = true;
@@ -222,6 +239,15 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         bus.poll(handlers, std::chrono::milliseconds(20));
         if (heartbeat.due()) publish_status(kStateStarting);
         continue;
+      }
+      if (!clock_faults.empty()) {
+        const int active = clock.active_faults();
+        if (active != clock_faults_active) {
+          spdlog::warn("clock fault window {} at t = {:.3f} s: the run clock reads {:.3f} s ({:+.3f} s)",
+                       active > clock_faults_active ? "began" : "ended", clock.true_now(),
+                       clock.now(), clock.now() - clock.true_now());
+          clock_faults_active = active;
+        }
       }
       const double now = clock.now();
       const auto k = static_cast<std::int64_t>(std::floor(now / h - 0.5));
@@ -246,7 +272,9 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       // wake-up per tick, whatever the traffic.
       const double next = (static_cast<double>(last + 1) + 0.5) * h;
       const double wait = next - clock.now();
-      if (wait > kMinSleep) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      if (wait > kMinSleep) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, kMaxSleep)));
+      }
       bus.poll(handlers, std::chrono::milliseconds(0));
     }
     ka = last + 1;

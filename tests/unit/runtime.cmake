@@ -30,3 +30,9 @@ foreach(_t test_runtime_network_emulator test_runtime_validation test_runtime_bu
            test_sim_cross_check test_report)
   target_compile_definitions(${_t} PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# bpe-launch's fault timeline and netns text (launcher/), and the real-time run clock with clock
+# faults (dds/program.hpp).
+bpe_add_test(NAME test_launcher_faults
+  SOURCES ${_rt_dir}/test_launcher_faults.cpp LIBS bpe_launch_lib LABELS unit launcher)
+bpe_add_test(NAME test_run_clock
+  SOURCES ${_rt_dir}/test_run_clock.cpp LIBS bpe::dds LABELS unit runtime)

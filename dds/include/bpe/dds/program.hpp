@@ -6,8 +6,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bpe/dds/dds_bus.hpp"
 #include "bpe/runtime/simulator.hpp"  // num_intervals
@@ -16,6 +19,12 @@
 namespace bpe::dds {
 
 enum class RunMode { kLockstep, kRealtime };
+
+/// What carries the run's traffic. kEmulated: any network (loopback, a LAN); every fault of the
+/// schedule is emulated by the processes. kNetns: bpe-launch's network namespaces, whose switch
+/// applies the loss, burst_loss and partition faults of a real-time run itself (nftables), so the
+/// processes must not emulate those too.
+enum class Substrate { kEmulated, kNetns };
 
 /// Command line shared by bpe-world, bpe-agent, bpe-leader and bpe-monitor.
 struct ProcessOptions {
@@ -33,12 +42,16 @@ struct ProcessOptions {
   bool allow_default_network = false;
   double dead_timeout = 5.0;    ///< lockstep: seconds without an answer before an agent is dead
   double start_timeout = 30.0;  ///< seconds to wait for every process at start
+  Substrate substrate = Substrate::kEmulated;
 };
 
 /// Adds the shared options to `app`; `with_id` adds --id (required), `with_out` adds --out.
 void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool with_out);
 
 /// Loads the scenario and applies --rate, --noise, --seed and --duration the way bpe-sim does.
+/// On the netns substrate in real time, the loss, burst_loss and partition faults are marked
+/// emulated = false (the switch applies them; the link model leaves them out, the reports still
+/// show their windows).
 /// @throws ScenarioError (bad file) or std::invalid_argument (bad override).
 Scenario load_scenario_with_overrides(const ProcessOptions& o);
 
@@ -86,26 +99,78 @@ class Periodic {
   double next_ = 0.0;
 };
 
+/// A `clock` fault of the scenario, for the process of its agent (real time): inside the window
+/// [from, until) of scenario time the process reads its wall clock as
+///   local = wall + offset + drift_ppm 1e-6 (wall - wall at the window's start).
+/// The window is judged on the run time the process would have without the fault (the same
+/// origin rule applied to the true wall clock). What the process then sees: deploy/README.md,
+/// "Clock faults".
+struct ClockFault {
+  double from = 0.0;
+  double until = std::numeric_limits<double>::infinity();
+  double offset = 0.0;     ///< seconds
+  double drift_ppm = 0.0;  ///< parts per million
+};
+
+/// The clock faults of agent `agent` (0-based) in the schedule of `s`, in file order.
+std::vector<ClockFault> clock_faults_of(const Scenario& s, int agent);
+
 /// Real-time clock of a run: scenario seconds since the common start, from the world's ClockMsg
 /// samples (their t at their reception). Every sample arrives after it was sent, so each gives
 /// an upper bound on the local time origin; the clock keeps the least of them: a first sample
 /// that came late (a lost packet repaired, a slow discovery) no longer shifts this process's
 /// ticks for the whole run, the next prompt sample corrects it. Needs no synchronized clocks
-/// between machines; time only moves forward.
+/// between machines. Without clock faults time only moves forward; with them the readings of
+/// the wall clock are the faulted ones (ClockFault), and the origin rule works on those.
 class RunClock {
  public:
+  using WallClock = double (*)();
+  RunClock() = default;
+  /// `wall`: the wall clock read (wall_seconds; tests pass their own).
+  explicit RunClock(std::vector<ClockFault> faults, WallClock wall = &wall_seconds)
+      : faults_(std::move(faults)), wall_(wall) {}
+
   bool started() const { return started_; }
   /// A ClockMsg with scenario time t has just been received.
   void observe(double t_of_clock_msg) {
-    const double origin = wall_seconds() - t_of_clock_msg;
-    if (!started_ || origin < origin_) origin_ = origin;
-    started_ = true;
+    const bool first = !started_;
+    const double w = wall_();
+    const double true_origin = w - t_of_clock_msg;
+    if (first || true_origin < true_origin_) true_origin_ = true_origin;
+    started_ = true;  // local() needs the true origin
+    const double origin = local(w) - t_of_clock_msg;
+    if (first || origin < origin_) origin_ = origin;
   }
-  double now() const { return wall_seconds() - origin_; }
+  /// Scenario seconds as this process sees them.
+  double now() const { return local(wall_()) - origin_; }
+  /// What now() would be without the clock faults.
+  double true_now() const { return wall_() - true_origin_; }
+  /// Clock faults active now (judged on true_now()).
+  int active_faults() const {
+    int k = 0;
+    const double t = true_now();
+    for (const ClockFault& f : faults_) k += (t >= f.from && t < f.until) ? 1 : 0;
+    return k;
+  }
+  const std::vector<ClockFault>& faults() const { return faults_; }
 
  private:
+  /// The wall clock as the process reads it: `w` plus the active faults' offset and drift.
+  double local(double w) const {
+    if (faults_.empty() || !started_) return w;
+    const double t = w - true_origin_;
+    double shift = 0.0;
+    for (const ClockFault& f : faults_) {
+      if (t >= f.from && t < f.until) shift += f.offset + f.drift_ppm * 1e-6 * (t - f.from);
+    }
+    return w + shift;
+  }
+
+  std::vector<ClockFault> faults_;
+  WallClock wall_ = &wall_seconds;
   bool started_ = false;
-  double origin_ = 0.0;
+  double origin_ = 0.0;       ///< earliest origin of the (faulted) readings
+  double true_origin_ = 0.0;  ///< the same from the true wall clock
 };
 
 }  // namespace bpe::dds
