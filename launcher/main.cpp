@@ -430,7 +430,7 @@ int main(int argc, char** argv) {
     };
     auto counters_line = [&](const NetFault& f) {
       const auto cs = netns->counters();
-      const std::string c = "f" + std::to_string(f.index);
+      const std::string c = std::string("f").append(std::to_string(f.index));
       auto get = [&](const std::string& k) {
         const auto it = cs.find(k);
         return it == cs.end() ? std::string("?") : std::to_string(it->second);
@@ -452,11 +452,14 @@ int main(int argc, char** argv) {
       if (a.kind == ActionKind::kNetOn || a.kind == ActionKind::kNetOff) {
         const NetFault* nf = net_fault(a.fault);
         if (nf == nullptr) return;
+        // The counters just before the rules go in and just after they come out: nothing is
+        // dropped outside those two readings.
         const bool on = a.kind == ActionKind::kNetOn;
+        const std::string before = on ? counters_line(*nf) : "";
         netns->nft_apply(on ? nft_window_on(*nf, h) : nft_window_off(*nf));
         lg.out(head + (on ? "network fault on" : "network fault off") + what + ": " +
                std::to_string(nf->pairs.size()) + " directed vehicle pair(s); " +
-               counters_line(*nf));
+               (on ? before : counters_line(*nf)));
         return;
       }
       Child& c = children[child_of_agent.at(a.agent)];

@@ -31,7 +31,7 @@ std::string pair_elements(const std::vector<std::pair<int, int>>& pairs) {
   return s.str();
 }
 
-std::string chain(std::size_t i) { return "f" + std::to_string(i); }
+std::string chain(std::size_t i) { return std::string("f").append(std::to_string(i)); }
 
 /// The mean time a directed link stays in the bad state: 1 / p_leave ticks of h.
 double burst_seconds(const FaultSpec& f, double h) { return h / std::max(f.p_leave, 1e-9); }
@@ -228,7 +228,8 @@ Netns::Netns(NetnsPlan plan, std::string ip, std::string nft)
     };
     machine(plan_.ground_ns(), "g", NetnsPlan::ground_address());
     for (int i = 0; i < plan_.n; ++i) {
-      machine(plan_.vehicle_ns(i), "v" + std::to_string(i + 1), NetnsPlan::vehicle_address(i));
+      machine(plan_.vehicle_ns(i), std::string("v").append(std::to_string(i + 1)),
+              NetnsPlan::vehicle_address(i));
     }
   } catch (...) {
     teardown();

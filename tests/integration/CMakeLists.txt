@@ -29,6 +29,13 @@ bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 
 # Real-time runs keep the wall clock: they run alone, not beside another test on the two cores.
 set_tests_properties(distributed.realtime_converges distributed.killed_agent_reported
                      distributed.lan_lossy_namespaces PROPERTIES RUN_SERIAL TRUE)
+# The fault schedule applied by bpe-launch in real time (crash, restart, pause), and on the netns
+# substrate (partition by nftables in the switch; root, skips with 77 without namespaces or nft).
+bpe_add_script_test(distributed.realtime_fault_schedule realtime_fault_schedule.sh 38 200)
+bpe_add_script_test(distributed.netns_partition netns_partition.sh 39 200)
+set_tests_properties(distributed.realtime_fault_schedule distributed.netns_partition
+                     PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(distributed.netns_partition PROPERTIES SKIP_RETURN_CODE 77)
 
 # The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
 find_program(BPE_DOCKER_COMPOSE docker-compose)
