@@ -305,6 +305,11 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       bus.poll(handlers, std::chrono::milliseconds(0));
     }
     ka = last + 1;
+    if (!clock_faults.empty()) {
+      spdlog::info("clock faults: at the end the run clock read {:.3f} s, {:+.3f} s off the "
+                   "fault-free one",
+                   clock.now(), clock.now() - clock.true_now());
+    }
   }
   publish_status(interrupted ? kStateFailed : kStateDone);
   bus.flush(std::chrono::milliseconds(2000));
