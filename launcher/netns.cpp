@@ -63,7 +63,10 @@ std::string netns_cyclone_config(const NetnsPlan& plan) {
   x << R"(<?xml version="1.0" encoding="UTF-8" ?>
 <!-- Written by bpe-launch for the netns substrate: every machine of the run is a network
      namespace with one interface (eth0) on a bridge; unicast discovery to every machine, no
-     multicast. A machine runs at most two processes (world and monitor share one). -->
+     multicast. A machine runs at most two processes (world and monitor share one). The
+     participant lease is longer than the loopback one (3 s) so that a partition of a few
+     seconds in the switch does not make both sides delete and rediscover each other; a process
+     that dies is still seen lost by the liveliness of its status (1.5 s). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
@@ -82,7 +85,7 @@ std::string netns_cyclone_config(const NetnsPlan& plan) {
     x << "        <Peer address=\"" << NetnsPlan::vehicle_address(i) << "\" />\n";
   }
   x << R"(      </Peers>
-      <LeaseDuration>3s</LeaseDuration>
+      <LeaseDuration>10s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>
@@ -290,7 +293,21 @@ std::vector<std::string> Netns::remove_leftovers(const std::string& ip) {
     const int pid = netns_owner(name);
     if (pid <= 0) continue;
     if (kill(pid, 0) == 0 || errno == EPERM) continue;  // that launcher still runs
-    if (run_command({ip, "netns", "del", name}).ok()) removed.push_back(name);
+    // The processes of that run still in it (its launcher was killed before it could stop
+    // them) go with it: deleting the name alone would leave them running, unreachable.
+    int killed = 0;
+    const CommandResult pids = run_command({ip, "netns", "pids", name});
+    if (pids.ok()) {
+      std::istringstream in(pids.output);
+      for (long p = 0; in >> p;) {
+        if (p > 1 && kill(static_cast<pid_t>(p), SIGKILL) == 0) ++killed;
+      }
+    }
+    if (run_command({ip, "netns", "del", name}).ok()) {
+      removed.push_back(killed > 0 ? name + " (and its " + std::to_string(killed) +
+                                         " process(es), killed)"
+                                   : name);
+    }
   }
   return removed;
 }

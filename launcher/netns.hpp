@@ -96,8 +96,9 @@ class Netns {
   /// Deletes the namespaces now (idempotent).
   void teardown();
 
-  /// Deletes namespaces named <kNetnsPrefix><pid>-* whose launcher pid is not running; returns
-  /// their names.
+  /// Deletes namespaces named <kNetnsPrefix><pid>-* whose launcher pid is not running, after
+  /// killing the processes still in them (`ip netns pids`); returns their names (with the number
+  /// of processes killed, if any).
   static std::vector<std::string> remove_leftovers(const std::string& ip);
 
  private:

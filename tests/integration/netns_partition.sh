@@ -55,19 +55,19 @@ netns_exit() {
 }
 trap netns_exit EXIT
 
-# ---- A launcher killed with SIGKILL leaves its namespaces (and its processes, stopped here by
-# hand): the next launcher removes them.
+# ---- A launcher killed with SIGKILL leaves its namespaces and its processes: the next launcher
+# kills the processes still in them and removes them.
 start_bg dead "$BIN/bpe-launch" "${RUN[@]}" --duration 30 --partition "${PARTITION}_dead" \
   --out "$WORK/dead" --timeout 60
 wait_started "$WORK/dead.out" 6
 dead=$(launcher_pid "$WORK/dead.out")
 [ -n "$dead" ] || { cat "$WORK/dead.out"; fail "no namespaces line in the launcher's output"; }
-KILLED_PIDS=($(child_pids "$WORK/dead.out"))
+KILLED_PIDS=($(child_pids "$WORK/dead.out"))  # stopped at the exit of this script in any case
 kill -KILL "$dead"
-for p in "${KILLED_PIDS[@]}"; do kill -KILL -- "-$p" 2>/dev/null; done
 wait_bg dead 10
 [ "$(namespaces_of "$dead" | wc -l)" -eq 6 ] ||
   fail "the killed launcher should have left 6 namespaces: $(namespaces_of "$dead")"
+for p in "${KILLED_PIDS[@]}"; do kill -0 "$p" 2>/dev/null || fail "process $p of the killed launcher ended by itself"; done
 
 # ---- The partitioned run.
 run_launch launch 60 "${RUN[@]}" --duration 12 --partition "$PARTITION" --out "$WORK/out"
@@ -76,6 +76,9 @@ tr '\r' '\n' <"$WORK/launch.out" | grep -v "^t " | tail -25
 grep -q "removed namespace bpenet$dead-sw of an earlier run" "$WORK/launch.out" ||
   fail "the leftovers of the killed launcher were not removed"
 [ -z "$(namespaces_of "$dead")" ] || fail "leftover namespaces remain: $(namespaces_of "$dead")"
+for p in "${KILLED_PIDS[@]}"; do
+  kill -0 "$p" 2>/dev/null && fail "process $p of the killed launcher still runs"
+done
 me=$(launcher_pid "$WORK/launch.out")
 [ -z "$(namespaces_of "$me")" ] || fail "the run left its namespaces: $(namespaces_of "$me")"
 for p in world monitor leader agent-2 agent-3 agent-4; do
