@@ -58,6 +58,7 @@ struct Child {
   int status = 0;  ///< waitpid status of the latest incarnation once exited
   bool stopped_by_us = false;
   bool paused = false;           ///< SIGSTOP sent by the schedule, no SIGCONT yet
+  double paused_from = 0.0;      ///< scenario time the pause was due
   bool killed_by_schedule = false;  ///< the latest incarnation was crashed by the schedule
   int incarnations = 0;
   std::vector<std::string> history;  ///< "crashed by schedule at 3.00 s (restarted at 5.00 s)"
@@ -507,6 +508,7 @@ int main(int argc, char** argv) {
           }
           kill(-c.pid, SIGSTOP);
           c.paused = true;
+          c.paused_from = f.from;
           lg.out(head + "pause " + c.name + what + ": SIGSTOP to process group " +
                  std::to_string(c.pid));
           return;
@@ -594,6 +596,8 @@ int main(int argc, char** argv) {
           if (c.running && c.paused) {
             kill(-c.pid, SIGCONT);
             c.paused = false;
+            c.history.push_back("paused by schedule from " + fmt("%.2f", c.paused_from) +
+                                " s to the end of the run");
             lg.out("bpe-launch: the world has finished: " + c.name + " continued");
           }
         }
