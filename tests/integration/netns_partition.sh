@@ -15,13 +15,14 @@
 # Skips (exit 77) without root, `ip netns` or nft.
 DOMAIN=${1:-39}
 source "$(dirname "$0")/lib.sh"
-SKIP=77
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: needs root (network namespaces)"; exit $SKIP; }
-command -v ip >/dev/null && command -v nft >/dev/null || { echo "SKIP: ip or nft not installed"; exit $SKIP; }
+# skip WHY: exit 77 (SKIP_RETURN_CODE in CMake), nothing kept.
+skip() { echo "SKIP: $*"; rm -rf "$WORK"; trap - EXIT; exit 77; }
+[ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces)"
+command -v ip >/dev/null && command -v nft >/dev/null || skip "ip or nft not installed"
 probe="bpeprobe$$"
-ip netns add "$probe" 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit $SKIP; }
+ip netns add "$probe" 2>/dev/null || skip "cannot create network namespaces"
 ip netns exec "$probe" nft add table bridge t 2>/dev/null ||
-  { ip netns del "$probe"; echo "SKIP: nftables bridge tables not available"; exit $SKIP; }
+  { ip netns del "$probe"; skip "nftables bridge tables not available"; }
 ip netns del "$probe"
 
 SCEN="$WORK/partitioned-closed-loop.yaml"
