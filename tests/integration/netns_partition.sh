@@ -147,6 +147,8 @@ check(all(sent >= 250 and dlv >= 0.9 * sent for _, _, sent, dlv in inside),
       "inside a group: delivered")
 m = s["metrics"]["err_p"]
 print(f"err_p {m['initial']:.3f} -> {m['final']:.3f}")
+# Real time on a loaded machine: many overruns make these figures meaningless; say so.
+print(f"overruns (every process): {n['totals']['overruns']}")
 check(m["final"] < 0.5 * m["initial"], "converges after the partition")
 sys.exit(0 if ok else 1)
 PY

@@ -64,8 +64,10 @@ d = sys.argv[1]
 s = json.load(open(d + "/summary.json"))
 m = s["metrics"]["err_p"]
 print(f"err_p {m['initial']:.3f} -> {m['final']:.3f}")
-ok = m["final"] < 0.5 * m["initial"]
 n = json.load(open(d + "/network.json"))
+# Real time on a loaded machine: many overruns make the figures below meaningless; say so.
+print(f"overruns (every process): {n['totals']['overruns']}")
+ok = m["final"] < 0.5 * m["initial"]
 ev = [(e["agent"], e["event"], round(e["t"], 2)) for e in n.get("process_events", [])]
 print("monitor events:", ev)
 # Agent 3 lost after its crash at 3 s and back after its restart at 5 s.
