@@ -121,6 +121,7 @@ class AgentImpl final : public AgentNode::Impl {
     // The world sends one bearing per neighbour per tick, and the leader its fix.
     world_link_.count_windows(&emu_, -1,
                               static_cast<int>(nbrs_.size()) + (id == s.leader ? 1 : 0));
+    world_link_.first_tick(start_);
   }
 
   int id() const override { return id_; }

@@ -57,6 +57,7 @@ class CentralEstimator::Impl {
     }
     // Sensing of every agent: one bearing per incident edge end, and the leader's fix.
     world_link_.count_windows(&emu_, -1, 2 * s.graph.num_edges() + 1);
+    world_link_.first_tick(start);
     history_depth_ = detail::history_depth(emu_);
   }
 

@@ -44,7 +44,7 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
   for (std::size_t f = 0; f < windows_.size(); ++f) {
     // Sent: the stamps of the window up to the receiver's last tick at which the sender was up.
     std::uint64_t sent = 0;
-    const std::int64_t from = emu_->tick_at(emu_->faults()[f].from);
+    const std::int64_t from = std::max(first_tick_, emu_->tick_at(emu_->faults()[f].from));
     for (std::int64_t k = from; k <= last_tick_ && emu_->active(f, k); ++k) {
       if (sender_agent_ < 0 || !emu_->down(sender_agent_, k)) sent += per_tick_;
     }

@@ -2,9 +2,9 @@
 // Reception counters of one incoming link and the inbox of neighbour samples waiting for their
 // emulated delivery (shared by AgentNode and CentralEstimator).
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
-#include <algorithm>
 #include <map>
 #include <utility>
 #include <vector>
@@ -20,6 +20,7 @@ class LinkCounter {
   /// Counts per fault window of `emu`'s schedule: the sender is agent `sender_agent` (sends one
   /// sample per tick while up), or the world (-1), which sends `per_tick` samples per tick.
   void count_windows(const NetworkEmulator* emu, int sender_agent, int per_tick = 1) {
+    BPE_DEMAND(emu != nullptr);
     emu_ = emu;
     sender_agent_ = sender_agent;
     per_tick_ = per_tick;
@@ -41,6 +42,8 @@ class LinkCounter {
   void superseded() { ++superseded_; }
   /// The receiver has run ticks up to `k`: per-window "sent" counts the stamps up to it.
   void ran(std::int64_t k) { last_tick_ = std::max(last_tick_, k); }
+  /// The receiving node exists from tick k (a restarted incarnation): "sent" counts from there.
+  void first_tick(std::int64_t k) { first_tick_ = k; }
   void age(double aoi) {
     aoi_sum_ += aoi;
     ++aoi_count_;
@@ -61,6 +64,7 @@ class LinkCounter {
   int sender_agent_ = -1, per_tick_ = 1;
   std::vector<std::uint64_t> windows_;  ///< delivered per fault window
   std::int64_t last_tick_ = -1;
+  std::int64_t first_tick_ = 0;
   double aoi_sum_ = 0.0;
   std::uint64_t aoi_count_ = 0;
 };
@@ -77,6 +81,7 @@ class Inbox {
   /// A node that starts at tick k (a restarted incarnation) takes nothing stamped before k.
   void start_at(std::int64_t k) {
     start_ = k;
+    counter_.first_tick(k);
     checked_ = std::max(checked_, k - 1);
   }
   /// Lockstep: every sample stamped < k that is due by k and not dropped is in hand.

@@ -5,13 +5,7 @@
 # byte-identical (the paper's closed loop, and the centralized observer hosted by bpe-leader).
 DOMAIN=${1:-38}
 source "$(dirname "$0")/lib.sh"
-# KNOWN BUG (runtime/src/link_stats.cpp, detail::Inbox::missing): a sample that overtakes an older
-# one of its link stalls the receiver: bpe-sim aborts (BPE_DEMAND agents[i].ready(k)) and lockstep
-# vehicles wait --dead-timeout at each such tick, so the reorder fault is left out of the schedule
-# until it is fixed (tests/unit/test_runtime_faults.cpp, FaultRuns.*Overt*). BPE_IT_REORDER=1 puts
-# it in.
 REORDER='  - {kind: reorder, from: 0.4, until: 2.6, p: 0.2, extra: 0.04}'
-[ "${BPE_IT_REORDER:-0}" = 1 ] || REORDER='  # reorder: left out (known bug, above)'
 FAULTS="
 faults:
   - {kind: loss, from: 0.3, until: 2.5, p: 0.2}
@@ -28,19 +22,15 @@ $REORDER
   - {kind: crash, agent: 2, at: 1.5, restart: 2.0}
   - {kind: pause, agent: 3, from: 2.2, until: 2.5}
 "
-# KNOWN BUG (dds/src/vehicle.cpp, run_vehicle, skip_down): a centralized leader that crashes and
-# restarts replaces its estimator as soon as the leader's agent reaches the crash, even when the
-# estimator has not run the ticks before it yet (it lags when neighbour data takes two ticks or
-# more): the followers then wait --dead-timeout for the estimate stamped just before the crash and
-# the rows differ from bpe-sim's from there. BPE_IT_LEADER_RESTART=1 adds that case.
+# A centralized leader that crashes and restarts while its estimator lags its agent (neighbour data
+# takes two ticks or more): each of the two starts its new node at its own restart tick.
 LEADER_FAULTS="
 network: {neighbor: {latency: 0.03}}
 faults:
   - {kind: loss, from: 0.3, until: 2.5, p: 0.2}
   - {kind: crash, agent: 1, at: 1.5, restart: 2.0}
 "
-CASES=(paper-closed-loop paper-centralized)
-[ "${BPE_IT_LEADER_RESTART:-0}" = 1 ] && CASES+=(paper-centralized:leader)
+CASES=(paper-closed-loop paper-centralized paper-centralized:leader)
 for case in "${CASES[@]}"; do
   name=${case%%:*}
   BASE="$SRC/scenarios/$name.yaml"

@@ -568,8 +568,8 @@ std::vector<ProcessEvent> events_of(const RunSummary& sum, int agent) {
 constexpr double kH = 0.01;  // the paper scenarios run at 100 Hz
 
 // Every kind but reorder, and a delay that lasts to the end with a jitter of one tick at most, so
-// that no sample overtakes an older one of its link (that aborts the simulator: see
-// SamplesOvertakingOlderOnesDoNotStallTheRun).
+// that no sample overtakes an older one of its link (SamplesOvertakingOlderOnesDoNotStallTheRun
+// covers those).
 const std::string kMixedSchedule =
     "faults:\n"
     "  - {kind: loss, from: 0.5, until: 2, p: 0.3}\n"
@@ -676,16 +676,10 @@ TEST(FaultRuns, WindowCountsOnTheLinksOfACrashedSenderSkipItsDownTicks) {
   }
 }
 
-// KNOWN BUG (runtime/src/link_stats.cpp, detail::LinkCounter::stats): the per-window `sent` of
-// a node of a later incarnation (AgentNode started at tick k > 0 after a crash restart, whose
-// inboxes take nothing stamped before k: Inbox::start_at) counts the window's stamps from the
-// window's start, before the node existed; `delivered` counts only what the node took. The links
-// into a restarted agent then report losses that did not happen: here 200 sent and about 35
-// delivered on a link with loss 0.3 (and 400 bearings sent, 100 delivered on its world link,
-// with no sensing loss at all). Counting from the node's start gives 50 stamps (200..249).
+// The per-window `sent` of a node of a later incarnation (AgentNode started at tick k > 0 after a
+// crash restart, whose inboxes take nothing stamped before k) counts from the node's start, as
+// `delivered` does: else the links into a restarted agent report losses that did not happen.
 TEST(FaultRuns, WindowCountsOnTheLinksIntoARestartedAgentStartAtItsIncarnation) {
-  GTEST_SKIP() << "known bug: LinkCounter::stats counts a restarted node's window `sent` from the "
-                  "window's start, not from the node's (runtime/src/link_stats.cpp)";
   const Scenario s = run_scenario("paper-decentralized", kLossAndRestart, 3.0);
   const SimResult r = simulate(s);
   for (int j : s.graph.neighbors(1)) {
@@ -754,7 +748,9 @@ TEST(FaultRuns, CrashWithRestartComesBackFromTheInitialEstimate) {
       fault_window_metrics(s, r.rows, nullptr, r.summary.events);
   ASSERT_EQ(m.size(), 1u);
   EXPECT_NEAR(m[0].detect_s, kLostAfter, kH + 1e-9);
-  EXPECT_NEAR(m[0].back_t, 2.0, 1e-9);
+  // Centralized rows come from the estimator, whose estimate of a tick may be in before the
+  // leader's own message of it: "back" is seen at the restart tick or the next.
+  EXPECT_NEAR(m[0].back_t, 2.0, kH + 1e-9);
 }
 
 TEST(FaultRuns, PausedAgentIsBackAtThePauseEnd) {
@@ -789,19 +785,11 @@ TEST(FaultRuns, DuplicatesAreCountedAndNeverUsed) {
   EXPECT_EQ(m[0].reconverge_s, 0.0) << "the window changed nothing";
 }
 
-// KNOWN BUG (runtime/src/link_stats.cpp, detail::Inbox::missing / Inbox::take_due): once a
-// sample overtakes an older one of its link that is still in flight (reorder, the end of a delay
-// window, a base jitter above one tick), the newer one is consumed and leaves the queue while
-// `checked_` cannot pass the older, queued stamp; missing(k) then reports the consumed stamp as
-// missing, ready(k) stays false, and simulate_sampled aborts at BPE_DEMAND(agents[i].ready(k))
-// (the estimator's ready(k) in a centralized run); lockstep vehicles stall until --dead-timeout.
-// The tests below show it; they are skipped until it is fixed (they abort the program otherwise).
-constexpr const char* kOvertakingBug =
-    "known bug: detail::Inbox::missing reports a consumed sample that overtook an older one as "
-    "missing (runtime/src/link_stats.cpp), so ready(k) never holds again";
-
+// A sample that overtakes an older one of its link still in flight (reorder, the end of a delay
+// window, a base jitter above one tick) is consumed and leaves the queue while `checked_` cannot
+// pass the older, queued stamp: the inbox must count it as in hand (Inbox::taken_), or ready(k)
+// never holds again (regression: simulate_sampled aborted, lockstep vehicles stalled).
 TEST(FaultRuns, ReorderedSamplesAreSupersededByNewerOnes) {
-  GTEST_SKIP() << kOvertakingBug;
   const Scenario s = run_scenario(
       "paper-closed-loop",
       "faults:\n  - {kind: reorder, from: 0.5, until: 2.5, p: 0.2, extra: 0.05}\n", 3.0);
@@ -813,7 +801,6 @@ TEST(FaultRuns, ReorderedSamplesAreSupersededByNewerOnes) {
 }
 
 TEST(FaultRuns, SamplesOvertakingOlderOnesDoNotStallTheRun) {
-  GTEST_SKIP() << kOvertakingBug;
   // Each of these has a sample delivered before an older one of the same link, and each aborts
   // the sampled simulator today.
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -830,7 +817,6 @@ TEST(FaultRuns, SamplesOvertakingOlderOnesDoNotStallTheRun) {
 }
 
 TEST(FaultRuns, InboxIsReadyAfterASampleOvertookAnOlderOne) {
-  GTEST_SKIP() << kOvertakingBug;
   // The samples of one sender, one per tick; stamp 5 is held back to tick 9, stamp 6 overtakes it
   // (due at 7). At every tick everything stamped before it and due by it is in hand.
   constexpr double h = 0.01;
@@ -952,15 +938,15 @@ TEST(FaultRuns, CentralizedLeaderCrashAndRestartRunsToTheEnd) {
   for (const Row& row : r.rows) {
     EXPECT_EQ(row.held, row.tick >= 100 && row.tick < 200 ? s.n() : 0) << "tick " << row.tick;
   }
-  // The leader's process hosts the estimator: every agent's estimate is lost, then back.
-  ASSERT_EQ(r.summary.events.size(), 2u * s.n());
-  for (int i = 0; i < s.n(); ++i) {
-    const std::vector<ProcessEvent> ev = events_of(r.summary, i);
-    ASSERT_EQ(ev.size(), 2u) << "agent " << i + 1;
-    EXPECT_TRUE(ev[0].lost);
-    EXPECT_FALSE(ev[1].lost);
-    EXPECT_NEAR(ev[1].t, 2.0, 1e-9);
-  }
+  // The leader's process hosts the estimator: every row holds every agent's estimate, but only
+  // the leader's own messages stop, so only the leader is declared lost, then back.
+  ASSERT_EQ(r.summary.events.size(), 2u);
+  const std::vector<ProcessEvent> ev = events_of(r.summary, s.leader);
+  ASSERT_EQ(ev.size(), 2u);
+  EXPECT_TRUE(ev[0].lost);
+  EXPECT_NEAR(ev[0].t, 1.0 + kLostAfter, kH + 1e-9);
+  EXPECT_FALSE(ev[1].lost);
+  EXPECT_NEAR(ev[1].t, 2.0, kH + 1e-9);
   // The restarted estimator starts again from the initial estimates (the leader moves: about).
   EXPECT_NEAR(r.rows[200].err_p, r.rows[0].err_p, 0.05 * r.rows[0].err_p);
   EXPECT_LT(r.rows[199].err_p, 0.5 * r.rows[0].err_p);
@@ -969,7 +955,9 @@ TEST(FaultRuns, CentralizedLeaderCrashAndRestartRunsToTheEnd) {
       fault_window_metrics(s, r.rows, nullptr, r.summary.events);
   ASSERT_EQ(m.size(), 1u);
   EXPECT_NEAR(m[0].detect_s, kLostAfter, kH + 1e-9);
-  EXPECT_NEAR(m[0].back_t, 2.0, 1e-9);
+  // Centralized rows come from the estimator, whose estimate of a tick may be in before the
+  // leader's own message of it: "back" is seen at the restart tick or the next.
+  EXPECT_NEAR(m[0].back_t, 2.0, kH + 1e-9);
 }
 
 }  // namespace
