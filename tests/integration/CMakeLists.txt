@@ -32,7 +32,7 @@ set_tests_properties(distributed.realtime_converges distributed.killed_agent_rep
                      distributed.lan_lossy_namespaces PROPERTIES RUN_SERIAL TRUE)
 # The fault schedule applied by bpe-launch in real time (crash, restart, pause), and on the netns
 # substrate (partition by nftables in the switch; root, skips with 77 without namespaces or nft).
-bpe_add_script_test(distributed.realtime_fault_schedule realtime_fault_schedule.sh 38 200)
+bpe_add_script_test(distributed.realtime_fault_schedule realtime_fault_schedule.sh 40 200)
 bpe_add_script_test(distributed.netns_partition netns_partition.sh 39 200)
 set_tests_properties(distributed.realtime_fault_schedule distributed.netns_partition
                      PROPERTIES RUN_SERIAL TRUE)
