@@ -1,12 +1,50 @@
 #include "bpe/runtime/validation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bpe {
 
 namespace {
 
-enum Topic : int { kSensing = 0, kEstimate = 1, kCommand = 2, kTruth = 3, kTopics = 4 };
+enum Topic : int {
+  kSensing = 0,
+  kEstimate = 1,
+  kCommand = 2,
+  kTruth = 3,
+  kClock = 4,
+  kStatus = 5,
+  kTopics = 6
+};
+
+/// The processes with a fixed id, in slot order after the agents.
+constexpr std::int32_t kProcessIds[] = {kWorldId, kMonitorId, kEstimatorId, kLauncherId};
+constexpr int kProcesses = 4;
+
+double max_abs(const Vec& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+
+/// The scale of the scenario (Validator::magnitude_limit).
+double scenario_scale(const Scenario& s) {
+  double scale = 1.0;
+  for (const AgentSpec& a : s.agents) {
+    scale = std::max({scale, max_abs(a.p0), max_abs(a.v0), max_abs(a.p_hat0), max_abs(a.v_hat0)});
+    if (a.trajectory.dim() != s.d) continue;
+    Vec x(s.d);
+    constexpr int kSamples = 64;
+    for (int q = 0; q <= kSamples; ++q) {
+      const double t = s.duration * static_cast<double>(q) / kSamples;
+      for (int order = 0; order <= 2; ++order) {
+        a.trajectory.evaluate(t, order, x);
+        scale = std::max(scale, max_abs(x));
+      }
+    }
+  }
+  for (const EdgeSpec& e : s.edges) {
+    scale = std::max({scale, max_abs(e.pbar_hat0), max_abs(e.vbar_hat0)});
+  }
+  return scale;
+}
 
 bool finite(const std::vector<double>& v) {
   for (double x : v) {
@@ -41,6 +79,16 @@ const char* to_string(RejectKind kind) {
       return "agent or edge index out of range";
     case RejectKind::kStaleSequence:
       return "sequence number not increasing";
+    case RejectKind::kBadTick:
+      return "tick out of range";
+    case RejectKind::kBadTime:
+      return "time does not match the tick";
+    case RejectKind::kTooLarge:
+      return "magnitude above the scenario's limit";
+    case RejectKind::kSequenceJump:
+      return "sequence number jumps too far ahead";
+    case RejectKind::kBadState:
+      return "state out of range";
   }
   return "?";
 }
@@ -50,16 +98,37 @@ Validator::Validator(const Scenario& scenario, std::int32_t self)
       self_(self),
       n_(scenario.n()),
       d_(static_cast<std::size_t>(scenario.d)),
-      last_seq_(static_cast<std::size_t>((scenario.n() + 4) * kTopics)) {}
+      // As num_intervals (simulator.hpp), which the run has already checked to be >= 1.
+      K_(std::max<std::int64_t>(1, std::llround(scenario.duration * scenario.rate_hz))),
+      h_(1.0 / scenario.rate_hz),
+      by_sender_(static_cast<std::size_t>(scenario.n() + kProcesses + 1), 0),
+      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
+  const double limit = kMagnitudeFactor * scenario_scale(scenario);
+  max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
+  max_seq_jump_ = std::max(kMinSeqJump, static_cast<std::uint64_t>(n_ + 1) *
+                                            static_cast<std::uint64_t>(K_ + 2));
+}
 
 bool Validator::known(std::int32_t id) const {
   return is_agent(id) || id == kWorldId || id == kMonitorId || id == kEstimatorId ||
          id == kLauncherId;
 }
 
+std::size_t Validator::slot(std::int32_t id) const {
+  if (is_agent(id)) return static_cast<std::size_t>(id);
+  for (int q = 0; q < kProcesses; ++q) {
+    if (id == kProcessIds[q]) return static_cast<std::size_t>(n_ + q);
+  }
+  return static_cast<std::size_t>(n_ + kProcesses);  // every unknown sender
+}
+
 std::uint64_t Validator::rejected_from(std::int32_t sender) const {
-  const auto it = by_sender_.find(sender);
-  return it == by_sender_.end() ? 0 : it->second;
+  return by_sender_[slot(sender)];
+}
+
+bool Validator::time_ok(std::int64_t tick, double t) const {
+  const double expected = static_cast<double>(tick) * h_;
+  return std::abs(t - expected) <= kTimeTolerance * (1.0 + std::abs(expected));
 }
 
 CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
@@ -70,19 +139,25 @@ CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
   r.first_of_kind = by_kind_[i] == 0;
   ++by_kind_[i];
   ++total_;
-  ++by_sender_[sender];
+  ++by_sender_[slot(sender)];
   return r;
 }
 
-bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h) {
-  // Only known senders get here: agents 0..n-1, then kWorldId .. kLauncherId.
-  const int slot = is_agent(sender) ? sender : n_ + (sender - kWorldId);
-  Seq& s = last_seq_[static_cast<std::size_t>(slot * kTopics + topic)];
+bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, RejectKind& kind) {
+  // Only known senders get here: agents 0..n-1, then the processes.
+  Seq& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
   if (!s.seen || s.incarnation != h.incarnation) {  // a restarted sender starts afresh
     s = {true, h.incarnation, h.seq};
     return true;
   }
-  if (h.seq <= s.seq) return false;
+  if (h.seq <= s.seq) {
+    kind = RejectKind::kStaleSequence;
+    return false;
+  }
+  if (h.seq - s.seq > max_seq_jump_) {
+    kind = RejectKind::kSequenceJump;
+    return false;
+  }
   s.seq = h.seq;
   return true;
 }
@@ -99,6 +174,17 @@ bool Validator::vec_ok(const std::vector<double>& v, std::size_t len, RejectKind
   return true;
 }
 
+bool Validator::state_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const {
+  if (!vec_ok(v, len, kind)) return false;
+  for (double x : v) {
+    if (std::abs(x) > max_abs_) {
+      kind = RejectKind::kTooLarge;
+      return false;
+    }
+  }
+  return true;
+}
+
 CheckResult Validator::check(const SensingMsg& m) {
   const auto s = m.header.sender;
   if (!known(s)) return reject(RejectKind::kUnknownSender, s);
@@ -107,6 +193,8 @@ CheckResult Validator::check(const SensingMsg& m) {
   // Another agent's sensing: not this receiver's to check (every reader gets every sample).
   if (is_agent(self_) && m.agent != self_) return {Verdict::kIgnore};
   if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
+  if (!tick_ok(m.tick)) return reject(RejectKind::kBadTick, s);
+  if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
   RejectKind kind{};
   for (const auto& b : m.bearings) {
     if (!is_agent(b.neighbor)) return reject(RejectKind::kBadIndex, s);
@@ -118,15 +206,16 @@ CheckResult Validator::check(const SensingMsg& m) {
     }
     if (std::abs(norm(b.g) - 1.0) > kUnitTolerance) return reject(RejectKind::kNotUnitBearing, s);
     if (b.tick > m.tick) return reject(RejectKind::kBadIndex, s);
+    if (b.tick < 0) return reject(RejectKind::kBadTick, s);
+    if (!time_ok(b.tick, b.t)) return reject(RejectKind::kBadTime, s);
   }
   if (m.has_fix) {
     if (m.agent != scenario_->leader) return reject(RejectKind::kBadIndex, s);
-    if (!vec_ok(m.fix_p, d_, kind)) return reject(kind, s);
+    if (!state_ok(m.fix_p, d_, kind)) return reject(kind, s);
     if (m.fix_tick > m.tick) return reject(RejectKind::kBadIndex, s);
+    if (m.fix_tick < 0) return reject(RejectKind::kBadTick, s);
   }
-  if (!sequence_ok(s, kSensing, m.header)) {
-    return reject(RejectKind::kStaleSequence, s);
-  }
+  if (!sequence_ok(s, kSensing, m.header, kind)) return reject(kind, s);
   return {};
 }
 
@@ -151,10 +240,12 @@ CheckResult Validator::check(const EstimateMsg& m) {
   }
   RejectKind kind{};
   if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
-  if (!vec_ok(m.p_hat, d_, kind) || !vec_ok(m.v_hat, d_, kind)) return reject(kind, s);
+  if (!tick_ok(m.tick)) return reject(RejectKind::kBadTick, s);
+  if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
+  if (!state_ok(m.p_hat, d_, kind) || !state_ok(m.v_hat, d_, kind)) return reject(kind, s);
   // The estimator's messages carry no input (the agents hold their own); agents' carry theirs.
   if (is_agent(s) || !m.u.empty()) {
-    if (!vec_ok(m.u, d_, kind)) return reject(kind, s);
+    if (!state_ok(m.u, d_, kind)) return reject(kind, s);
   }
   for (const auto& e : m.edges) {
     if (e.edge < 0 || e.edge >= scenario_->graph.num_edges()) {
@@ -163,12 +254,10 @@ CheckResult Validator::check(const EstimateMsg& m) {
     if (scenario_->graph.edge(e.edge).i != m.agent || !scenario_->edges[e.edge].pe) {
       return reject(RejectKind::kNotNeighbor, s);
     }
-    if (!vec_ok(e.pbar, d_, kind) || !vec_ok(e.vbar, d_, kind)) return reject(kind, s);
+    if (!state_ok(e.pbar, d_, kind) || !state_ok(e.vbar, d_, kind)) return reject(kind, s);
   }
   // One sequence per sender and topic; the estimator's per-agent messages share its sequence.
-  if (!sequence_ok(s, kEstimate, m.header)) {
-    return reject(RejectKind::kStaleSequence, s);
-  }
+  if (!sequence_ok(s, kEstimate, m.header, kind)) return reject(kind, s);
   return {};
 }
 
@@ -177,9 +266,10 @@ CheckResult Validator::check(const CommandMsg& m) {
   if (!known(s)) return reject(RejectKind::kUnknownSender, s);
   if (!is_agent(s)) return reject(RejectKind::kWrongRole, s);
   if (m.agent != s) return reject(RejectKind::kBadIndex, s);
+  if (!tick_ok(m.tick)) return reject(RejectKind::kBadTick, s);
   RejectKind kind{};
-  if (!vec_ok(m.u, d_, kind)) return reject(kind, s);
-  if (!sequence_ok(s, kCommand, m.header)) return reject(RejectKind::kStaleSequence, s);
+  if (!state_ok(m.u, d_, kind)) return reject(kind, s);
+  if (!sequence_ok(s, kCommand, m.header, kind)) return reject(kind, s);
   return {};
 }
 
@@ -190,11 +280,67 @@ CheckResult Validator::check(const TruthMsg& m) {
   const std::size_t dn = d_ * static_cast<std::size_t>(n_);
   RejectKind kind{};
   if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
-  if (!vec_ok(m.p, dn, kind) || !vec_ok(m.v, dn, kind) || !vec_ok(m.p_star, dn, kind) ||
-      !vec_ok(m.v_star, dn, kind)) {
+  if (!tick_ok(m.tick)) return reject(RejectKind::kBadTick, s);
+  if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
+  if (!state_ok(m.p, dn, kind) || !state_ok(m.v, dn, kind) || !state_ok(m.p_star, dn, kind) ||
+      !state_ok(m.v_star, dn, kind)) {
     return reject(kind, s);
   }
-  if (!sequence_ok(s, kTruth, m.header)) return reject(RejectKind::kStaleSequence, s);
+  if (!sequence_ok(s, kTruth, m.header, kind)) return reject(kind, s);
+  return {};
+}
+
+CheckResult Validator::check(const ClockMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  if (s != kWorldId) return reject(RejectKind::kWrongRole, s);
+  if (m.state != kClockRunning && m.state != kClockFinished) {
+    return reject(RejectKind::kBadState, s);
+  }
+  if (!std::isfinite(m.t)) return reject(RejectKind::kNonFinite, s);
+  // The world's clock runs over 0..K; the finish clock is at K+1 (world/main.cpp, simulator).
+  if (!tick_ok(m.tick) || (m.state == kClockFinished ? m.tick != K_ + 1 : m.tick > K_)) {
+    return reject(RejectKind::kBadTick, s);
+  }
+  if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
+  RejectKind kind{};
+  if (!sequence_ok(s, kClock, m.header, kind)) return reject(kind, s);
+  return {};
+}
+
+CheckResult Validator::check(const StatusMsg& m) {
+  const auto s = m.header.sender;
+  if (!known(s)) return reject(RejectKind::kUnknownSender, s);
+  std::int32_t role = -1;  // the role the sender must have
+  if (is_agent(s)) {
+    role = s == scenario_->leader ? kRoleLeader : kRoleAgent;
+  } else if (s == kWorldId) {
+    role = kRoleWorld;
+  } else if (s == kMonitorId) {
+    role = kRoleMonitor;
+  } else if (s == kEstimatorId) {
+    role = kRoleEstimator;
+  }
+  if (m.role != role) return reject(RejectKind::kWrongRole, s);  // the launcher sends none
+  if (m.state < kStateStarting || m.state > kStateFailed) return reject(RejectKind::kBadState, s);
+  if (m.tick < -1 || m.tick > K_ + 1) return reject(RejectKind::kBadTick, s);
+  if (m.rejected_by_kind.size() != static_cast<std::size_t>(kRejectKinds) ||
+      m.links.size() > static_cast<std::size_t>(n_ + 2)) {
+    return reject(RejectKind::kWrongLength, s);
+  }
+  for (const LinkStats& l : m.links) {
+    if (!is_agent(l.sender) && l.sender != kWorldId && l.sender != kEstimatorId) {
+      return reject(RejectKind::kBadIndex, s);
+    }
+    if (!std::isfinite(l.latency_p50) || !std::isfinite(l.latency_p90) ||
+        !std::isfinite(l.latency_p99) || !std::isfinite(l.latency_mean) ||
+        !std::isfinite(l.aoi_mean)) {
+      return reject(RejectKind::kNonFinite, s);
+    }
+    if (l.windows.size() > scenario_->faults.size()) return reject(RejectKind::kWrongLength, s);
+  }
+  RejectKind kind{};
+  if (!sequence_ok(s, kStatus, m.header, kind)) return reject(kind, s);
   return {};
 }
 

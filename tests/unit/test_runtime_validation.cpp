@@ -5,9 +5,13 @@
 
 #include <cmath>
 #include <limits>
+#include <set>
+#include <string>
 
 #include "bpe/runtime/agent_node.hpp"
+#include "bpe/runtime/central_estimator.hpp"
 #include "bpe/runtime/validation.hpp"
+#include "bpe/runtime/world_node.hpp"
 #include "test_runtime_support.hpp"
 
 namespace bpe {
@@ -40,7 +44,42 @@ class ValidationTest : public ::testing::Test {
     m.u = {0, 0, 0};
     return m;
   }
+  ClockMsg good_clock(std::int64_t tick, std::uint64_t seq) const {
+    ClockMsg m;
+    m.header = {kWorldId, 0, seq};
+    m.tick = tick;
+    m.t = static_cast<double>(tick) / s_.rate_hz;
+    m.state = kClockRunning;
+    return m;
+  }
+  CommandMsg good_command(int sender, std::int64_t tick, std::uint64_t seq) const {
+    CommandMsg m;
+    m.header = {sender, 0, seq};
+    m.agent = sender;
+    m.tick = tick;
+    m.u = {0, 0, 0};
+    return m;
+  }
+  StatusMsg good_status(std::int32_t sender, std::int32_t role, std::uint64_t seq) const {
+    StatusMsg m;
+    m.header = {sender, 0, seq};
+    m.role = role;
+    m.state = kStateRunning;
+    m.tick = 5;
+    m.rejected_by_kind.assign(kRejectKinds, 0);
+    return m;
+  }
 };
+
+// Expects `msg` rejected as `kind` and counted.
+template <typename Msg>
+void expect_reject(Validator& v, const Msg& msg, RejectKind kind) {
+  const std::uint64_t before = v.rejected(kind);
+  const CheckResult r = v.check(msg);
+  EXPECT_EQ(r.verdict, Verdict::kReject) << to_string(kind);
+  EXPECT_EQ(r.kind, kind) << "expected " << to_string(kind) << ", got " << to_string(r.kind);
+  EXPECT_EQ(v.rejected(kind), before + 1);
+}
 
 TEST_F(ValidationTest, AcceptsWellFormedSamples) {
   Validator v(s_, kSelf);
@@ -158,6 +197,7 @@ TEST_F(ValidationTest, AgentFedGarbageCountsItAndKeepsStepping) {
   AgentNode agent(s_, kSelf);
   SensingMsg bad = good_sensing(1);
   bad.tick = 0;
+  bad.t = 0.0;
   bad.bearings[0].g = {std::numeric_limits<double>::infinity(), 0.0, 0.0};
   agent.on_sensing(bad);
   EstimateMsg wrong = good_estimate(0, 1);
@@ -167,6 +207,7 @@ TEST_F(ValidationTest, AgentFedGarbageCountsItAndKeepsStepping) {
   EXPECT_FALSE(agent.ready(0));  // the bad sensing sample did not count as tick 0
   SensingMsg ok = good_sensing(2);
   ok.tick = 0;
+  ok.t = 0.0;
   ok.bearings = {{0, 0, 0.0, {0.0, 0.6, 0.8}}};
   agent.on_sensing(ok);
   ASSERT_TRUE(agent.ready(0));
@@ -177,6 +218,290 @@ TEST_F(ValidationTest, AgentFedGarbageCountsItAndKeepsStepping) {
   ASSERT_EQ(st.rejected_by_kind.size(), static_cast<std::size_t>(kRejectKinds));
   EXPECT_EQ(st.rejected_by_kind[static_cast<int>(RejectKind::kNonFinite)], 1u);
   EXPECT_EQ(st.rejected_by_kind[static_cast<int>(RejectKind::kWrongLength)], 1u);
+}
+
+TEST_F(ValidationTest, EveryKindHasItsOwnName) {
+  std::set<std::string> names;
+  for (int k = 0; k < kRejectKinds; ++k) names.insert(to_string(static_cast<RejectKind>(k)));
+  EXPECT_EQ(names.size(), static_cast<std::size_t>(kRejectKinds));
+  EXPECT_EQ(names.count("?"), 0u);
+}
+
+TEST_F(ValidationTest, ClockOnlyFromTheWorldWithinTheRun) {
+  const std::int64_t K = 1000;  // 10 s at 100 Hz
+  Validator v(s_, kSelf);
+  ASSERT_EQ(v.last_tick(), K);
+  std::uint64_t seq = 1;
+  EXPECT_EQ(v.check(good_clock(50, seq++)).verdict, Verdict::kAccept);
+  {
+    ClockMsg m = good_clock(K + 1, seq++);
+    m.state = kClockFinished;
+    m.header.sender = 2;  // a forged "finished" from an agent
+    expect_reject(v, m, RejectKind::kWrongRole);
+    m.header.sender = 4242;
+    expect_reject(v, m, RejectKind::kUnknownSender);
+  }
+  {
+    ClockMsg m = good_clock(60, seq++);
+    m.t = 1e300;
+    expect_reject(v, m, RejectKind::kBadTime);
+    m.t = std::numeric_limits<double>::quiet_NaN();
+    expect_reject(v, m, RejectKind::kNonFinite);
+    m.t = std::numeric_limits<double>::infinity();
+    expect_reject(v, m, RejectKind::kNonFinite);
+  }
+  {
+    ClockMsg m = good_clock(0, seq++);
+    m.tick = std::numeric_limits<std::int64_t>::max();
+    expect_reject(v, m, RejectKind::kBadTick);
+    m = good_clock(-1, seq++);
+    expect_reject(v, m, RejectKind::kBadTick);
+    m = good_clock(K + 1, seq++);  // running after the last tick
+    expect_reject(v, m, RejectKind::kBadTick);
+    m = good_clock(70, seq++);  // finished before the end
+    m.state = kClockFinished;
+    expect_reject(v, m, RejectKind::kBadTick);
+    m = good_clock(70, seq++);
+    m.state = 7;
+    expect_reject(v, m, RejectKind::kBadState);
+  }
+  EXPECT_EQ(v.rejected(), 10u);
+  // What the world really sends passes (another incarnation: its sequence starts afresh).
+  WorldNode world(s_, 7);
+  EXPECT_EQ(v.check(world.begin_tick(0).clock).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(world.finish(K + 1)).verdict, Verdict::kAccept);
+}
+
+TEST_F(ValidationTest, CommandTickOutsideTheRunRejectedAndLaterCommandsStillCount) {
+  Validator v(s_, kWorldId);
+  CommandMsg forged = good_command(2, std::numeric_limits<std::int64_t>::max(), 5);
+  expect_reject(v, forged, RejectKind::kBadTick);
+  forged.tick = -3;
+  expect_reject(v, forged, RejectKind::kBadTick);
+  forged = good_command(2, 4, 6);
+  forged.u = {1e300, 0, 0};
+  expect_reject(v, forged, RejectKind::kTooLarge);
+  EXPECT_EQ(v.check(good_command(2, 1001, 7)).verdict, Verdict::kAccept);  // K + 1: in range
+
+  // The world: a forged INT64_MAX tick does not make it ignore the agent's real commands.
+  WorldNode world(s_);
+  world.on_command(good_command(2, std::numeric_limits<std::int64_t>::max(), 1));
+  EXPECT_EQ(world.rejected(), 1u);
+  for (int i = 0; i < s_.n(); ++i) world.on_command(good_command(i, 0, 2));
+  EXPECT_TRUE(world.ready(0));
+}
+
+TEST_F(ValidationTest, EstimateTimesTicksAndMagnitudesBounded) {
+  Validator v(s_, kSelf);
+  const double limit = v.magnitude_limit();
+  EXPECT_GE(limit, Validator::kMagnitudeFactor);
+  EXPECT_LT(limit, 1e9);  // paper-decentralized: a scale of metres
+  std::uint64_t seq = 10;
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.t = 1e200;
+    expect_reject(v, m, RejectKind::kBadTime);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.tick = 5000;  // past the end (K = 1000)
+    m.t = 50.0;
+    expect_reject(v, m, RejectKind::kBadTick);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.p_hat[2] = 2.0 * limit;
+    expect_reject(v, m, RejectKind::kTooLarge);
+    m.p_hat[2] = -2.0 * limit;
+    expect_reject(v, m, RejectKind::kTooLarge);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.v_hat[0] = 1e200;
+    expect_reject(v, m, RejectKind::kTooLarge);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.edges.push_back({0, {1e100, 0, 0}, {0, 0, 0}});
+    expect_reject(v, m, RejectKind::kTooLarge);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.p_hat[2] = 0.5 * limit;  // large, but within the bound
+    EXPECT_EQ(v.check(m).verdict, Verdict::kAccept);
+  }
+  EXPECT_EQ(v.rejected(), 6u);
+}
+
+TEST_F(ValidationTest, SensingAndTruthTicksTimesAndMagnitudesBounded) {
+  Validator agent(s_, kSelf);
+  {
+    SensingMsg m = good_sensing(1);
+    m.t = 1e200;
+    expect_reject(agent, m, RejectKind::kBadTime);
+  }
+  {
+    SensingMsg m = good_sensing(2);
+    m.tick = std::numeric_limits<std::int64_t>::max();
+    expect_reject(agent, m, RejectKind::kBadTick);
+  }
+  {
+    SensingMsg m = good_sensing(3);
+    m.bearings[1].tick = -1;
+    m.bearings[1].t = -0.01;
+    expect_reject(agent, m, RejectKind::kBadTick);
+  }
+  {
+    SensingMsg m = good_sensing(4);
+    m.bearings[1].t = 7.0;  // not the time of its tick
+    expect_reject(agent, m, RejectKind::kBadTime);
+  }
+  {
+    Validator leader(s_, 0);
+    SensingMsg m;
+    m.header = {kWorldId, 0, 1};
+    m.agent = 0;
+    m.tick = 3;
+    m.t = 0.03;
+    m.has_fix = true;
+    m.fix_tick = 3;
+    m.fix_p = {1e100, 0, 0};
+    expect_reject(leader, m, RejectKind::kTooLarge);
+    m.fix_p = {1, 0, 0};
+    m.fix_tick = -5;
+    expect_reject(leader, m, RejectKind::kBadTick);
+    m.fix_tick = 2;
+    EXPECT_EQ(leader.check(m).verdict, Verdict::kAccept);
+  }
+  Validator monitor(s_, kMonitorId);
+  WorldNode world(s_);
+  TruthMsg truth = world.begin_tick(0).truth;
+  EXPECT_EQ(monitor.check(truth).verdict, Verdict::kAccept);
+  truth.header.seq += 1;
+  truth.tick = -1;
+  expect_reject(monitor, truth, RejectKind::kBadTick);
+  truth.tick = 3;
+  expect_reject(monitor, truth, RejectKind::kBadTime);  // t is of tick 0
+  truth.tick = 0;
+  truth.p[0] = 1e300;
+  expect_reject(monitor, truth, RejectKind::kTooLarge);
+}
+
+TEST_F(ValidationTest, SequenceJumpWithAStolenIncarnationRejectedGenuineNextAccepted) {
+  Validator v(s_, kSelf);
+  EXPECT_EQ(v.check(good_estimate(0, 100)).verdict, Verdict::kAccept);
+  EstimateMsg forged = good_estimate(0, 101);
+  forged.header.seq = std::uint64_t{1} << 62;  // same (real) incarnation 0
+  expect_reject(v, forged, RejectKind::kSequenceJump);
+  forged.header.seq = 101 + v.max_seq_jump();
+  expect_reject(v, forged, RejectKind::kSequenceJump);
+  EXPECT_EQ(v.check(good_estimate(0, 101)).verdict, Verdict::kAccept);  // genuine, not stale
+  // A large genuine gap (samples lost) within the bound is accepted.
+  EstimateMsg later = good_estimate(0, 102);
+  later.header.seq = 101 + v.max_seq_jump();
+  EXPECT_EQ(v.check(later).verdict, Verdict::kAccept);
+  EXPECT_GE(v.max_seq_jump(), Validator::kMinSeqJump);
+
+  // The same on the clock and the status topics.
+  EXPECT_EQ(v.check(good_clock(10, 10)).verdict, Verdict::kAccept);
+  ClockMsg c = good_clock(11, std::uint64_t{1} << 62);
+  expect_reject(v, c, RejectKind::kSequenceJump);
+  EXPECT_EQ(v.check(good_clock(11, 11)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(2, kRoleAgent, 3)).verdict, Verdict::kAccept);
+  expect_reject(v, good_status(2, kRoleAgent, std::uint64_t{1} << 62), RejectKind::kSequenceJump);
+  EXPECT_EQ(v.check(good_status(2, kRoleAgent, 4)).verdict, Verdict::kAccept);
+}
+
+TEST_F(ValidationTest, StatusFloodOfForgedSendersLeavesTablesBounded) {
+  Validator v(s_, kWorldId);
+  const std::size_t before = v.table_size();
+  constexpr int kFlood = 100000;
+  for (int q = 0; q < kFlood; ++q) {
+    StatusMsg m = good_status(2000 + q, kRoleAgent, 1);
+    if (q % 2 == 1) m.header.sender = -2 - q;
+    EXPECT_EQ(v.check(m).kind, RejectKind::kUnknownSender);
+  }
+  EXPECT_EQ(v.table_size(), before);
+  EXPECT_EQ(v.rejected(RejectKind::kUnknownSender), static_cast<std::uint64_t>(kFlood));
+  EXPECT_EQ(v.rejected_from(2000), static_cast<std::uint64_t>(kFlood));  // one shared counter
+  EXPECT_EQ(v.rejected_from(kMonitorId), 0u);
+  EXPECT_EQ(v.rejected_from(0), 0u);
+  // The real processes are still heard.
+  EXPECT_EQ(v.check(good_status(kMonitorId, kRoleMonitor, 1)).verdict, Verdict::kAccept);
+}
+
+TEST_F(ValidationTest, StatusRoleStateAndSizesChecked) {
+  Validator v(s_, kWorldId);
+  std::uint64_t seq = 1;
+  // Each process's own role; the leader (agent 0) as kRoleLeader.
+  EXPECT_EQ(v.check(good_status(0, kRoleLeader, seq++)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(1, kRoleAgent, seq++)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(kMonitorId, kRoleMonitor, seq++)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(kEstimatorId, kRoleEstimator, seq++)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(kWorldId, kRoleWorld, seq++)).verdict, Verdict::kAccept);
+  expect_reject(v, good_status(1, kRoleWorld, seq++), RejectKind::kWrongRole);
+  expect_reject(v, good_status(1, kRoleLeader, seq++), RejectKind::kWrongRole);
+  expect_reject(v, good_status(kMonitorId, kRoleAgent, seq++), RejectKind::kWrongRole);
+  expect_reject(v, good_status(kLauncherId, kRoleMonitor, seq++), RejectKind::kWrongRole);
+  {
+    StatusMsg m = good_status(2, kRoleAgent, seq++);
+    m.state = kStateFailed + 1;
+    expect_reject(v, m, RejectKind::kBadState);
+    m.state = -1;
+    expect_reject(v, m, RejectKind::kBadState);
+  }
+  {
+    StatusMsg m = good_status(2, kRoleAgent, seq++);
+    m.tick = std::numeric_limits<std::int64_t>::max();
+    expect_reject(v, m, RejectKind::kBadTick);
+  }
+  {
+    StatusMsg m = good_status(2, kRoleAgent, seq++);
+    m.rejected_by_kind.assign(1000000, 0);
+    expect_reject(v, m, RejectKind::kWrongLength);
+    m.rejected_by_kind.clear();
+    expect_reject(v, m, RejectKind::kWrongLength);
+  }
+  {
+    StatusMsg m = good_status(2, kRoleAgent, seq++);
+    m.links.resize(static_cast<std::size_t>(s_.n() + 3));
+    for (auto& l : m.links) l.sender = kWorldId;
+    expect_reject(v, m, RejectKind::kWrongLength);
+  }
+  {
+    StatusMsg m = good_status(2, kRoleAgent, seq++);
+    m.links.resize(1);
+    m.links[0].sender = kWorldId;
+    m.links[0].windows.resize(s_.faults.size() + 1);
+    expect_reject(v, m, RejectKind::kWrongLength);
+    m.links[0].windows.clear();
+    m.links[0].latency_p99 = std::numeric_limits<double>::quiet_NaN();
+    expect_reject(v, m, RejectKind::kNonFinite);
+    m.links[0].latency_p99 = 0.0;
+    m.links[0].sender = 9999;
+    expect_reject(v, m, RejectKind::kBadIndex);
+  }
+  EXPECT_EQ(v.rejected(), 13u);
+  // What the nodes really send passes (other incarnations: their sequences start afresh).
+  AgentNode agent(s_, kSelf, 7);
+  EXPECT_EQ(v.check(agent.status(kStateRunning)).verdict, Verdict::kAccept);
+  AgentNode leader(s_, 0, 7);
+  EXPECT_EQ(v.check(leader.status(kStateDone)).verdict, Verdict::kAccept);
+  Validator monitor(s_, kMonitorId);
+  WorldNode world(s_);
+  EXPECT_EQ(monitor.check(world.status(kStateStarting)).verdict, Verdict::kAccept);
+}
+
+TEST(ValidationCentralized, WhatTheProcessesSendPasses) {
+  const Scenario s = test::shipped_scenario("paper-centralized");
+  Validator v(s, kMonitorId);
+  CentralEstimator estimator(s, 3);
+  EXPECT_EQ(v.check(estimator.status(kStateRunning)).verdict, Verdict::kAccept);
+  for (int i = 0; i < s.n(); ++i) {
+    AgentNode agent(s, i, 3);
+    EXPECT_EQ(v.check(agent.status(kStateRunning)).verdict, Verdict::kAccept) << i;
+  }
+  EXPECT_EQ(v.rejected(), 0u);
 }
 
 }  // namespace
