@@ -89,12 +89,13 @@ int run(const bpe::dds::ProcessOptions& o) {
   };
   std::map<std::int32_t, double> last_seen;  // wall time of each sender's newest status
   handlers.on_status = [&](const bpe::StatusMsg& m) {
+    if (!note_reject(validator.check(m), "status", m.header.sender)) return;
     last_status[m.header.sender] = m;
     last_seen[m.header.sender] = bpe::dds::wall_seconds();
     recorder.on_status(m);
   };
   handlers.on_clock = [&](const bpe::ClockMsg& m) {
-    if (m.header.sender != bpe::kWorldId) return;
+    if (!note_reject(validator.check(m), "clock", m.header.sender)) return;
     started = true;
     clock_tick = std::max(clock_tick, m.tick);
     if (m.state == bpe::kClockFinished) finished = true;

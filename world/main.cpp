@@ -75,7 +75,14 @@ int run(const bpe::dds::ProcessOptions& o) {
       t = std::max(t, m.tick);
     }
   };
-  handlers.on_status = [&](const bpe::StatusMsg& m) { peers.state[m.header.sender] = m.state; };
+  handlers.on_status = [&](const bpe::StatusMsg& m) {
+    const bpe::CheckResult r = world.check(m);  // counted in the world's status
+    if (r.verdict == bpe::Verdict::kReject && r.first_of_kind) {
+      spdlog::warn("rejected a status sample from sender {}: {} (further ones are counted only)",
+                   m.header.sender, bpe::to_string(r.kind));
+    }
+    if (r.verdict == bpe::Verdict::kAccept) peers.state[m.header.sender] = m.state;
+  };
 
   // ---- Start: every process of the run must be up (status heard) before tick 0.
   std::set<std::int32_t> expected;

@@ -16,6 +16,7 @@
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
 #include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/validation.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -116,18 +117,34 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       t = std::max(t, m.tick);
     }
   };
+  // Clock and status samples are validated here (the nodes validate the other topics); the
+  // rejects are counted in this process's status.
+  bpe::Validator validator(s, id);
+  auto accepted = [&](const CheckResult& r, const char* topic, std::int32_t sender) {
+    if (r.verdict == Verdict::kReject && r.first_of_kind) {
+      spdlog::warn("rejected a {} sample from sender {}: {} (further ones are counted only)", topic,
+                   sender, to_string(r.kind));
+    }
+    return r.verdict == Verdict::kAccept;
+  };
   handlers.on_clock = [&](const ClockMsg& m) {
-    if (m.header.sender != kWorldId) return;
+    if (!accepted(validator.check(m), "clock", m.header.sender)) return;
     clock.observe(m.t);
     if (m.state == kClockFinished) finished = true;
   };
-  handlers.on_status = [&](const StatusMsg& m) { peer_state[m.header.sender] = m.state; };
+  handlers.on_status = [&](const StatusMsg& m) {
+    if (accepted(validator.check(m), "status", m.header.sender)) {
+      peer_state[m.header.sender] = m.state;
+    }
+  };
 
   std::uint64_t overruns = 0;
   Periodic heartbeat(kHeartbeatPeriod);
   auto publish_status = [&](std::int32_t state) {
     StatusMsg st = agent.status(state);
     st.overruns = overruns;
+    st.rejected += validator.rejected();
+    for (int q = 0; q < kRejectKinds; ++q) st.rejected_by_kind[q] += validator.by_kind()[q];
     bus.publish(st);
     if (estimator) bus.publish(estimator->status(state));
   };

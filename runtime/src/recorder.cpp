@@ -104,6 +104,9 @@ void Recorder::on_estimate(const EstimateMsg& m) {
 }
 
 void Recorder::on_status(const StatusMsg& m) {
+  // Only the run's processes: a table keyed by forged ids would grow without bound.
+  const std::int32_t id = m.header.sender;
+  if (!(id >= 0 && id < n_) && id != kWorldId && id != kMonitorId && id != kEstimatorId) return;
   NodeStats& s = nodes_[m.header.sender];
   s.sender = m.header.sender;
   s.role = m.role;

@@ -105,8 +105,8 @@ Validator::Validator(const Scenario& scenario, std::int32_t self)
       last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
   const double limit = kMagnitudeFactor * scenario_scale(scenario);
   max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
-  max_seq_jump_ = std::max(kMinSeqJump, static_cast<std::uint64_t>(n_ + 1) *
-                                            static_cast<std::uint64_t>(K_ + 2));
+  max_seq_jump_ = std::max(kMinSeqJump,
+                           static_cast<std::uint64_t>(n_ + 1) * static_cast<std::uint64_t>(K_ + 2));
 }
 
 bool Validator::known(std::int32_t id) const {

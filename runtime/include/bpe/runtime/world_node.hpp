@@ -60,6 +60,8 @@ class WorldNode {
   bool live(int agent) const;
 
   StatusMsg status(std::int32_t state) const;
+  /// Validates another process's StatusMsg with the world's validator (counted in status()).
+  CheckResult check(const StatusMsg& m) { return validator_.check(m); }
   std::uint64_t rejected() const { return validator_.rejected(); }
   /// The run's link model (base network and fault schedule).
   const NetworkEmulator& emulator() const { return emulator_; }
