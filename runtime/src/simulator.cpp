@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "bpe/runtime/agent_node.hpp"
@@ -157,6 +158,16 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
     return std::find(restarts[i].begin(), restarts[i].end(), k) != restarts[i].end();
   };
 
+  // A node that is not ready at its tick waits for a sample that will never come: in this
+  // process that happens only when a sample was rejected, i.e. the run diverged (non-finite
+  // estimates are refused by the validators). Stop with what happened, not an abort.
+  auto stalled = [&](std::int64_t k, const std::string& who, const std::string& what) {
+    throw std::runtime_error("tick " + std::to_string(k) + " (t = " +
+                             std::to_string(static_cast<double>(k) / s.rate_hz) + " s): " + who +
+                             " cannot run" + (what.empty() ? "" : ", it waits for " + what) +
+                             " (rejected samples: the run has diverged?)");
+  };
+
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {
     const WorldOutput& w = world.begin_tick(k);
@@ -166,7 +177,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
       if (restarts_at(s.leader, k)) estimator.emplace(s, incarnation[s.leader] + 1, k);
       est_ep->poll(est_h, no_wait);
       if (!schedule.down(s.leader, k)) {
-        BPE_DEMAND(estimator->ready(k));
+        if (!estimator->ready(k)) stalled(k, "the estimator", "");
         for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
       }
     }
@@ -174,7 +185,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
       if (restarts_at(i, k)) agents[i] = AgentNode(s, i, ++incarnation[i], k);
       agent_ep[i]->poll(agent_h[i], no_wait);
       if (schedule.down(i, k)) continue;
-      BPE_DEMAND(agents[i].ready(k));
+      if (!agents[i].ready(k)) stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
       const AgentOutput& o = agents[i].step(k);
       agent_ep[i]->publish(o.estimate);
       agent_ep[i]->publish(o.command);

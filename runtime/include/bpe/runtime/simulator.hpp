@@ -44,8 +44,9 @@ using SimProgress = std::function<void(double fraction)>;
 
 /// Runs scenario.duration seconds in the scenario's time model (scenario.time_model), at its
 /// rate, noise and seed. Deterministic: the same scenario gives bit-identical rows.
-/// @throws std::runtime_error if the continuous integration fails (step size underflow) or a
-/// bearing becomes undefined (two agents at the same position).
+/// @throws std::runtime_error if the continuous integration fails (step size underflow), a
+/// bearing becomes undefined (two agents at the same position), or a sampled run diverged so far
+/// that its samples are refused (a node that can never run its tick).
 SimResult simulate(const Scenario& scenario, const SimProgress& progress = {},
                    const SimOptions& options = {});
 
