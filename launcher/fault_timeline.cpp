@@ -15,36 +15,6 @@ std::string secs(double t) {
   return buf;
 }
 
-std::string kind_name(FaultKind k) {
-  switch (k) {
-    case FaultKind::kLoss:
-      return "loss";
-    case FaultKind::kBurstLoss:
-      return "burst_loss";
-    case FaultKind::kDelay:
-      return "delay";
-    case FaultKind::kDuplicate:
-      return "duplicate";
-    case FaultKind::kReorder:
-      return "reorder";
-    case FaultKind::kBandwidth:
-      return "bandwidth";
-    case FaultKind::kPartition:
-      return "partition";
-    case FaultKind::kSensingOutage:
-      return "sensing_outage";
-    case FaultKind::kFixOutage:
-      return "fix_outage";
-    case FaultKind::kCrash:
-      return "crash";
-    case FaultKind::kPause:
-      return "pause";
-    case FaultKind::kClock:
-      return "clock";
-  }
-  return "unknown";
-}
-
 /// "fault 2 (line 40)" or "fault 2".
 std::string which(const FaultSpec& f, std::size_t i) {
   std::string s = "fault ";
@@ -111,21 +81,21 @@ std::string describe_fault(const FaultSpec& f) {
       return "clock " + agent + buf + " " + secs(f.from) + " to " + secs(f.until);
     }
     default:
-      return kind_name(f.kind) + " " + secs(f.from) + " to " + secs(f.until);
+      return std::string(to_string(f.kind)) + " " + secs(f.from) + " to " + secs(f.until);
   }
 }
 
-Timeline fault_timeline(const std::vector<FaultSpec>& faults, int n, double duration,
-                        bool realtime, Substrate substrate) {
+Timeline fault_timeline(const std::vector<FaultSpec>& faults, int n, double duration, bool realtime,
+                        Substrate substrate) {
   Timeline tl;
   // Validation first, whatever the mode: the same schedule must be good for both.
   for (std::size_t i = 0; i < faults.size(); ++i) {
     const FaultSpec& f = faults[i];
     if (!f.process_fault()) continue;
     if (f.agent < 0 || f.agent >= n) {
-      throw std::invalid_argument(which(f, i) + ": " + kind_name(f.kind) + " of agent " +
-                                  std::to_string(f.agent + 1) + ", not an agent of the run (1.." +
-                                  std::to_string(n) + ")");
+      throw std::invalid_argument(which(f, i) + ": " + std::string(to_string(f.kind)) +
+                                  " of agent " + std::to_string(f.agent + 1) +
+                                  ", not an agent of the run (1.." + std::to_string(n) + ")");
     }
     if (!(f.until > f.from)) {
       throw std::invalid_argument(which(f, i) + ": " + describe_fault(f) +

@@ -211,9 +211,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     if (a_start != agent_start) {
       agent_start = a_start;
       agent = AgentNode(s, id, restarted_incarnation, a_start);
-      spdlog::warn("restarted at tick {} (fault schedule): a new incarnation from the initial "
-                   "estimate",
-                   a_start);
+      spdlog::warn(
+          "restarted at tick {} (fault schedule): a new incarnation from the initial "
+          "estimate",
+          a_start);
     }
     if (estimator && e_start != estimator_start) {
       estimator_start = e_start;
@@ -298,9 +299,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       if (!clock_faults.empty()) {
         const int active = clock.active_faults();
         if (active != clock_faults_active) {
-          spdlog::warn("clock fault window {} at t = {:.3f} s: the run clock reads {:.3f} s ({:+.3f} s)",
-                       active > clock_faults_active ? "began" : "ended", clock.true_now(),
-                       clock.now(), clock.now() - clock.true_now());
+          spdlog::warn(
+              "clock fault window {} at t = {:.3f} s: the run clock reads {:.3f} s ({:+.3f} s)",
+              active > clock_faults_active ? "began" : "ended", clock.true_now(), clock.now(),
+              clock.now() - clock.true_now());
           clock_faults_active = active;
         }
       }
@@ -334,9 +336,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     }
     ka = last + 1;
     if (!clock_faults.empty()) {
-      spdlog::info("clock faults: at the end the run clock read {:.3f} s, {:+.3f} s off the "
-                   "fault-free one",
-                   clock.now(), clock.now() - clock.true_now());
+      spdlog::info(
+          "clock faults: at the end the run clock read {:.3f} s, {:+.3f} s off the "
+          "fault-free one",
+          clock.now(), clock.now() - clock.true_now());
     }
   }
   publish_status(interrupted ? kStateFailed : kStateDone);

@@ -223,9 +223,12 @@ std::string summary_json(const Scenario& s, const RunSummary& summary, const Run
       {"motion", s.motion == MotionKind::kControlled ? "controlled" : "prescribed"}};
   nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
   for (const MetricSummary& m : summary.metrics) {
-    metrics[m.name] = {{"initial", number(m.initial)}, {"final", number(m.final)},
-                       {"max", number(m.max)},         {"t_10pct", settle_time(m.t_10pct)},
-                       {"t_1pct", settle_time(m.t_1pct)},   {"rms_last20", number(m.rms_last20)}};
+    metrics[m.name] = {{"initial", number(m.initial)},
+                       {"final", number(m.final)},
+                       {"max", number(m.max)},
+                       {"t_10pct", settle_time(m.t_10pct)},
+                       {"t_1pct", settle_time(m.t_1pct)},
+                       {"rms_last20", number(m.rms_last20)}};
   }
   j["metrics"] = metrics;
   if (s.time_model == TimeModel::kContinuous) {

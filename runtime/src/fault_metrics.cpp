@@ -20,7 +20,8 @@ const Row* row_at(const std::vector<Row>& rows, std::int64_t tick) {
 
 }  // namespace
 
-std::vector<FaultWindowMetrics> fault_window_metrics(const Scenario& s, const std::vector<Row>& rows,
+std::vector<FaultWindowMetrics> fault_window_metrics(const Scenario& s,
+                                                     const std::vector<Row>& rows,
                                                      const std::vector<Row>* reference,
                                                      const std::vector<ProcessEvent>& events,
                                                      double factor) {

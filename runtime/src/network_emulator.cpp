@@ -37,7 +37,9 @@ std::uint64_t fault_stream(std::size_t f, Sub q) {
 
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 
-bool in_group(const std::vector<int>& g, int a) { return std::find(g.begin(), g.end(), a) != g.end(); }
+bool in_group(const std::vector<int>& g, int a) {
+  return std::find(g.begin(), g.end(), a) != g.end();
+}
 
 // The group of agent a in a partition (-1: in none, which validation does not allow).
 int group_of(const FaultSpec& f, int a) {
@@ -129,14 +131,14 @@ bool NetworkEmulator::burst_lost(std::size_t f, int from, int to, std::int64_t s
   std::vector<std::uint8_t>& bad = it->bad;
   while (bad.size() < need) {
     const bool was_bad = !bad.empty() && bad.back() != 0;
-    const auto s = static_cast<std::uint64_t>(from_tick_[f] + static_cast<std::int64_t>(bad.size()));
+    const auto s =
+        static_cast<std::uint64_t>(from_tick_[f] + static_cast<std::int64_t>(bad.size()));
     const double u = uniform01(seed_, move, s, index);
     bad.push_back(was_bad ? (u < spec.p_leave ? 0 : 1) : (u < spec.p_enter ? 1 : 0));
   }
   const double p = bad[need - 1] != 0 ? spec.p_bad : spec.p_good;
-  return p > 0.0 &&
-         uniform01(seed_, fault_stream(f, kSubBurstLoss), static_cast<std::uint64_t>(stamp),
-                   index) < p;
+  return p > 0.0 && uniform01(seed_, fault_stream(f, kSubBurstLoss),
+                              static_cast<std::uint64_t>(stamp), index) < p;
 }
 
 LinkDecision NetworkEmulator::neighbor(int from, int to, std::int64_t stamp) const {

@@ -156,9 +156,8 @@ void Recorder::emit(std::int64_t k, Pending& pd) {
   for (int i = 0; i < n_; ++i) {
     // Decentralized: the rows this agent's own estimate was missing from; centralized: how long
     // since its own last message (the estimator's estimates of it go on without it).
-    const double silent =
-        centralized_ ? static_cast<double>(k - newest_own_[i]) * h
-                     : static_cast<double>(held_run_[i]) * h;
+    const double silent = centralized_ ? static_cast<double>(k - newest_own_[i]) * h
+                                       : static_cast<double>(held_run_[i]) * h;
     if (!lost_[i] && silent >= kLostAfter - 1e-9) {
       lost_[i] = 1;
       events_.push_back({i, true, pd.t});

@@ -185,7 +185,8 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
       if (restarts_at(i, k)) agents[i] = AgentNode(s, i, ++incarnation[i], k);
       agent_ep[i]->poll(agent_h[i], no_wait);
       if (schedule.down(i, k)) continue;
-      if (!agents[i].ready(k)) stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
+      if (!agents[i].ready(k))
+        stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
       const AgentOutput& o = agents[i].step(k);
       agent_ep[i]->publish(o.estimate);
       agent_ep[i]->publish(o.command);
