@@ -162,10 +162,10 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
   // process that happens only when a sample was rejected, i.e. the run diverged (non-finite
   // estimates are refused by the validators). Stop with what happened, not an abort.
   auto stalled = [&](std::int64_t k, const std::string& who, const std::string& what) {
-    throw std::runtime_error("tick " + std::to_string(k) + " (t = " +
-                             std::to_string(static_cast<double>(k) / s.rate_hz) + " s): " + who +
-                             " cannot run" + (what.empty() ? "" : ", it waits for " + what) +
-                             " (rejected samples: the run has diverged?)");
+    throw RunDiverged("tick " + std::to_string(k) + " (t = " +
+                      std::to_string(static_cast<double>(k) / s.rate_hz) + " s): " + who +
+                      " cannot run" + (what.empty() ? "" : ", it waits for " + what) +
+                      " (its samples were refused: the run diverged)");
   };
 
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
@@ -194,7 +194,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
     rec_ep.poll(rec_h, no_wait);
     world_ep.poll(world_h, no_wait);
     if (k < K) {
-      BPE_DEMAND(world.ready(k));
+      if (!world.ready(k)) stalled(k, "the world", "a command");
       world.end_tick(k);
     }
     report(static_cast<double>(k) / static_cast<double>(K));

@@ -169,7 +169,8 @@ std::vector<LinkCount> links_from_network_json(const nlohmann::json& j, int n) {
       c.delivered = l.value("delivered", std::uint64_t{0});
       if (l.contains("windows")) {
         for (const auto& w : l["windows"]) {
-          c.windows.push_back({w.value("sent", std::uint64_t{0}), w.value("delivered", std::uint64_t{0})});
+          c.windows.push_back(
+              {w.value("sent", std::uint64_t{0}), w.value("delivered", std::uint64_t{0})});
         }
       }
       out.push_back(std::move(c));
@@ -211,11 +212,12 @@ RunRecord run_distributed(const RunSpec& r, const SimResult& ref, const RunnerOp
     throw std::runtime_error("bpe-launch " + describe_status(status) + ", see " + log.string());
   }
   const Scenario& s = r.scenario;
-  const std::vector<Row> rows = read_timeseries((dir / "timeseries.csv").string(), s.n(), s.rate_hz);
+  const std::vector<Row> rows =
+      read_timeseries((dir / "timeseries.csv").string(), s.n(), s.rate_hz);
   const nlohmann::json summary = read_json(dir / "summary.json");
   const double rms = summary.at("metrics").at("err_p").at("rms_last20").get<double>();
-  rec.windows = fault_window_metrics(s, rows, &ref.rows, events_from_summary(summary),
-                                     opt.reconverge_factor);
+  rec.windows =
+      fault_window_metrics(s, rows, &ref.rows, events_from_summary(summary), opt.reconverge_factor);
   // The monitor saw the processes themselves: its detection times win over ours when given.
   if (summary.contains("faults") && summary["faults"].is_array()) {
     const auto& faults = summary["faults"];
@@ -239,7 +241,8 @@ void parallel_for(std::size_t count, int jobs, const std::function<void(std::siz
   const auto worker = [&] {
     for (std::size_t k = next++; k < count; k = next++) fn(k);
   };
-  const std::size_t threads = std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1, jobs)));
+  const std::size_t threads =
+      std::min<std::size_t>(count, static_cast<std::size_t>(std::max(1, jobs)));
   if (threads <= 1) {
     worker();
     return;
@@ -268,7 +271,8 @@ std::vector<Row> read_timeseries(const std::string& path, int n, double rate_hz)
     char* end = nullptr;
     for (;;) {
       x.push_back(std::strtod(p, &end));
-      if (end == p) throw std::runtime_error(path + ":" + std::to_string(number) + ": not a number");
+      if (end == p)
+        throw std::runtime_error(path + ":" + std::to_string(number) + ": not a number");
       if (*end != ',') break;
       p = end + 1;
     }
@@ -318,7 +322,8 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
   }
   std::vector<SimResult> refs(ref_keys.size());
   std::vector<std::string> ref_errors(ref_keys.size());
-  const int sim_jobs = opt.mode == Mode::kSim ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const int sim_jobs =
+      opt.mode == Mode::kSim ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
   parallel_for(ref_keys.size(), sim_jobs, [&](std::size_t k) {
     try {
       refs[k] = simulate(reference_scenario(bases[ref_keys[k].first], ref_keys[k].second));
@@ -337,6 +342,12 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
       if (!ref_errors[ref].empty()) throw std::runtime_error(ref_errors[ref]);
       rec = r.mode == Mode::kSim ? run_in_process(r, refs[ref], opt)
                                  : run_distributed(r, refs[ref], opt);
+    } catch (const RunDiverged& e) {
+      // The observer diverged so far that its samples were refused: a judged outcome (it
+      // violates every bound), expected where the case says expect_fail.
+      rec = RunRecord{};
+      rec.failed.push_back(std::string("the run diverged: ") + e.what());
+      rec.verdict = verdict_of(r.expect_fail, rec.failed);
     } catch (const std::exception& e) {
       rec = RunRecord{};
       rec.verdict = Verdict::kError;

@@ -960,5 +960,26 @@ TEST(FaultRuns, CentralizedLeaderCrashAndRestartRunsToTheEnd) {
   EXPECT_NEAR(m[0].back_t, 2.0, kH + 1e-9);
 }
 
+
+// The paper's leader cut off from the others for 5 s: the formation diverges until the
+// validators refuse the estimates (beyond the scenario's magnitude limit); the simulator then
+// stops with RunDiverged naming the tick, instead of aborting or running on with refused samples.
+TEST(FaultRuns, ADivergedRunStopsWithRunDiverged) {
+  std::string text = read_text(test::source_dir() + "/scenarios/paper-closed-loop.yaml");
+  const std::size_t at = text.find("\nduration: 10\n");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 14, "\nduration: 16\n");
+  text += "faults:\n  - {kind: partition, from: 8, until: 13, groups: [[1], [2, 3, 4]]}\n";
+  const Scenario s = parse_scenario(text, "leader-cut-off.yaml");
+  try {
+    (void)simulate(s);
+    FAIL() << "the run was expected to diverge";
+  } catch (const RunDiverged& e) {
+    EXPECT_NE(std::string(e.what()).find("tick "), std::string::npos) << e.what();
+  }
+  // The same formation without the fault runs to the end.
+  EXPECT_EQ(simulate(without_faults(s)).rows.size(), 1601u);
+}
+
 }  // namespace
 }  // namespace bpe

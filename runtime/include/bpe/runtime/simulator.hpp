@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <vector>
 
 #include "bpe/core/integrator.hpp"
@@ -39,14 +40,21 @@ struct SimResult {
   std::uint64_t messages = 0;  ///< samples published on the in-memory bus (sampled model)
 };
 
+/// A sampled run whose node can never run its tick: its samples are refused (non-finite or
+/// beyond the scenario's magnitude limit), i.e. the run diverged. A result, not a malfunction.
+class RunDiverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Progress callback: fraction of the run done, in [0, 1].
 using SimProgress = std::function<void(double fraction)>;
 
 /// Runs scenario.duration seconds in the scenario's time model (scenario.time_model), at its
 /// rate, noise and seed. Deterministic: the same scenario gives bit-identical rows.
 /// @throws std::runtime_error if the continuous integration fails (step size underflow), a
-/// bearing becomes undefined (two agents at the same position), or a sampled run diverged so far
-/// that its samples are refused (a node that can never run its tick).
+/// bearing becomes undefined (two agents at the same position); RunDiverged if a sampled run
+/// diverged so far that its samples are refused (a node that can never run its tick).
 SimResult simulate(const Scenario& scenario, const SimProgress& progress = {},
                    const SimOptions& options = {});
 
