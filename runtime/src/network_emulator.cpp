@@ -56,14 +56,14 @@ std::int64_t delay_ticks(double delay, double h) {
 }
 
 NetworkEmulator::NetworkEmulator(const Scenario& s)
-    : NetworkEmulator(s.network, 1.0 / s.rate_hz, s.seed, s.faults, s.n(), s.leader) {}
+    : NetworkEmulator(s.network, 1.0 / s.rate_hz, s.seed, s.faults) {}
 
 NetworkEmulator::NetworkEmulator(const NetworkSpec& spec, double h, std::uint64_t seed)
-    : NetworkEmulator(spec, h, seed, {}, 0, 0) {}
+    : NetworkEmulator(spec, h, seed, {}) {}
 
 NetworkEmulator::NetworkEmulator(const NetworkSpec& spec, double h, std::uint64_t seed,
-                                 std::vector<FaultSpec> faults, int n, int leader)
-    : spec_(spec), h_(h), seed_(seed), faults_(std::move(faults)), n_(n), leader_(leader) {
+                                 std::vector<FaultSpec> faults)
+    : spec_(spec), h_(h), seed_(seed), faults_(std::move(faults)) {
   BPE_DEMAND(h > 0.0);
   init();
 }

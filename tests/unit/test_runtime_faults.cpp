@@ -485,7 +485,7 @@ TEST(FaultEmulation, DecisionsArePureFunctionsWhateverTheOrderOfCalls) {
   }
 }
 
-TEST(FaultEmulation, SixArgumentConstructorMatchesTheParsedSchedule) {
+TEST(FaultEmulation, ScheduleConstructorMatchesTheParsedSchedule) {
   // The same partition built in code (0-based agents, seconds) decides as the parsed one.
   FaultSpec f;
   f.kind = FaultKind::kPartition;
@@ -499,7 +499,7 @@ TEST(FaultEmulation, SixArgumentConstructorMatchesTheParsedSchedule) {
       "faults:\n  - {kind: partition, from: 2, until: 4, groups: [[1, 2], [3, 4]]}\n"
       "  - {kind: loss, p: 0.3}\n");
   const NetworkEmulator parsed(s);
-  const NetworkEmulator coded(s.network, 1.0 / s.rate_hz, s.seed, {f, loss}, s.n(), s.leader);
+  const NetworkEmulator coded(s.network, 1.0 / s.rate_hz, s.seed, {f, loss});
   for (const auto& [from, to] : directed_links(s)) {
     for (std::int64_t k = 0; k < 1000; ++k) {
       ASSERT_TRUE(same_decision(parsed.neighbor(from, to, k), coded.neighbor(from, to, k)));

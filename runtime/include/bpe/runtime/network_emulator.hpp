@@ -52,9 +52,9 @@ class NetworkEmulator {
   explicit NetworkEmulator(const Scenario& s);
   /// Base settings only (no faults): for tests.
   NetworkEmulator(const NetworkSpec& spec, double h, std::uint64_t seed);
-  /// Base settings and a schedule (n agents, leader).
+  /// Base settings and a fault schedule.
   NetworkEmulator(const NetworkSpec& spec, double h, std::uint64_t seed,
-                  std::vector<FaultSpec> faults, int n, int leader);
+                  std::vector<FaultSpec> faults);
 
   double h() const { return h_; }
 
@@ -103,7 +103,6 @@ class NetworkEmulator {
   double h_;
   std::uint64_t seed_;
   std::vector<FaultSpec> faults_;
-  int n_ = 0, leader_ = 0;
   std::vector<std::int64_t> from_tick_, until_tick_;  ///< per fault: [from, until) in ticks
   std::int64_t max_neighbor_lag_ = 1;
   std::int64_t max_sensing_lag_ = 0;
