@@ -3,6 +3,7 @@ add_library(bpe_scenario STATIC
   src/scenario.cpp
   src/load.cpp
   src/write.cpp
+  src/yaml_reader.cpp
 )
 add_library(bpe::scenario ALIAS bpe_scenario)
 target_include_directories(bpe_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -19,31 +19,21 @@
 
 #include "bpe/core/excitation.hpp"
 #include "bpe/scenario/scenario.hpp"
+#include "bpe/scenario/yaml_reader.hpp"
 
 namespace bpe {
 
 namespace {
 
-int line_of(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? 0 : mark.line + 1;
-}
+using yaml::Entry;
+using yaml::join;
+using yaml::line_of;
+using yaml::MapView;
+using yaml::Reader;
+using yaml::shown;
 
-std::string join(const std::vector<std::string>& items, std::string_view sep) {
-  std::string out;
-  for (std::size_t k = 0; k < items.size(); ++k) {
-    if (k > 0) out += sep;
-    out += items[k];
-  }
-  return out;
-}
-
-std::string shown(const YAML::Node& node) {
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return "a list";
-  if (node.IsMap()) return "a map";
-  return "nothing";
+[[noreturn]] void throw_scenario_error(const std::string& file, int line, const std::string& what) {
+  throw ScenarioError(file, line, what);
 }
 
 std::string edge_name(int i, int j) {
@@ -54,191 +44,6 @@ std::string edge_name(int i, int j) {
   out += std::to_string(j + 1);
   out += ")";
   return out;
-}
-
-class Reader;
-
-/// One key and its value in a checked map.
-struct Entry {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-  std::string path;  ///< dotted path used in messages, e.g. observer.edge.kappa
-  int line() const {
-    return value.IsNull() || line_of(value) == 0 ? line_of(key_node) : line_of(value);
-  }
-};
-
-/// A map whose keys have been checked against the allowed ones (unknown and repeated keys are
-/// errors), with lookups by key.
-class MapView {
- public:
-  /// `name` names the map in messages (default: its path, or "the scenario" at the top).
-  MapView(const Reader& reader, const YAML::Node& node, std::string path,
-          std::initializer_list<std::string_view> allowed, std::string name = {});
-
-  const Entry* find(std::string_view key) const {
-    for (const Entry& e : entries_) {
-      if (e.key == key) return &e;
-    }
-    return nullptr;
-  }
-  const Entry& require(std::string_view key) const;
-  int line() const { return line_of(node_); }
-  const std::string& path() const { return path_; }
-  std::string where() const {
-    if (!where_.empty()) return where_;
-    return path_.empty() ? "the scenario" : path_;
-  }
-
- private:
-  const Reader& reader_;
-  YAML::Node node_;
-  std::string path_;
-  std::string where_;
-  std::vector<Entry> entries_;
-};
-
-/// Typed, checked access to YAML nodes; every failure throws ScenarioError at the node's line.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(int line, const std::string& what) const {
-    throw ScenarioError(file_, line, what);
-  }
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const {
-    fail(line_of(at), what);
-  }
-  [[noreturn]] void fail(const Entry& at, const std::string& what) const { fail(at.line(), what); }
-
-  MapView map(const Entry& e, std::initializer_list<std::string_view> allowed) const {
-    if (!e.value.IsMap()) fail(e, e.path + " must be a map, got " + shown(e.value));
-    return MapView(*this, e.value, e.path, allowed);
-  }
-
-  const YAML::Node& sequence(const Entry& e) const {
-    if (!e.value.IsSequence()) fail(e, e.path + " must be a list, got " + shown(e.value));
-    return e.value;
-  }
-
-  std::string string(const Entry& e) const {
-    if (!e.value.IsScalar()) fail(e, e.path + " must be a string, got " + shown(e.value));
-    return e.value.Scalar();
-  }
-
-  double number(const YAML::Node& node, const std::string& path, int fallback_line) const {
-    double x = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x)) {
-      fail(line_or(node, fallback_line), path + " must be a number, got " + shown(node));
-    }
-    if (!std::isfinite(x)) {
-      fail(line_or(node, fallback_line), path + " must be a finite number, got " + shown(node));
-    }
-    return x;
-  }
-  double number(const Entry& e) const { return number(e.value, e.path, e.line()); }
-
-  double positive(const Entry& e) const {
-    const double x = number(e);
-    if (!(x > 0.0)) fail(e, e.path + " must be positive, got " + e.value.Scalar());
-    return x;
-  }
-  double non_negative(const Entry& e) const {
-    const double x = number(e);
-    if (x < 0.0) fail(e, e.path + " must be >= 0, got " + e.value.Scalar());
-    return x;
-  }
-  double probability(const Entry& e) const {
-    const double x = number(e);
-    if (x < 0.0 || x > 1.0) fail(e, e.path + " must be in [0, 1], got " + e.value.Scalar());
-    return x;
-  }
-
-  /// A decimal integer (no sign for unsigned use, see the callers).
-  long long integer(const YAML::Node& node, const std::string& path, int fallback_line) const {
-    long long x = 0;
-    bool ok = node.IsScalar();
-    if (ok) {
-      const std::string& text = node.Scalar();
-      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-      ok = ec == std::errc() && end == text.data() + text.size() && !text.empty();
-    }
-    if (!ok) fail(line_or(node, fallback_line), path + " must be an integer, got " + shown(node));
-    return x;
-  }
-  long long integer(const Entry& e) const { return integer(e.value, e.path, e.line()); }
-
-  bool boolean(const Entry& e) const {
-    bool b = false;
-    if (!e.value.IsScalar() || !YAML::convert<bool>::decode(e.value, b)) {
-      fail(e, e.path + " must be true or false, got " + shown(e.value));
-    }
-    return b;
-  }
-
-  /// A list of exactly d numbers.
-  Vec vector(const YAML::Node& node, const std::string& path, int fallback_line, int d) const {
-    const int line = line_or(node, fallback_line);
-    if (!node.IsSequence()) {
-      fail(line, path + " must be a list of " + std::to_string(d) + " numbers (dimension " +
-                     std::to_string(d) + "), got " + shown(node));
-    }
-    if (static_cast<int>(node.size()) != d) {
-      fail(line, path + " has " + std::to_string(node.size()) + " components, expected " +
-                     std::to_string(d) + " (dimension " + std::to_string(d) + ")");
-    }
-    Vec v(d);
-    for (int c = 0; c < d; ++c) v(c) = number(node[c], path + "[" + std::to_string(c) + "]", line);
-    return v;
-  }
-  Vec vector(const Entry& e, int d) const { return vector(e.value, e.path, e.line(), d); }
-
-  /// One of the given words.
-  std::string choice(const Entry& e, std::initializer_list<std::string_view> words) const {
-    std::vector<std::string> names(words.begin(), words.end());
-    if (e.value.IsScalar()) {
-      const std::string& text = e.value.Scalar();
-      if (std::find(names.begin(), names.end(), text) != names.end()) return text;
-    }
-    fail(e, e.path + " must be one of " + join(names, ", ") + "; got " + shown(e.value));
-  }
-
- private:
-  static int line_or(const YAML::Node& node, int fallback) {
-    const int l = line_of(node);
-    return l > 0 ? l : fallback;
-  }
-
-  std::string file_;
-};
-
-MapView::MapView(const Reader& reader, const YAML::Node& node, std::string path,
-                 std::initializer_list<std::string_view> allowed, std::string name)
-    : reader_(reader), node_(node), path_(std::move(path)), where_(std::move(name)) {
-  const std::vector<std::string> names(allowed.begin(), allowed.end());
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const YAML::Node key_node = it->first;
-    if (!key_node.IsScalar()) reader_.fail(key_node, "keys of " + where() + " must be words");
-    const std::string key = key_node.Scalar();
-    if (std::find(names.begin(), names.end(), key) == names.end()) {
-      reader_.fail(key_node, "unknown key '" + key + "' in " + where() +
-                                 "; allowed keys: " + join(names, ", "));
-    }
-    if (const Entry* first = find(key)) {
-      reader_.fail(key_node, "key '" + key + "' repeated in " + where() + " (first at line " +
-                                 std::to_string(line_of(first->key_node)) + ")");
-    }
-    entries_.push_back({key, key_node, it->second, path_.empty() ? key : path_ + "." + key});
-  }
-}
-
-const Entry& MapView::require(std::string_view key) const {
-  const Entry* e = find(key);
-  if (e == nullptr) {
-    reader_.fail(line(), "missing required key '" + std::string(key) + "' in " + where());
-  }
-  return *e;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -941,15 +746,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
                                                                            : TimeModel::kSampled;
   }
   if (const Entry* e = top.find("duration")) s.duration = r.positive(*e);
-  if (const Entry* e = top.find("seed")) {
-    std::uint64_t seed = 0;
-    const std::string text = e->value.IsScalar() ? e->value.Scalar() : std::string();
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
-    if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-      r.fail(*e, "seed must be an integer in 0..2^64-1, got " + shown(e->value));
-    }
-    s.seed = seed;
-  }
+  if (const Entry* e = top.find("seed")) s.seed = r.seed(e->value, "seed", e->line());
   // faults: read last, once the graph and the duration (given anywhere in the file) are known.
   if (const Entry* e = top.find("faults")) s.faults = parse_faults(r, *e, s);
 
@@ -999,14 +796,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
-  const Reader r(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& ex) {
-    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1, "YAML syntax error: " + ex.msg);
-  }
-  if (!root.IsDefined() || root.IsNull()) r.fail(0, "the scenario file is empty");
+  const Reader r(path, throw_scenario_error, "the scenario");
+  const YAML::Node root = r.parse(yaml_text, "the scenario file is empty");
   try {
     return parse_root(r, root, path);
   } catch (const YAML::Exception& ex) {
@@ -1016,11 +807,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path, 0, "cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  return parse_scenario(
+      yaml::read_text(path, throw_scenario_error, "cannot open the scenario file"), path);
 }
 
 }  // namespace bpe

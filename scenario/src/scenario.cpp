@@ -9,19 +9,12 @@
 
 #include "bpe/core/excitation.hpp"
 #include "bpe/core/geometry.hpp"
+#include "bpe/scenario/yaml_reader.hpp"
 
 namespace bpe {
 
-namespace {
-
-std::string format_location(const std::string& file, int line) {
-  return line > 0 ? file + ":" + std::to_string(line) : file;
-}
-
-}  // namespace
-
 ScenarioError::ScenarioError(std::string file, int line, const std::string& what)
-    : std::runtime_error(format_location(file, line) + ": " + what),
+    : std::runtime_error(yaml::location(file, line) + ": " + what),
       file_(std::move(file)),
       line_(line),
       reason_(what) {}

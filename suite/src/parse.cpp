@@ -14,21 +14,17 @@
 #include <string_view>
 #include <vector>
 
+#include "bpe/scenario/yaml_reader.hpp"
 #include "bpe/suite/suite.hpp"
 
 namespace bpe::suite {
 
 namespace fs = std::filesystem;
 
-int line_of(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? 0 : mark.line + 1;
-}
+int line_of(const YAML::Node& node) { return yaml::line_of(node); }
 
 SuiteError::SuiteError(std::string file, int line, const std::string& reason)
-    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
-                         reason),
+    : std::runtime_error(yaml::location(file, line) + ": " + reason),
       file_(std::move(file)),
       line_(line),
       reason_(reason) {}
@@ -54,163 +50,30 @@ std::optional<Mode> parse_mode(const std::string& word) {
 
 namespace {
 
-std::string join(const std::vector<std::string>& items, std::string_view sep) {
-  std::string out;
-  for (std::size_t k = 0; k < items.size(); ++k) {
-    if (k > 0) out += sep;
-    out += items[k];
-  }
-  return out;
+using yaml::Entry;
+using yaml::join;
+using yaml::MapView;
+using yaml::Reader;
+using yaml::shown;
+
+[[noreturn]] void throw_suite_error(const std::string& file, int line, const std::string& what) {
+  throw SuiteError(file, line, what);
 }
 
-std::string shown(const YAML::Node& node) {
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return "a list";
-  if (node.IsMap()) return "a map";
-  return "nothing";
-}
-
-/// One key and its value in a checked map.
-struct Entry {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-  std::string path;  ///< dotted path for messages, e.g. cases[2].expect
-  int line() const {
-    return value.IsNull() || line_of(value) == 0 ? line_of(key_node) : line_of(value);
+Mode read_mode(const Reader& r, const YAML::Node& node, const std::string& path, int line) {
+  if (node.IsScalar()) {
+    if (const auto m = parse_mode(node.Scalar())) return *m;
   }
-};
-
-class Reader;
-
-/// A map whose keys were checked against the allowed ones (unknown and repeated keys are errors).
-class MapView {
- public:
-  MapView(const Reader& r, const YAML::Node& node, std::string path,
-          const std::vector<std::string>& allowed);
-  const Entry* find(std::string_view key) const {
-    for (const Entry& e : entries_) {
-      if (e.key == key) return &e;
-    }
-    return nullptr;
-  }
-  const Entry& require(std::string_view key) const;
-  const std::vector<Entry>& entries() const { return entries_; }
-  int line() const { return line_of(node_); }
-  std::string where() const { return path_.empty() ? "the suite" : path_; }
-
- private:
-  const Reader& r_;
-  YAML::Node node_;
-  std::string path_;
-  std::vector<Entry> entries_;
-};
-
-/// Typed, checked access to nodes; every failure throws SuiteError at the node's line.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(int line, const std::string& what) const {
-    throw SuiteError(file_, line, what);
-  }
-  [[noreturn]] void fail(const Entry& e, const std::string& what) const { fail(e.line(), what); }
-
-  MapView map(const Entry& e, const std::vector<std::string>& allowed) const {
-    if (!e.value.IsMap()) fail(e, e.path + " must be a map, got " + shown(e.value));
-    return MapView(*this, e.value, e.path, allowed);
-  }
-  const YAML::Node& sequence(const Entry& e) const {
-    if (!e.value.IsSequence()) fail(e, e.path + " must be a list, got " + shown(e.value));
-    return e.value;
-  }
-  std::string string(const Entry& e) const {
-    if (!e.value.IsScalar()) fail(e, e.path + " must be a string, got " + shown(e.value));
-    return e.value.Scalar();
-  }
-  double number(const YAML::Node& node, const std::string& path, int line) const {
-    double x = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x) || !std::isfinite(x)) {
-      fail(line_or(node, line), path + " must be a finite number, got " + shown(node));
-    }
-    return x;
-  }
-  double non_negative(const Entry& e) const {
-    const double x = number(e.value, e.path, e.line());
-    if (x < 0.0) fail(e, e.path + " must be >= 0, got " + e.value.Scalar());
-    return x;
-  }
-  double positive(const Entry& e) const {
-    const double x = number(e.value, e.path, e.line());
-    if (!(x > 0.0)) fail(e, e.path + " must be positive, got " + e.value.Scalar());
-    return x;
-  }
-  bool boolean(const Entry& e) const {
-    bool b = false;
-    if (!e.value.IsScalar() || !YAML::convert<bool>::decode(e.value, b)) {
-      fail(e, e.path + " must be true or false, got " + shown(e.value));
-    }
-    return b;
-  }
-  /// A seed: a decimal integer in 0..2^64-1, as the scenario's `seed:`.
-  std::uint64_t seed(const YAML::Node& node, const std::string& path, int line) const {
-    const std::string text = node.IsScalar() ? node.Scalar() : std::string();
-    const bool digits = !text.empty() && text.size() <= 20 &&
-                        std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-    std::uint64_t x = 0;
-    if (!digits || !YAML::convert<std::uint64_t>::decode(node, x)) {
-      fail(line_or(node, line), path + " must be an integer in 0..2^64-1, got " + shown(node));
-    }
-    return x;
-  }
-  Mode mode(const YAML::Node& node, const std::string& path, int line) const {
-    if (node.IsScalar()) {
-      if (const auto m = parse_mode(node.Scalar())) return *m;
-    }
-    fail(line_or(node, line), path + " must be one of sim, lockstep, realtime; got " + shown(node));
-  }
-  static int line_or(const YAML::Node& node, int fallback) {
-    const int l = line_of(node);
-    return l > 0 ? l : fallback;
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
-
-MapView::MapView(const Reader& r, const YAML::Node& node, std::string path,
-                 const std::vector<std::string>& allowed)
-    : r_(r), node_(node), path_(std::move(path)) {
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    const YAML::Node key_node = it->first;
-    if (!key_node.IsScalar()) r_.fail(line_of(key_node), "keys of " + where() + " must be words");
-    const std::string key = key_node.Scalar();
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      r_.fail(line_of(key_node), "unknown key '" + key + "' in " + where() +
-                                     "; allowed keys: " + join(allowed, ", "));
-    }
-    if (const Entry* first = find(key)) {
-      r_.fail(line_of(key_node), "key '" + key + "' repeated in " + where() + " (first at line " +
-                                     std::to_string(line_of(first->key_node)) + ")");
-    }
-    entries_.push_back({key, key_node, it->second, path_.empty() ? key : path_ + "." + key});
-  }
-}
-
-const Entry& MapView::require(std::string_view key) const {
-  const Entry* e = find(key);
-  if (e == nullptr) r_.fail(line(), "missing required key '" + std::string(key) + "' in " + where());
-  return *e;
+  r.fail(Reader::line_or(node, line),
+         path + " must be one of sim, lockstep, realtime; got " + shown(node));
 }
 
 /// Names become folder names: letters, digits, '.', '_' and '-' only.
 bool folder_safe(const std::string& s) {
-  return !s.empty() && s != "." && s != ".." &&
-         std::all_of(s.begin(), s.end(), [](char c) {
-           return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                  c == '.' || c == '_' || c == '-';
-         });
+  return !s.empty() && s != "." && s != ".." && std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
 }
 
 /// A dotted key: words separated by dots (network.neighbor.loss).
@@ -218,11 +81,12 @@ void check_dotted_key(const Reader& r, const std::string& key, const std::string
   std::size_t start = 0;
   for (;;) {
     const std::size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos
-                                                                        : dot - start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) {
-      r.fail(line, path + ": '" + key + "' is not a dotted key (words separated by dots, e.g. "
-                                        "network.neighbor.loss)");
+      r.fail(line, path + ": '" + key +
+                       "' is not a dotted key (words separated by dots, e.g. "
+                       "network.neighbor.loss)");
     }
     if (dot == std::string::npos) break;
     start = dot + 1;
@@ -303,14 +167,15 @@ std::vector<Mode> parse_modes(const Reader& r, const Entry& e) {
   if (seq.size() == 0) r.fail(e, e.path + " must list at least one mode");
   std::vector<Mode> out;
   for (std::size_t k = 0; k < seq.size(); ++k) {
-    const Mode m = r.mode(seq[k], e.path + "[" + std::to_string(k) + "]", e.line());
+    const Mode m = read_mode(r, seq[k], e.path + "[" + std::to_string(k) + "]", e.line());
     if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
   }
   return out;
 }
 
 Expectations parse_expect(const Reader& r, const Entry& e) {
-  const MapView m = r.map(e, std::vector<std::string>(std::begin(kExpectKeys), std::end(kExpectKeys)));
+  const MapView m =
+      r.map(e, std::vector<std::string>(std::begin(kExpectKeys), std::end(kExpectKeys)));
   Expectations x;
   const auto bound = [&](const char* key, std::optional<double>& out) {
     if (const Entry* b = m.find(key)) out = r.non_negative(*b);
@@ -328,7 +193,8 @@ Expectations parse_expect(const Reader& r, const Entry& e) {
 
 std::vector<ScenarioOverride> parse_per_scenario(const Reader& r, const Entry& e) {
   if (!e.value.IsMap()) {
-    r.fail(e, e.path + " must be a map from scenario names to {faults, set, expect, expect_fail}, got " +
+    r.fail(e, e.path +
+                  " must be a map from scenario names to {faults, set, expect, expect_fail}, got " +
                   shown(e.value));
   }
   std::vector<ScenarioOverride> out;
@@ -364,7 +230,8 @@ std::vector<ScenarioOverride> parse_per_scenario(const Reader& r, const Entry& e
 CaseSpec parse_case(const Reader& r, const YAML::Node& node, std::size_t k, int fallback) {
   const std::string where = "cases[" + std::to_string(k) + "]";
   const Entry item{where, YAML::Node(), node, where};
-  if (!node.IsMap()) r.fail(Reader::line_or(node, fallback), where + " must be a map, got " + shown(node));
+  if (!node.IsMap())
+    r.fail(Reader::line_or(node, fallback), where + " must be a map, got " + shown(node));
   const MapView m = r.map(item, {"name", "description", "faults", "set", "sweep", "expect",
                                  "expect_fail", "modes", "per_scenario"});
   CaseSpec c;
@@ -372,8 +239,8 @@ CaseSpec parse_case(const Reader& r, const YAML::Node& node, std::size_t k, int 
   const Entry& name = m.require("name");
   c.name = r.string(name);
   if (!folder_safe(c.name)) {
-    r.fail(name, "case name '" + c.name +
-                     "' names a folder: use letters, digits, '.', '_' and '-' only");
+    r.fail(name,
+           "case name '" + c.name + "' names a folder: use letters, digits, '.', '_' and '-' only");
   }
   const std::string label = "case '" + c.name + "'";
   if (const Entry* d = m.find("description")) c.description = r.string(*d);
@@ -435,10 +302,10 @@ SuiteSpec parse_root(const Reader& r, const YAML::Node& root, const std::string&
     }
     ScenarioRef ref;
     ref.as_written = item.Scalar();
-    ref.path = (fs::path(ref.as_written).is_absolute() ? fs::path(ref.as_written)
-                                                        : base / ref.as_written)
-                   .lexically_normal()
-                   .string();
+    ref.path =
+        (fs::path(ref.as_written).is_absolute() ? fs::path(ref.as_written) : base / ref.as_written)
+            .lexically_normal()
+            .string();
     ref.line = line;
     for (const ScenarioRef& prev : s.scenarios) {
       if (prev.path == ref.path) {
@@ -463,7 +330,7 @@ SuiteSpec parse_root(const Reader& r, const YAML::Node& root, const std::string&
   } else {
     s.seeds = {1};
   }
-  if (const Entry* e = top.find("mode")) s.mode = r.mode(e->value, "mode", e->line());
+  if (const Entry* e = top.find("mode")) s.mode = read_mode(r, e->value, "mode", e->line());
   if (const Entry* e = top.find("duration")) {
     s.duration = r.positive(*e);
     s.line_of_duration = e->line();
@@ -471,8 +338,9 @@ SuiteSpec parse_root(const Reader& r, const YAML::Node& root, const std::string&
   if (const Entry* e = top.find("reconverge_factor")) {
     s.reconverge_factor = r.positive(*e);
     if (s.reconverge_factor < 1.0) {
-      r.fail(*e, "reconverge_factor must be >= 1 (err_p below factor x the fault-free run's), got " +
-                     e->value.Scalar());
+      r.fail(*e,
+             "reconverge_factor must be >= 1 (err_p below factor x the fault-free run's), got " +
+                 e->value.Scalar());
     }
   }
 
@@ -495,14 +363,8 @@ SuiteSpec parse_root(const Reader& r, const YAML::Node& root, const std::string&
 }  // namespace
 
 SuiteSpec parse_suite(const std::string& yaml_text, const std::string& path) {
-  const Reader r(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& ex) {
-    r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1, "YAML syntax error: " + ex.msg);
-  }
-  if (!root.IsDefined() || root.IsNull()) r.fail(0, "the suite file is empty");
+  const Reader r(path, throw_suite_error, "the suite");
+  const YAML::Node root = r.parse(yaml_text, "the suite file is empty");
   try {
     return parse_root(r, root, path);
   } catch (const YAML::Exception& ex) {
@@ -511,11 +373,7 @@ SuiteSpec parse_suite(const std::string& yaml_text, const std::string& path) {
 }
 
 SuiteSpec load_suite(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw SuiteError(path, 0, "cannot open the suite file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_suite(text.str(), path);
+  return parse_suite(yaml::read_text(path, throw_suite_error, "cannot open the suite file"), path);
 }
 
 }  // namespace bpe::suite
