@@ -1,15 +1,18 @@
 // bpe-bench-core: cost of one sample step of the centralized and of the decentralized observer
-// for n = 4 .. 256 agents in d = 3, and of the whole paper closed-loop run (10 s at 1 kHz) in
-// process. Results and the command line are in docs/benchmarks.md.
+// for n = 4 .. 256 agents in d = 3, of the whole paper closed-loop run (10 s at 1 kHz) in
+// process, and of the formation's BPE level (dense and sparse eigen-solvers) for rings of
+// n = 16 .. 1000. Results and the command line are in docs/benchmarks.md.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "bpe/core/centralized_observer.hpp"
 #include "bpe/core/distributed_observer.hpp"
 #include "bpe/core/edge_observer.hpp"
+#include "bpe/core/excitation.hpp"
 #include "bpe/core/geometry.hpp"
 #include "bpe/core/graph.hpp"
 #include "bpe/runtime/simulator.hpp"
@@ -61,7 +64,17 @@ void BM_CentralizedStep(benchmark::State& state) {
   state.counters["agents"] = n;
   state.SetItemsProcessed(state.iterations() * n);  // agent-steps per second
 }
-BENCHMARK(BM_CentralizedStep)->Arg(4)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CentralizedStep)
+    ->Arg(4)
+    ->Arg(16)
+    ->Arg(24)
+    ->Arg(32)
+    ->Arg(40)
+    ->Arg(48)
+    ->Arg(64)
+    ->Arg(128)
+    ->Arg(256)
+    ->Unit(benchmark::kMicrosecond);
 
 // One sample interval of the decentralized observer for the whole formation: every PE edge
 // observer predicts and corrects (lem:estimator_ij), every agent builds its innovation from its
@@ -133,6 +146,52 @@ void BM_PaperClosedLoop10sAt1kHz(benchmark::State& state) {
   state.counters["ticks"] = static_cast<double>(ticks);
 }
 BENCHMARK(BM_PaperClosedLoop10sAt1kHz)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// bpe_level of a moving ring (the analysis that a scenario load runs): n agents on a ring with
+// chords to the second neighbour (m = 2n), each turning on its own circle as in `./bpe gen ring`,
+// sampled every 0.05 s over 10 s (201 samples), windows of 2.1 s (160 windows).
+std::vector<bpe::Vec> moving_ring(int n, bpe::Graph& g) {
+  std::vector<bpe::Edge> edges;
+  for (int i = 0; i < n; ++i) {
+    edges.push_back({i, (i + 1) % n});
+    if (n > 4) edges.push_back({i, (i + 2) % n});
+  }
+  g = bpe::Graph(n, edges);
+  const double R = std::max(4.0, 1.2 * n / 3.14159265358979);
+  std::vector<bpe::Vec> p(201, bpe::Vec(kD * n));
+  for (int s = 0; s < 201; ++s) {
+    const double t = 0.05 * s;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * 3.14159265358979 * i / n, w = 3.0 + 0.37 * (i % 7), ph = 0.7 * i;
+      const double sgn = i % 2 ? 0.6 : -0.6;
+      p[s].segment<kD>(kD * i) << R * std::cos(a) + 0.5 * std::cos(w * t + ph),
+          R * std::sin(a) + 0.5 * sgn * std::sin(w * t + ph),
+          (i % 2 ? 1.0 : -1.0) + 0.4 * std::sin(w * t + ph);
+    }
+  }
+  return p;
+}
+
+template <bool Sparse>
+void BM_BpeLevel(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  bpe::Graph g{2, {{0, 1}}};
+  const std::vector<bpe::Vec> p = moving_ring(n, g);
+  double mu = 0.0;
+  for (auto _ : state) {
+    mu = Sparse ? bpe::bpe_level_sparse(g, p, kD, 0.05, 2.1)
+                : bpe::bpe_level_dense(g, p, kD, 0.05, 2.1);
+    benchmark::DoNotOptimize(mu);
+  }
+  state.counters["mu"] = mu;
+}
+BENCHMARK_TEMPLATE(BM_BpeLevel, false)->Arg(16)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_BpeLevel, true)
+    ->Arg(16)
+    ->Arg(64)
+    ->Arg(128)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,4 +1,5 @@
-# bpe::core: the paper's mathematics. Depends on Eigen only: no DDS, no logging, no I/O.
+# bpe::core: the paper's mathematics. Depends on Eigen (and Spectra, header-only, inside
+# excitation.cpp) only: no DDS, no logging, no I/O.
 add_library(bpe_core STATIC
   src/graph.cpp
   src/geometry.cpp
@@ -14,6 +15,12 @@ add_library(bpe_core STATIC
 add_library(bpe::core ALIAS bpe_core)
 target_include_directories(bpe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_core PUBLIC Eigen3::Eigen PRIVATE bpe::warnings)
+# Spectra (header-only, on Eigen): the sparse symmetric eigen-solver of bpe_level.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h)
+if(NOT SPECTRA_INCLUDE_DIR)
+  message(FATAL_ERROR "Spectra not found (Spectra/SymEigsSolver.h): install Debian's libspectra-dev")
+endif()
+target_include_directories(bpe_core SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 target_compile_features(bpe_core PUBLIC cxx_std_20)
 # Eigen's headers are third-party: include them as SYSTEM so our warnings stay ours.
 get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)

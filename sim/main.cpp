@@ -1,5 +1,5 @@
 // bpe-sim SCENARIO [--out DIR] [--time-model continuous|sampled] [--rate HZ] [--noise on|off]
-//         [--seed N] [--duration S] [--quiet]
+//         [--seed N] [--duration S] [--quiet] [--agent-columns auto|all|none]
 // Runs a scenario in process and writes timeseries.csv, summary.json and plots into DIR.
 
 #include <CLI/CLI.hpp>
@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   std::optional<double> rate, duration;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
+  std::string agent_columns = "auto";
   app.add_option("scenario", path, "scenario YAML file")->required();
   app.add_option("--out", out_dir, "output directory (default out/<scenario name>)");
   app.add_option("--time-model", time_model, "continuous or sampled (default: the scenario's)")
@@ -30,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of every random draw");
   app.add_option("--duration", duration, "simulated seconds")->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress line");
+  app.add_option("--agent-columns", agent_columns,
+                 "per-agent columns of timeseries.csv: auto (up to 64 agents; above, agents.csv "
+                 "instead), all or none")
+      ->check(CLI::IsMember({"auto", "all", "none"}));
   CLI11_PARSE(app, argc, argv);
 
   bpe::Scenario s;
@@ -88,11 +93,10 @@ int main(int argc, char** argv) {
     // The fault-free run of the same scenario and seed: the reference of re-convergence.
     try {
       const bpe::SimResult reference = bpe::simulate(bpe::without_faults(s));
-      result.summary.faults = bpe::fault_window_metrics(s, result.rows, &reference.rows,
-                                                        result.summary.events);
+      result.summary.faults =
+          bpe::fault_window_metrics(s, result.rows, &reference.rows, result.summary.events);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s: the fault-free reference run failed: %s\n", path.c_str(),
-                   e.what());
+      std::fprintf(stderr, "%s: the fault-free reference run failed: %s\n", path.c_str(), e.what());
       return 1;
     }
   }
@@ -101,9 +105,12 @@ int main(int argc, char** argv) {
   bpe::report::RunInfo info;
   info.integrator = result.integrator;
   info.messages = result.messages;
+  bpe::report::ReportOptions ro;
+  if (agent_columns == "all") ro.agent_columns_up_to = s.n();
+  if (agent_columns == "none") ro.agent_columns_up_to = 0;
   bpe::report::ReportResult files;
   try {
-    files = bpe::report::write_report(out_dir, s, result.rows, result.summary, info);
+    files = bpe::report::write_report(out_dir, s, result.rows, result.summary, info, ro);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

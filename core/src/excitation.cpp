@@ -1,5 +1,8 @@
 #include "bpe/core/excitation.hpp"
 
+#include <Spectra/SymEigsSolver.h>
+
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -105,8 +108,8 @@ double pe_level(const std::vector<Vec>& samples, double dt, double window) {
   return edge_pe_levels(single, p, d, w)[0];
 }
 
-double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
-                 double window) {
+double bpe_level_dense(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                       double window) {
   BPE_DEMAND(d >= 1);
   const int w = window_samples(p_samples.size(), dt, window);
   if (!g.connected()) return 0.0;  // rank L < dn - d: no mu > 0 is possible on range(L)
@@ -139,6 +142,121 @@ double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, doubl
     mu = std::min(mu, min_eigenvalue(A));
   });
   return std::max(mu, 0.0);
+}
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+
+// The pencil (windowed mean L_B, L) on the quotient by translations, grounded at agent 0: a
+// vector of the quotient is represented by the positions of agents 1..n-1 with agent 0's set to
+// 0 (x^T A x / x^T L x does not change when a translation is added, as both vanish on it). The
+// grounded L = L0 (x) I_d, L0 the scalar Laplacian without agent 0, is positive definite for a
+// connected graph: with L0 = F F^T (sparse Cholesky, F = P^T L_chol), the pencil's eigenvalues are
+// those of the symmetric operator C = F^{-1} A F^{-T}, which this class applies matrix-free in
+// O(nnz(F) d + m d^2). Vectors are (n-1) x d, column-major (one column per coordinate).
+class GroundedPencil {
+ public:
+  using Scalar = double;
+
+  GroundedPencil(const Graph& g, int d) : g_(g), d_(d), rows_(g.num_agents() - 1) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (const Edge& e : g.edges()) {
+      for (const auto& [a, b] : {std::pair{e.i, e.j}, std::pair{e.j, e.i}}) {
+        if (a == 0) continue;
+        t.emplace_back(a - 1, a - 1, 1.0);
+        if (b != 0) t.emplace_back(a - 1, b - 1, -1.0);
+      }
+    }
+    SpMat L0(rows_, rows_);
+    L0.setFromTriplets(t.begin(), t.end());
+    llt_.compute(L0);
+    BPE_DEMAND(llt_.info() == Eigen::Success);  // connected: L0 is positive definite
+    x_.resize(rows_, d);
+    y_.resize(rows_, d);
+  }
+
+  Eigen::Index rows() const { return rows_ * d_; }
+  Eigen::Index cols() const { return rows_ * d_; }
+  void set_window(const Vec* mean_outer) { mean_outer_ = mean_outer; }
+
+  void perform_op(const double* in, double* out) const {
+    const Eigen::Map<const Mat> Y(in, rows_, d_);
+    x_ = llt_.permutationPinv() * Mat(llt_.matrixU().solve(Y));  // F^{-T} y
+    y_.setZero();
+    const Eigen::Index block = static_cast<Eigen::Index>(d_) * d_;
+    Vec diff(d_), z(d_);
+    for (int k = 0; k < g_.num_edges(); ++k) {
+      const Edge& e = g_.edge(k);
+      for (int c = 0; c < d_; ++c) {
+        diff(c) = (e.i > 0 ? x_(e.i - 1, c) : 0.0) - (e.j > 0 ? x_(e.j - 1, c) : 0.0);
+      }
+      const Eigen::Map<const Mat> G_k(mean_outer_->data() + k * block, d_, d_);
+      z.noalias() = diff - G_k * diff;  // windowed mean of pi_{g_k} times the edge difference
+      if (e.i > 0) y_.row(e.i - 1) += z.transpose();
+      if (e.j > 0) y_.row(e.j - 1) -= z.transpose();
+    }
+    Eigen::Map<Mat> Out(out, rows_, d_);
+    Out = llt_.matrixL().solve(Mat(llt_.permutationP() * y_));  // F^{-1} (A x)
+  }
+
+ private:
+  const Graph& g_;
+  int d_;
+  Eigen::Index rows_;
+  Eigen::SimplicialLLT<SpMat> llt_;
+  const Vec* mean_outer_ = nullptr;
+  mutable Mat x_, y_;
+};
+
+}  // namespace
+
+double bpe_level_sparse(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                        double window) {
+  BPE_DEMAND(d >= 1);
+  const int w = window_samples(p_samples.size(), dt, window);
+  if (!g.connected()) return 0.0;
+  GroundedPencil op(g, d);
+  const Eigen::Index r = op.rows();
+  // Krylov subspace: 20 vectors (fewer for a small problem); each window starts from the previous
+  // window's eigenvector, so that the restarted Lanczos iteration usually converges in one or two
+  // restarts.
+  const Eigen::Index ncv = std::min<Eigen::Index>(r, 20);
+  Vec start;
+  double mu = 1.0;
+  for_each_window(g, p_samples, d, w, [&](Eigen::Index, const Vec& mean_outer) {
+    op.set_window(&mean_outer);
+    if (ncv < 3) {  // too small for Lanczos (d = 1, n <= 3): the operator as a dense matrix
+      Mat C(r, r);
+      for (Eigen::Index c = 0; c < r; ++c) {
+        const Vec e = Vec::Unit(r, c);
+        op.perform_op(e.data(), C.col(c).data());
+      }
+      mu = std::min(mu, min_eigenvalue(0.5 * (C + C.transpose())));
+      return;
+    }
+    Spectra::SymEigsSolver<GroundedPencil> eigs(op, 1, ncv);
+    if (start.size() == r) {
+      eigs.init(start.data());
+    } else {
+      eigs.init();
+    }
+    eigs.compute(Spectra::SortRule::SmallestAlge, 10000, 1e-10);
+    if (eigs.info() != Spectra::CompInfo::Successful) {
+      throw std::runtime_error("bpe_level: the sparse eigen-solver did not converge");
+    }
+    mu = std::min(mu, eigs.eigenvalues()(0));
+    start = eigs.eigenvectors().col(0);
+  });
+  return std::max(mu, 0.0);
+}
+
+double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                 double window) {
+  // Up to this size of the problem (dn - d) the dense solver is as fast and needs no iteration.
+  constexpr int kDenseUpTo = 48;
+  if (d * (g.num_agents() - 1) <= kDenseUpTo) return bpe_level_dense(g, p_samples, d, dt, window);
+  return bpe_level_sparse(g, p_samples, d, dt, window);
 }
 
 std::vector<bool> pe_edges(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,

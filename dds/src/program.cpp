@@ -55,8 +55,8 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
       ->transform(CLI::CheckedTransformer(substrates, CLI::ignore_case));
 }
 
-Scenario load_scenario_with_overrides(const ProcessOptions& o) {
-  Scenario s = load_scenario(o.scenario);
+Scenario load_scenario_with_overrides(const ProcessOptions& o, const LoadOptions& load) {
+  Scenario s = load_scenario(o.scenario, load);
   if (o.rate) s.rate_hz = *o.rate;
   if (o.noise) s.noise_on = (*o.noise == "on");
   if (o.seed) s.seed = *o.seed;

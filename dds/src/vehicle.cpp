@@ -36,7 +36,8 @@ constexpr double kMaxSleep = 0.1;  // s
 }  // namespace
 
 int run_vehicle(const ProcessOptions& o, bool leader_process) {
-  Scenario s = load_scenario_with_overrides(o);
+  // A vehicle needs the per-edge PE levels (pe_edges: auto), not the formation's bpe_level.
+  Scenario s = load_scenario_with_overrides(o, LoadOptions{.formation_analysis = false});
   s.time_model = TimeModel::kSampled;
   const int n = s.n();
   const int id = (leader_process && o.id == 0) ? s.leader : o.id - 1;

@@ -709,7 +709,8 @@ std::vector<FaultSpec> parse_faults(const Reader& r, const Entry& e, const Scena
   return faults;
 }
 
-Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& path) {
+Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& path,
+                    const LoadOptions& options) {
   Scenario s;
   s.source_path = path;
   if (!root.IsMap()) r.fail(root, "a scenario must be a map of keys, got " + shown(root));
@@ -955,7 +956,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 
   // BPE analysis of the desired / prescribed motion; resolves pe_edges: auto.
   try {
-    s.analysis = analyze_motion(s);
+    s.analysis = analyze_motion(s, options.formation_analysis);
   } catch (const std::domain_error& ex) {
     r.fail(line_of(edges_e.key_node),
            std::string("the desired motion is degenerate (two neighbours coincide, so a bearing "
@@ -986,7 +987,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
        << " for n = " << n << ", m = " << m << ", d = " << d;
     s.warnings.push_back(os.str());
   }
-  if (s.analysis.bpe_level < kBpeWarningLevel) {
+  if (options.formation_analysis && s.analysis.bpe_level < kBpeWarningLevel) {
     std::ostringstream os;
     os << "the " << motion_name << " formation is not BPE: bpe_level " << s.analysis.bpe_level
        << " over " << s.analysis.window << " s windows (eq:pe_LB); the observers need a BPE "
@@ -998,7 +999,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& path,
+                        const LoadOptions& options) {
   const Reader r(path);
   YAML::Node root;
   try {
@@ -1008,19 +1010,19 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& path) {
   }
   if (!root.IsDefined() || root.IsNull()) r.fail(0, "the scenario file is empty");
   try {
-    return parse_root(r, root, path);
+    return parse_root(r, root, path, options);
   } catch (const YAML::Exception& ex) {
     r.fail(ex.mark.is_null() ? 0 : ex.mark.line + 1,
            std::string("malformed scenario: ") + ex.what());
   }
 }
 
-Scenario load_scenario(const std::string& path) {
+Scenario load_scenario(const std::string& path, const LoadOptions& options) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path, 0, "cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  return parse_scenario(text.str(), path, options);
 }
 
 }  // namespace bpe

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -201,7 +202,7 @@ std::pair<double, double> period_range(const Scenario& s) {
 
 }  // namespace
 
-MotionAnalysis analyze_motion(const Scenario& s) {
+MotionAnalysis analyze_motion(const Scenario& s, bool formation) {
   // Sampling step: the scenario's sample interval, but at least 0.05 s (the windowed means converge
   // long before the sample rate of a run), and at most 1/20 of the shortest period of the motion.
   constexpr double kCoarsestStep = 0.05;
@@ -229,7 +230,8 @@ MotionAnalysis analyze_motion(const Scenario& s) {
   }
   out.pe_level.resize(m);
   for (int k = 0; k < m; ++k) out.pe_level[k] = pe_level(bearings[k], out.dt, out.window);
-  out.bpe_level = bpe_level(s.graph, p, s.d, out.dt, out.window);
+  out.bpe_level = formation ? bpe_level(s.graph, p, s.d, out.dt, out.window)
+                            : std::numeric_limits<double>::quiet_NaN();
   out.lemma3_min_pe_edges = lemma3_min_pe_edges(s.n(), m, s.d);
   return out;
 }

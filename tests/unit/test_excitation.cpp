@@ -202,5 +202,103 @@ TEST(PeEdges, PaperFormationHasEdges12And14Pe) {
   EXPECT_EQ(pe, (std::vector<bool>{true, false, false, true}));
 }
 
+// A random connected graph on n agents: a spanning path in a random order, then extra random
+// edges (seeded, so the same every run).
+Graph random_graph(int n, int extra, std::uint64_t stream) {
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::uint64_t c = 0;
+  for (int i = n - 1; i > 0; --i) {
+    const int j = static_cast<int>(uniform01(kSeed, stream, c++) * (i + 1)) % (i + 1);
+    std::swap(order[i], order[j]);
+  }
+  std::vector<Edge> edges;
+  auto has = [&](int a, int b) {
+    for (const Edge& e : edges) {
+      if ((e.i == a && e.j == b) || (e.i == b && e.j == a)) return true;
+    }
+    return false;
+  };
+  for (int i = 0; i + 1 < n; ++i) edges.push_back({order[i], order[i + 1]});
+  for (int q = 0; q < extra; ++q) {
+    const int a = static_cast<int>(uniform01(kSeed, stream, c++) * n) % n;
+    const int b = static_cast<int>(uniform01(kSeed, stream, c++) * n) % n;
+    if (a != b && !has(a, b)) edges.push_back({a, b});
+  }
+  return Graph(n, edges);
+}
+
+// Random base positions; `moving` of the agents turn on circles of their own rate and phase.
+std::vector<Vec> random_motion(int n, int d, int moving, double dt, int N, std::uint64_t stream) {
+  std::vector<Vec> p(N, Vec::Zero(d * n));
+  Vec base(d * n);
+  for (int c = 0; c < d * n; ++c) base(c) = 3.0 * standard_normal(kSeed, stream + 5000, c);
+  for (int s = 0; s < N; ++s) {
+    const double t = s * dt;
+    p[s] = base;
+    for (int i = 0; i < moving; ++i) {
+      const double w = 1.0 + 0.37 * i, ph = 0.9 * i;
+      p[s](d * i) += 0.7 * std::cos(w * t + ph);
+      p[s](d * i + 1) += 0.7 * std::sin(w * t + ph);
+      if (d == 3) p[s](d * i + 2) += 0.4 * std::sin(0.5 * w * t);
+    }
+  }
+  return p;
+}
+
+TYPED_TEST(BpeLevelTyped, SparseSolverAgreesWithTheDenseOracle) {
+  // The sparse solver (grounded pencil, Cholesky, Lanczos) against the dense one on random
+  // connected graphs and motions: BPE ones (every agent moves), barely BPE ones (a few move) and
+  // non-BPE ones (nobody moves: mu = 0 up to rounding).
+  constexpr int d = TypeParam::d;
+  const double dt = 0.05;
+  const int N = 80, w = 30;
+  int cases = 0;
+  for (int n : {3, 5, 9, 17, 26}) {
+    for (int moving : {n, n / 2, 0}) {
+      const std::uint64_t stream = 100 + 7 * n + moving;
+      const Graph g = random_graph(n, n / 2 + 1, stream);
+      const std::vector<Vec> p = random_motion(n, d, moving, dt, N, stream);
+      const double dense = bpe_level_dense(g, p, d, dt, w * dt);
+      const double sparse = bpe_level_sparse(g, p, d, dt, w * dt);
+      EXPECT_NEAR(sparse, dense, 1e-8) << "n = " << n << ", moving = " << moving;
+      if (moving == 0) EXPECT_NEAR(dense, 0.0, kLooseTolerance);
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 15);
+}
+
+TEST(BpeLevel, SparseSolverAgreesOnTheRing10Scenario) {
+  // A BPE-but-not-IBR ring (10 agents turning in opposite phases) with one rigid pair: the
+  // sparse and dense solvers give the same bpe_level; the dispatching bpe_level is one of them.
+  const int n = 10, d = 3;
+  std::vector<Edge> edges;
+  for (int i = 0; i < n; ++i) edges.push_back({i, (i + 1) % n});
+  const Graph g(n, edges);
+  const double dt = 0.05;
+  const int N = 200;
+  std::vector<Vec> p(N, Vec::Zero(d * n));
+  for (int s = 0; s < N; ++s) {
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * kPi * i / n, ph = (i == 4 ? 3 : i) % 2 ? kPi : 0.0;
+      const double t = s * dt;
+      p[s](d * i) = 4 * std::cos(a) + std::cos(3 * t + ph) * std::cos(a);
+      p[s](d * i + 1) = 4 * std::sin(a) + std::cos(3 * t + ph) * std::sin(a);
+      p[s](d * i + 2) = (i % 2 ? 1.0 : -1.0) + std::sin(3 * t + ph);
+    }
+  }
+  const double dense = bpe_level_dense(g, p, d, dt, 2.1);
+  const double sparse = bpe_level_sparse(g, p, d, dt, 2.1);
+  EXPECT_GT(dense, 1e-3);
+  EXPECT_NEAR(sparse, dense, 1e-8);
+  EXPECT_EQ(bpe_level(g, p, d, dt, 2.1), dense);  // dn - d = 27: the dense path
+}
+
+TEST(BpeLevel, SparseSolverGivesZeroForADisconnectedGraph) {
+  const Graph g(4, {{0, 1}, {2, 3}});
+  EXPECT_EQ(bpe_level_sparse(g, random_motion(4, 3, 4, 0.05, 40, 9), 3, 0.05, 1.0), 0.0);
+}
+
 }  // namespace
 }  // namespace bpe

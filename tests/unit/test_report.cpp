@@ -70,7 +70,7 @@ TEST(Report, CsvHasTheDocumentedColumnsAndRoundTripsNumbersExactly) {
     while (std::getline(ls, cell, ',')) values.push_back(std::strtod(cell.c_str(), nullptr));
     ASSERT_EQ(values.size(), 5u + 4u * n);
     EXPECT_EQ(values[0], rows[count].t);
-    EXPECT_EQ(values[1], rows[count].err_p);  // bit for bit through %.17g
+    EXPECT_EQ(values[1], rows[count].err_p);  // bit for bit through std::to_chars
     EXPECT_EQ(values[5], rows[count].err_p_i[0]);
     ++count;
   }
@@ -116,6 +116,103 @@ TEST(Report, WritesEveryFileWithTheRunSettings) {
   } else {
     ADD_FAILURE() << out.warnings.front();
   }
+}
+
+std::vector<std::vector<double>> read_csv(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> values;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) values.push_back(std::strtod(cell.c_str(), nullptr));
+    out.push_back(values);
+  }
+  return out;
+}
+
+TEST(Report, PlotDataKeepsEveryRunsExtremesAtMostTwoRowsPerBucket) {
+  // 10 001 rows of a noisy decay with a spike and a zero: plots.csv has 2 rows per bucket, the
+  // global extremes of each column survive (the spike, the smallest positive value), zeros are
+  // not taken as minima (the log axis), and times stay in order within [t0, t_end].
+  const int n = 2;
+  auto rows = decay_rows(n, 1000.0, 10.0);
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k].err_v = 1.0 + 0.5 * std::sin(0.37 * k);
+  rows[4321].err_p = 50.0;  // a one-sample spike
+  rows[777].err_p_i[1] = 0.0;
+  Scenario s = test::shipped_scenario("paper-closed-loop");
+  s.graph = Graph(n, {{0, 1}});
+  s.agents.resize(n);
+  s.edges.resize(1);
+  const fs::path dir = fs::path(::testing::TempDir()) / "bpe_test_plot_data";
+  fs::remove_all(dir);
+  report::ReportOptions opt;
+  opt.gnuplot = "true";  // the data, not the pictures
+  report::write_report(dir.string(), s, rows, RunSummary{}, {}, opt);
+  const auto plot = read_csv(dir / "plots.csv");
+  ASSERT_EQ(plot.size(), 2 * report::kPlotBuckets);
+  double max_err_p = 0.0, min_err_v = 1e9, max_err_v = 0.0, min_agent2 = 1e9;
+  for (std::size_t q = 0; q < plot.size(); ++q) {
+    ASSERT_EQ(plot[q].size(), 5u + 4u * n);
+    if (q > 0) EXPECT_LE(plot[q - 1][0], plot[q][0]);
+    max_err_p = std::max(max_err_p, plot[q][1]);
+    min_err_v = std::min(min_err_v, plot[q][2]);
+    max_err_v = std::max(max_err_v, plot[q][2]);
+    min_agent2 = std::min(min_agent2, plot[q][9]);
+  }
+  EXPECT_EQ(plot.front()[0], 0.0);
+  EXPECT_EQ(plot.back()[0], rows.back().t);
+  EXPECT_EQ(max_err_p, 50.0);
+  double lo = 1e9, hi = 0.0, lo2 = 1e9;
+  for (const Row& r : rows) {
+    lo = std::min(lo, r.err_v);
+    hi = std::max(hi, r.err_v);
+    if (r.err_p_i[1] > 0.0) lo2 = std::min(lo2, r.err_p_i[1]);
+  }
+  EXPECT_EQ(min_err_v, lo);
+  EXPECT_EQ(max_err_v, hi);
+  EXPECT_EQ(min_agent2, lo2);  // the zero at row 777 is not a minimum
+  // The full series is in timeseries.csv.
+  EXPECT_EQ(read_csv(dir / "timeseries.csv").size(), rows.size() + 1);
+}
+
+TEST(Report, LargeFormationsGetAgentsCsvInsteadOfPerAgentColumns) {
+  // Above agent_columns_up_to agents, timeseries.csv keeps the norms over all agents only and
+  // agents.csv has one row per agent; agents.png shows the kMaxAgentPanels worst agents.
+  const int n = 20;
+  auto rows = decay_rows(n, 10.0, 5.0);
+  rows.back().err_p_i[13] = 7.0;  // the worst agent at the end
+  Scenario s = test::shipped_scenario("paper-closed-loop");
+  std::vector<Edge> edges;
+  for (int i = 0; i + 1 < n; ++i) edges.push_back({i, i + 1});
+  s.graph = Graph(n, edges);
+  s.agents.resize(n);
+  s.edges.resize(edges.size());
+  const fs::path dir = fs::path(::testing::TempDir()) / "bpe_test_large_n";
+  fs::remove_all(dir);
+  report::ReportOptions opt;
+  opt.gnuplot = "true";
+  opt.agent_columns_up_to = 16;
+  report::write_report(dir.string(), s, rows, RunSummary{}, {}, opt);
+  const auto ts = read_csv(dir / "timeseries.csv");
+  ASSERT_EQ(ts.size(), rows.size() + 1);
+  EXPECT_EQ(ts[1].size(), 5u);
+  const auto agents = read_csv(dir / "agents.csv");
+  ASSERT_EQ(agents.size(), static_cast<std::size_t>(n) + 1);  // header + one row per agent
+  EXPECT_EQ(agents[14][0], 14.0);                             // agent 14 (1-based)
+  EXPECT_EQ(agents[14][1], 7.0);                              // its final err_p
+  EXPECT_EQ(agents[1][5], rows.front().err_p_i[0]);           // largest err_p: the initial one
+  std::ifstream gp(dir / "plots.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_NE(script.find("set title 'agent 14'"), std::string::npos);
+  EXPECT_NE(script.find("the 12 agents of 20 with the largest final error"), std::string::npos);
+  // At or below the limit: per-agent columns, no agents.csv.
+  fs::remove_all(dir);
+  opt.agent_columns_up_to = n;
+  report::write_report(dir.string(), s, rows, RunSummary{}, {}, opt);
+  EXPECT_EQ(read_csv(dir / "timeseries.csv")[1].size(), 5u + 4u * n);
+  EXPECT_FALSE(fs::exists(dir / "agents.csv"));
 }
 
 }  // namespace

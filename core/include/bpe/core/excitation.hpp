@@ -3,7 +3,8 @@
 // Signals are given as uniformly sampled sequences; windowed means use the trapezoidal rule over
 // w = round(window / dt) sample intervals. Every window [s dt, (s + w) dt] inside the record is
 // examined (stride one sample); each costs O(m d^2) for the sums (a running sum over a ring of the
-// last w + 1 samples, memory O(m d^2 w)), plus one (dn - d) symmetric eigenproblem in bpe_level.
+// last w + 1 samples, memory O(m d^2 w)), plus one (dn - d) symmetric eigenproblem in bpe_level
+// (dense, or sparse and iterative for large formations).
 
 #include <vector>
 
@@ -22,8 +23,19 @@ double pe_level(const std::vector<Vec>& samples, double dt, double window);
 /// (1/T) int L_B(p) >= mu L, computed on range(L) as a generalized eigenvalue. p_samples[k] is the
 /// stacked configuration at k dt. Returns 0 for a disconnected graph. Lies in [0, 1] (L_B <= L).
 /// @throws std::invalid_argument as pe_level; std::domain_error if two neighbours coincide.
+/// Dense for small problems (dn - d <= 48), sparse above.
 double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
                  double window);
+/// bpe_level with a dense symmetric eigen-solver of the (dn - d) x (dn - d) windowed Laplacian on
+/// an L-orthonormal basis of range(L): O((dn)^3) per window. The oracle of the sparse solver.
+double bpe_level_dense(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                       double window);
+/// bpe_level with a sparse solver: the pencil grounded at agent 0, a sparse Cholesky factor of
+/// the grounded Laplacian (computed once) and restarted Lanczos (Spectra) for the smallest
+/// eigenvalue, each window started from the previous window's eigenvector. O(m d^2 + nnz d) per
+/// Lanczos step. @throws std::runtime_error if the solver does not converge.
+double bpe_level_sparse(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
+                        double window);
 
 /// Per edge: pe_level of its bearing over the record >= threshold.
 std::vector<bool> pe_edges(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,

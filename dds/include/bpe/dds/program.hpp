@@ -52,8 +52,9 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
 /// On the netns substrate in real time, the loss, burst_loss and partition faults are marked
 /// emulated = false (the switch applies them; the link model leaves them out, the reports still
 /// show their windows).
+/// `load` says what the load computes (a vehicle process skips the formation's bpe_level).
 /// @throws ScenarioError (bad file) or std::invalid_argument (bad override).
-Scenario load_scenario_with_overrides(const ProcessOptions& o);
+Scenario load_scenario_with_overrides(const ProcessOptions& o, const LoadOptions& load = {});
 
 /// Refuses to start on the default (all interfaces, multicast) network: CYCLONEDDS_URI must be
 /// set unless --allow-default-network. @throws std::runtime_error with what to do.

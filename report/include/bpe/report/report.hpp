@@ -3,15 +3,22 @@
 //   timeseries.csv  header, then one row per sample: t, err_p, err_v, track_p, track_v (norms over
 //                   all agents of the stacked p^ - p, v^ - v, p - p*, v - v*; tracking 0 in
 //                   observer-only runs), then per agent err_p_<i>, err_v_<i>, track_p_<i>,
-//                   track_v_<i> (agents numbered from 1). Numbers as %.17g: equal runs give
-//                   bit-identical files.
+//                   track_v_<i> (agents numbered from 1) when n <= agent_columns_up_to
+//                   (default 64). Numbers as the shortest text that reads back to the same
+//                   double (std::to_chars): equal runs give bit-identical files.
+//   agents.csv      only when n > agent_columns_up_to: one row per agent, its final err_p,
+//                   err_v, track_p, track_v, its largest err_p and its RMS err_p over the last
+//                   20% of the run.
 //   summary.json    settings (seed, time model, rate, noise, the resolved scenario), per metric
 //                   the initial / final values, time to 10% and 1% of the initial value, RMS over
 //                   the last 20% of the run, network statistics when present (per link: counts,
 //                   latency, age of information, per fault window sent / delivered), per fault
 //                   window the error figures (RunSummary::faults), process events, warnings.
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
-//                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp and the CSV.
+//                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp and plots.csv,
+//                   a copy of the plotted columns cut to at most 2 rows per pixel (per run of
+//                   samples its smallest and largest value). agents.png has one panel per agent
+//                   up to 12 agents, else the 12 with the largest final err_p.
 // Every file is written to a temporary name and renamed into place.
 
 #include <string>
@@ -27,7 +34,16 @@ struct ReportOptions {
   bool plots = true;                 ///< run gnuplot (skipped with a warning if it fails)
   std::string gnuplot = "gnuplot";   ///< program to run
   std::string producer = "bpe-sim";  ///< recorded in summary.json
+  /// timeseries.csv has the per-agent columns up to this many agents; above, agents.csv has
+  /// per-agent figures instead (4 columns per agent and per sample would be 4000 columns at
+  /// n = 1000).
+  int agent_columns_up_to = 64;
 };
+
+/// Runs of samples that the plots' data is cut into (about one per pixel of the plots' width).
+inline constexpr std::size_t kPlotBuckets = 1000;
+/// Panels of agents.png at most.
+inline constexpr int kMaxAgentPanels = 12;
 
 /// Extra facts of the run recorded in summary.json.
 struct RunInfo {
@@ -41,8 +57,12 @@ struct ReportResult {
 };
 
 /// The CSV text of rows (n agents); `held_column` appends `held` (agents whose estimate the row
-/// holds because their process was down: scenarios with crash or pause faults).
-std::string timeseries_csv(const std::vector<Row>& rows, int n, bool held_column = false);
+/// holds because their process was down: scenarios with crash or pause faults); without
+/// `agent_columns` only the norms over all agents (and `held`).
+std::string timeseries_csv(const std::vector<Row>& rows, int n, bool held_column = false,
+                           bool agent_columns = true);
+/// The agents.csv text: per agent its final errors, largest err_p and RMS err_p (last 20%).
+std::string agents_csv(const std::vector<Row>& rows, int n);
 /// The scenario has crash or pause faults (timeseries.csv gets the `held` column).
 bool has_process_faults(const Scenario& s);
 /// The summary.json text.

@@ -73,7 +73,7 @@ struct FaultSpec {
   FaultKind kind = FaultKind::kLoss;
   double from = 0.0;
   double until = std::numeric_limits<double>::infinity();  ///< +inf: to the end of the run
-  bool all_links = true;  ///< links: all
+  bool all_links = true;                                   ///< links: all
   std::vector<std::pair<int, int>> links;  ///< directed (from, to), 0-based, when !all_links
   double p = 0.0;                          ///< loss, duplicate, reorder
   double p_enter = 0.0, p_leave = 1.0, p_bad = 1.0, p_good = 0.0;  ///< burst_loss
@@ -107,8 +107,10 @@ struct MotionAnalysis {
   double dt = 0.0;
   double window = 0.0;
   std::vector<double> pe_level;  ///< per edge, pe_level of its bearing (def:pe)
-  double bpe_level = 0.0;        ///< bpe_level of the formation (eq:pe_LB)
-  int lemma3_min_pe_edges = 0;   ///< lem:necessary bound for (n, m, d)
+  /// bpe_level of the formation (eq:pe_LB); NaN when the load skipped it
+  /// (LoadOptions::formation_analysis false).
+  double bpe_level = 0.0;
+  int lemma3_min_pe_edges = 0;  ///< lem:necessary bound for (n, m, d)
 };
 
 /// A formation whose bpe_level is below this is reported as not BPE.
@@ -161,17 +163,27 @@ class ScenarioError : public std::runtime_error {
   std::string reason_;
 };
 
+/// What a load computes beyond parsing and validating.
+struct LoadOptions {
+  /// The formation's bpe_level (and its "not BPE" warning). The per-edge PE levels, which
+  /// resolve `pe_edges: auto`, are always computed. A process that only runs the vehicles (the
+  /// agents, the leader) does not need it: it is the costly part of a load for large n.
+  bool formation_analysis = true;
+};
+
 /// Loads, resolves (`pe_edges: auto`) and validates a scenario. Warnings go to Scenario::warnings.
 /// @throws ScenarioError naming the file, the line and the problem.
-Scenario load_scenario(const std::string& path);
+Scenario load_scenario(const std::string& path, const LoadOptions& options = {});
 /// The same from text (path is used in messages only).
-Scenario parse_scenario(const std::string& yaml_text, const std::string& path);
+Scenario parse_scenario(const std::string& yaml_text, const std::string& path,
+                        const LoadOptions& options = {});
 /// Samples the desired (controlled) or prescribed positions, stacked (dn), at k dt for
 /// k = 0..num_samples-1.
 std::vector<Vec> sample_desired_positions(const Scenario& s, double dt, int num_samples);
-/// BPE analysis of the desired/prescribed motion of `s` (the one load_scenario stores).
+/// BPE analysis of the desired/prescribed motion of `s` (the one load_scenario stores); without
+/// `formation`, bpe_level is left NaN (only the per-edge levels are computed).
 /// @throws std::domain_error if an edge has zero length at a sample.
-MotionAnalysis analyze_motion(const Scenario& s);
+MotionAnalysis analyze_motion(const Scenario& s, bool formation = true);
 
 /// The resolved scenario back as YAML (for summary.json and reproducibility); loads to the same.
 std::string to_yaml(const Scenario& s);
