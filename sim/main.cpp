@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "all", "none"}));
   CLI11_PARSE(app, argc, argv);
 
+  using Clock = std::chrono::steady_clock;
+  const auto load_start = Clock::now();
   bpe::Scenario s;
   try {
     s = bpe::load_scenario(path);
@@ -58,8 +60,8 @@ int main(int argc, char** argv) {
   if (out_dir.empty()) out_dir = "out/" + s.name;
   for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
+  const double load_wall = std::chrono::duration<double>(Clock::now() - load_start).count();
   // Progress line on stderr, rewritten with \r at most ~3 times a second, after the first second.
-  using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto last = start;
   bool shown = false;
@@ -121,9 +123,10 @@ int main(int argc, char** argv) {
   for (const std::string& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!quiet) {
     const auto& m = result.summary.metrics;
-    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall\n", s.name.c_str(),
+    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall (load %.3f s)\n", s.name.c_str(),
                 s.time_model == bpe::TimeModel::kContinuous ? "continuous" : "sampled", s.rate_hz,
-                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall);
+                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall,
+                load_wall);
     for (const auto& x : m) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),

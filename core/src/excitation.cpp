@@ -151,15 +151,19 @@ using SpMat = Eigen::SparseMatrix<double>;
 // The pencil (windowed mean L_B, L) on the quotient by translations, grounded at agent 0: a
 // vector of the quotient is represented by the positions of agents 1..n-1 with agent 0's set to
 // 0 (x^T A x / x^T L x does not change when a translation is added, as both vanish on it). The
-// grounded L = L0 (x) I_d, L0 the scalar Laplacian without agent 0, is positive definite for a
-// connected graph: with L0 = F F^T (sparse Cholesky, F = P^T L_chol), the pencil's eigenvalues are
-// those of the symmetric operator C = F^{-1} A F^{-T}, which this class applies matrix-free in
-// O(nnz(F) d + m d^2). Vectors are (n-1) x d, column-major (one column per coordinate).
-class GroundedPencil {
+// grounded L is B = L0 (x) I_d, L0 the scalar Laplacian without agent 0, positive definite for a
+// connected graph; with L0 = F F^T (sparse Cholesky, once), the pencil's eigenvalues mu are those
+// of C = F^{-1} A F^{-T}. This class applies the shift-invert operator (C + sigma I)^{-1} =
+// F^T (A + sigma B)^{-1} F, whose largest eigenvalue is 1 / (mu_min + sigma): Lanczos finds it in
+// a few iterations where it would crawl towards the clustered small eigenvalues of C itself.
+// A + sigma B is positive definite (A >= 0); its sparse Cholesky factor is recomputed per window
+// on a pattern analysed once. Vectors are (n-1) x d, column-major (one column per coordinate).
+class ShiftInvertPencil {
  public:
   using Scalar = double;
 
-  GroundedPencil(const Graph& g, int d) : g_(g), d_(d), rows_(g.num_agents() - 1) {
+  ShiftInvertPencil(const Graph& g, int d, double sigma)
+      : g_(g), d_(d), rows_(g.num_agents() - 1), sigma_(sigma) {
     std::vector<Eigen::Triplet<double>> t;
     for (const Edge& e : g.edges()) {
       for (const auto& [a, b] : {std::pair{e.i, e.j}, std::pair{e.j, e.i}}) {
@@ -170,43 +174,84 @@ class GroundedPencil {
     }
     SpMat L0(rows_, rows_);
     L0.setFromTriplets(t.begin(), t.end());
-    llt_.compute(L0);
-    BPE_DEMAND(llt_.info() == Eigen::Success);  // connected: L0 is positive definite
-    x_.resize(rows_, d);
-    y_.resize(rows_, d);
+    llt_B_.compute(L0);
+    BPE_DEMAND(llt_B_.info() == Eigen::Success);  // connected: L0 is positive definite
+    F_ = llt_B_.matrixL();
+    // The pattern of A + sigma B: a full d x d block for every pair of agents joined by an edge
+    // and for every agent, on the grounded unknowns (index a - 1 + c (n - 1)).
+    std::vector<Eigen::Triplet<double>> k;
+    auto block = [&](int a, int b) {
+      for (int r = 0; r < d_; ++r) {
+        for (int c = 0; c < d_; ++c) k.emplace_back(index(a, r), index(b, c), 0.0);
+      }
+    };
+    for (const Edge& e : g.edges()) {
+      for (const auto& [a, b] : {std::pair{e.i, e.j}, std::pair{e.j, e.i}}) {
+        if (a == 0) continue;
+        block(a, a);
+        if (b != 0) block(a, b);
+      }
+    }
+    K_.resize(rows(), rows());
+    K_.setFromTriplets(k.begin(), k.end());
+    K_.makeCompressed();
+    llt_K_.analyzePattern(K_);
   }
 
   Eigen::Index rows() const { return rows_ * d_; }
   Eigen::Index cols() const { return rows_ * d_; }
-  void set_window(const Vec* mean_outer) { mean_outer_ = mean_outer; }
 
-  void perform_op(const double* in, double* out) const {
-    const Eigen::Map<const Mat> Y(in, rows_, d_);
-    x_ = llt_.permutationPinv() * Mat(llt_.matrixU().solve(Y));  // F^{-T} y
-    y_.setZero();
+  // A + sigma B for this window, factorized: per edge k, M = mean pi_{g_k} + sigma I goes to the
+  // blocks (i, i), (j, j) with +, (i, j), (j, i) with -.
+  void set_window(const Vec& mean_outer) {
+    std::fill(K_.valuePtr(), K_.valuePtr() + K_.nonZeros(), 0.0);
     const Eigen::Index block = static_cast<Eigen::Index>(d_) * d_;
-    Vec diff(d_), z(d_);
+    Mat M(d_, d_);
     for (int k = 0; k < g_.num_edges(); ++k) {
       const Edge& e = g_.edge(k);
-      for (int c = 0; c < d_; ++c) {
-        diff(c) = (e.i > 0 ? x_(e.i - 1, c) : 0.0) - (e.j > 0 ? x_(e.j - 1, c) : 0.0);
-      }
-      const Eigen::Map<const Mat> G_k(mean_outer_->data() + k * block, d_, d_);
-      z.noalias() = diff - G_k * diff;  // windowed mean of pi_{g_k} times the edge difference
-      if (e.i > 0) y_.row(e.i - 1) += z.transpose();
-      if (e.j > 0) y_.row(e.j - 1) -= z.transpose();
+      M = Mat::Identity(d_, d_) * (1.0 + sigma_) -
+          Eigen::Map<const Mat>(mean_outer.data() + k * block, d_, d_);
+      add(e.i, e.i, M, 1.0);
+      add(e.j, e.j, M, 1.0);
+      add(e.i, e.j, M, -1.0);
+      add(e.j, e.i, M, -1.0);
     }
-    Eigen::Map<Mat> Out(out, rows_, d_);
-    Out = llt_.matrixL().solve(Mat(llt_.permutationP() * y_));  // F^{-1} (A x)
+    llt_K_.factorize(K_);
+    if (llt_K_.info() != Eigen::Success) {
+      throw std::runtime_error(
+          "bpe_level: the shifted windowed Laplacian is not positive definite");
+    }
   }
 
+  // out = F^T (A + sigma B)^{-1} F in, with F = P^{-1} L_chol (Eigen: L0 = P^{-1} L L^T P).
+  void perform_op(const double* in, double* out) const {
+    const Eigen::Map<const Mat> Y(in, rows_, d_);
+    w_ = llt_B_.permutationPinv() * Mat(F_ * Y);
+    z_ = llt_K_.solve(Eigen::Map<const Vec>(w_.data(), rows()));
+    const Eigen::Map<const Mat> Z(z_.data(), rows_, d_);
+    Eigen::Map<Mat>(out, rows_, d_) = F_.transpose() * Mat(llt_B_.permutationP() * Z);
+  }
+
+  double sigma() const { return sigma_; }
+
  private:
+  Eigen::Index index(int agent, int c) const { return agent - 1 + c * rows_; }
+  void add(int a, int b, const Mat& M, double sign) {
+    if (a == 0 || b == 0) return;
+    for (int r = 0; r < d_; ++r) {
+      for (int c = 0; c < d_; ++c) K_.coeffRef(index(a, r), index(b, c)) += sign * M(r, c);
+    }
+  }
+
   const Graph& g_;
   int d_;
   Eigen::Index rows_;
-  Eigen::SimplicialLLT<SpMat> llt_;
-  const Vec* mean_outer_ = nullptr;
-  mutable Mat x_, y_;
+  double sigma_;
+  Eigen::SimplicialLLT<SpMat> llt_B_;
+  SpMat F_, K_;
+  Eigen::SimplicialLLT<SpMat> llt_K_;
+  mutable Mat w_;
+  mutable Vec z_;
 };
 
 }  // namespace
@@ -216,36 +261,29 @@ double bpe_level_sparse(const Graph& g, const std::vector<Vec>& p_samples, int d
   BPE_DEMAND(d >= 1);
   const int w = window_samples(p_samples.size(), dt, window);
   if (!g.connected()) return 0.0;
-  GroundedPencil op(g, d);
+  if (d * (g.num_agents() - 1) < 4) return bpe_level_dense(g, p_samples, d, dt, window);
+  // sigma: mu lies in [0, 1]; 0.01 keeps A + sigma B well conditioned and 1 / (mu + sigma)
+  // well separated for the small mu that matter.
+  ShiftInvertPencil op(g, d, 0.01);
   const Eigen::Index r = op.rows();
-  // Krylov subspace: 20 vectors (fewer for a small problem); each window starts from the previous
-  // window's eigenvector, so that the restarted Lanczos iteration usually converges in one or two
-  // restarts.
-  const Eigen::Index ncv = std::min<Eigen::Index>(r, 20);
+  // Krylov subspace: 12 vectors (fewer for a small problem); each window starts from the
+  // previous window's eigenvector.
+  const Eigen::Index ncv = std::min<Eigen::Index>(r, 12);
   Vec start;
   double mu = 1.0;
   for_each_window(g, p_samples, d, w, [&](Eigen::Index, const Vec& mean_outer) {
-    op.set_window(&mean_outer);
-    if (ncv < 3) {  // too small for Lanczos (d = 1, n <= 3): the operator as a dense matrix
-      Mat C(r, r);
-      for (Eigen::Index c = 0; c < r; ++c) {
-        const Vec e = Vec::Unit(r, c);
-        op.perform_op(e.data(), C.col(c).data());
-      }
-      mu = std::min(mu, min_eigenvalue(0.5 * (C + C.transpose())));
-      return;
-    }
-    Spectra::SymEigsSolver<GroundedPencil> eigs(op, 1, ncv);
+    op.set_window(mean_outer);
+    Spectra::SymEigsSolver<ShiftInvertPencil> eigs(op, 1, ncv);
     if (start.size() == r) {
       eigs.init(start.data());
     } else {
       eigs.init();
     }
-    eigs.compute(Spectra::SortRule::SmallestAlge, 10000, 1e-10);
+    eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-11);
     if (eigs.info() != Spectra::CompInfo::Successful) {
       throw std::runtime_error("bpe_level: the sparse eigen-solver did not converge");
     }
-    mu = std::min(mu, eigs.eigenvalues()(0));
+    mu = std::min(mu, 1.0 / eigs.eigenvalues()(0) - op.sigma());
     start = eigs.eigenvectors().col(0);
   });
   return std::max(mu, 0.0);

@@ -21,6 +21,7 @@ Graph::Graph(int n, std::vector<Edge> edges) : n_(n), edges_(std::move(edges)) {
   if (n_ < 2) {
     throw std::invalid_argument("graph: need at least 2 agents, got " + std::to_string(n_));
   }
+  incident_.resize(static_cast<std::size_t>(n_));
   for (int k = 0; k < num_edges(); ++k) {
     const Edge& e = edges_[k];
     if (e.i < 0 || e.i >= n_ || e.j < 0 || e.j >= n_) {
@@ -30,13 +31,15 @@ Graph::Graph(int n, std::vector<Edge> edges) : n_(n), edges_(std::move(edges)) {
     if (e.i == e.j) {
       throw std::invalid_argument("graph: " + edge_name(k, e) + " is a self loop");
     }
-    for (int l = 0; l < k; ++l) {
+    for (int l : incident_[static_cast<std::size_t>(e.i)]) {  // earlier edges at e.i, ascending
       const Edge& f = edges_[l];
       if ((f.i == e.i && f.j == e.j) || (f.i == e.j && f.j == e.i)) {
         throw std::invalid_argument("graph: " + edge_name(k, e) + " repeats " + edge_name(l, f) +
                                     " (the graph is undirected)");
       }
     }
+    incident_[static_cast<std::size_t>(e.i)].push_back(k);
+    incident_[static_cast<std::size_t>(e.j)].push_back(k);
   }
 }
 
@@ -98,9 +101,9 @@ bool Graph::connected() const {
 std::vector<int> Graph::neighbors(int a) const {
   BPE_DEMAND(a >= 0 && a < n_);
   std::vector<int> out;
-  for (const Edge& e : edges_) {
-    if (e.i == a) out.push_back(e.j);
-    if (e.j == a) out.push_back(e.i);
+  for (int k : incident_[static_cast<std::size_t>(a)]) {
+    const Edge& e = edges_[k];
+    out.push_back(e.i == a ? e.j : e.i);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -108,11 +111,7 @@ std::vector<int> Graph::neighbors(int a) const {
 
 std::vector<int> Graph::incident_edges(int a) const {
   BPE_DEMAND(a >= 0 && a < n_);
-  std::vector<int> out;
-  for (int k = 0; k < num_edges(); ++k) {
-    if (edges_[k].i == a || edges_[k].j == a) out.push_back(k);
-  }
-  return out;
+  return incident_[static_cast<std::size_t>(a)];
 }
 
 int Graph::sign(int k, int a) const {
@@ -123,7 +122,8 @@ int Graph::sign(int k, int a) const {
 }
 
 int Graph::find_edge(int a, int b) const {
-  for (int k = 0; k < num_edges(); ++k) {
+  if (a < 0 || a >= n_) return -1;
+  for (int k : incident_[static_cast<std::size_t>(a)]) {
     const Edge& e = edges_[k];
     if ((e.i == a && e.j == b) || (e.i == b && e.j == a)) return k;
   }

@@ -19,12 +19,6 @@ std::vector<bool> agent_mask(const std::vector<int>& ids) {
   return mask;
 }
 
-bool selected(const std::vector<bool>& mask, std::int32_t agent) {
-  if (mask.empty()) return true;
-  return agent >= 0 && static_cast<std::size_t>(agent) < mask.size() &&
-         mask[static_cast<std::size_t>(agent)];
-}
-
 }  // namespace
 
 InMemoryBus::Endpoint::Endpoint(InMemoryBus* bus, Subscription sub)
@@ -33,16 +27,27 @@ InMemoryBus::Endpoint::Endpoint(InMemoryBus* bus, Subscription sub)
       sensing_of_(agent_mask(sub.sensing_of)),
       estimates_about_(agent_mask(sub.estimates_about)) {}
 
-bool InMemoryBus::Endpoint::wants(const Sample& s) const {
-  if (!kinds_[s.index()]) return false;
-  if (const auto* m = std::get_if<SensingMsg>(&s)) return selected(sensing_of_, m->agent);
-  if (const auto* m = std::get_if<EstimateMsg>(&s)) return selected(estimates_about_, m->agent);
-  return true;
-}
-
 InMemoryBus::Endpoint& InMemoryBus::endpoint(Subscription sub) {
   endpoints_.push_back(std::unique_ptr<Endpoint>(new Endpoint(this, std::move(sub))));
-  return *endpoints_.back();
+  Endpoint* e = endpoints_.back().get();
+  // The delivery index: a sample goes to the endpoints of its kind that take every agent, and
+  // (sensing, estimates) to those that list its agent: O(receivers) per sample, not O(endpoints).
+  for (std::size_t kind = 0; kind < kKinds; ++kind) {
+    if (!e->kinds_[kind]) continue;
+    const std::vector<bool>* mask = kind == 0   ? &e->sensing_of_
+                                    : kind == 1 ? &e->estimates_about_
+                                                : nullptr;
+    if (mask == nullptr || mask->empty()) {
+      every_agent_[kind].push_back(e);
+      continue;
+    }
+    auto& lists = by_agent_[kind];
+    if (lists.size() < mask->size()) lists.resize(mask->size());
+    for (std::size_t a = 0; a < mask->size(); ++a) {
+      if ((*mask)[a]) lists[a].push_back(e);
+    }
+  }
+  return *e;
 }
 
 template <class M>
@@ -66,9 +71,14 @@ void InMemoryBus::publish_copy(const M& m) {
 
 void InMemoryBus::deliver(const std::shared_ptr<Sample>& s) {
   ++published_;
-  for (auto& e : endpoints_) {
-    if (e->wants(*s)) e->queue_.push_back(s);
-  }
+  const std::size_t kind = s->index();
+  for (Endpoint* e : every_agent_[kind]) e->queue_.push_back(s);
+  if (kind > 1) return;
+  const std::int32_t agent =
+      kind == 0 ? std::get<SensingMsg>(*s).agent : std::get<EstimateMsg>(*s).agent;
+  const auto& lists = by_agent_[kind];
+  if (agent < 0 || static_cast<std::size_t>(agent) >= lists.size()) return;
+  for (Endpoint* e : lists[static_cast<std::size_t>(agent)]) e->queue_.push_back(s);
 }
 
 void InMemoryBus::Endpoint::publish(const SensingMsg& m) { bus_->publish_copy(m); }

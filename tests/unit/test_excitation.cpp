@@ -209,7 +209,7 @@ Graph random_graph(int n, int extra, std::uint64_t stream) {
   for (int i = 0; i < n; ++i) order[i] = i;
   std::uint64_t c = 0;
   for (int i = n - 1; i > 0; --i) {
-    const int j = static_cast<int>(uniform01(kSeed, stream, c++) * (i + 1)) % (i + 1);
+    const int j = static_cast<int>(uniform01(kSeed, stream, c++, 0) * (i + 1)) % (i + 1);
     std::swap(order[i], order[j]);
   }
   std::vector<Edge> edges;
@@ -221,8 +221,8 @@ Graph random_graph(int n, int extra, std::uint64_t stream) {
   };
   for (int i = 0; i + 1 < n; ++i) edges.push_back({order[i], order[i + 1]});
   for (int q = 0; q < extra; ++q) {
-    const int a = static_cast<int>(uniform01(kSeed, stream, c++) * n) % n;
-    const int b = static_cast<int>(uniform01(kSeed, stream, c++) * n) % n;
+    const int a = static_cast<int>(uniform01(kSeed, stream, c++, 0) * n) % n;
+    const int b = static_cast<int>(uniform01(kSeed, stream, c++, 0) * n) % n;
     if (a != b && !has(a, b)) edges.push_back({a, b});
   }
   return Graph(n, edges);
@@ -232,7 +232,7 @@ Graph random_graph(int n, int extra, std::uint64_t stream) {
 std::vector<Vec> random_motion(int n, int d, int moving, double dt, int N, std::uint64_t stream) {
   std::vector<Vec> p(N, Vec::Zero(d * n));
   Vec base(d * n);
-  for (int c = 0; c < d * n; ++c) base(c) = 3.0 * standard_normal(kSeed, stream + 5000, c);
+  for (int c = 0; c < d * n; ++c) base(c) = 3.0 * standard_normal(kSeed, stream + 5000, 0, c);
   for (int s = 0; s < N; ++s) {
     const double t = s * dt;
     p[s] = base;
@@ -262,7 +262,9 @@ TYPED_TEST(BpeLevelTyped, SparseSolverAgreesWithTheDenseOracle) {
       const double dense = bpe_level_dense(g, p, d, dt, w * dt);
       const double sparse = bpe_level_sparse(g, p, d, dt, w * dt);
       EXPECT_NEAR(sparse, dense, 1e-8) << "n = " << n << ", moving = " << moving;
-      if (moving == 0) EXPECT_NEAR(dense, 0.0, kLooseTolerance);
+      if (moving == 0) {
+        EXPECT_NEAR(dense, 0.0, kLooseTolerance);
+      }
       ++cases;
     }
   }

@@ -152,14 +152,21 @@ TEST(Report, PlotDataKeepsEveryRunsExtremesAtMostTwoRowsPerBucket) {
   report::write_report(dir.string(), s, rows, RunSummary{}, {}, opt);
   const auto plot = read_csv(dir / "plots.csv");
   ASSERT_EQ(plot.size(), 2 * report::kPlotBuckets);
+  const auto agent_plot = read_csv(dir / "plots-agents.csv");
+  ASSERT_EQ(agent_plot.size(), 2 * report::kAgentPlotBuckets);
   double max_err_p = 0.0, min_err_v = 1e9, max_err_v = 0.0, min_agent2 = 1e9;
   for (std::size_t q = 0; q < plot.size(); ++q) {
-    ASSERT_EQ(plot[q].size(), 5u + 4u * n);
-    if (q > 0) EXPECT_LE(plot[q - 1][0], plot[q][0]);
+    ASSERT_EQ(plot[q].size(), 5u);
+    if (q > 0) {
+      EXPECT_LE(plot[q - 1][0], plot[q][0]);
+    }
     max_err_p = std::max(max_err_p, plot[q][1]);
     min_err_v = std::min(min_err_v, plot[q][2]);
     max_err_v = std::max(max_err_v, plot[q][2]);
-    min_agent2 = std::min(min_agent2, plot[q][9]);
+  }
+  for (const auto& row : agent_plot) {
+    ASSERT_EQ(row.size(), 1u + 4u * n);
+    min_agent2 = std::min(min_agent2, row[5]);
   }
   EXPECT_EQ(plot.front()[0], 0.0);
   EXPECT_EQ(plot.back()[0], rows.back().t);

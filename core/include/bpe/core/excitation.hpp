@@ -31,9 +31,10 @@ double bpe_level(const Graph& g, const std::vector<Vec>& p_samples, int d, doubl
 double bpe_level_dense(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
                        double window);
 /// bpe_level with a sparse solver: the pencil grounded at agent 0, a sparse Cholesky factor of
-/// the grounded Laplacian (computed once) and restarted Lanczos (Spectra) for the smallest
-/// eigenvalue, each window started from the previous window's eigenvector. O(m d^2 + nnz d) per
-/// Lanczos step. @throws std::runtime_error if the solver does not converge.
+/// the grounded Laplacian (once) and of the shifted windowed Laplacian (per window, on a pattern
+/// analysed once), and restarted Lanczos (Spectra) on the shift-inverted operator, each window
+/// started from the previous window's eigenvector. @throws std::runtime_error if the solver does
+/// not converge.
 double bpe_level_sparse(const Graph& g, const std::vector<Vec>& p_samples, int d, double dt,
                         double window);
 

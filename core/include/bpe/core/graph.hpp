@@ -39,6 +39,7 @@ class Graph {
  private:
   int n_;
   std::vector<Edge> edges_;
+  std::vector<std::vector<int>> incident_;  ///< per agent, its edges' indices ascending
 };
 
 }  // namespace bpe

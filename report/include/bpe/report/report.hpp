@@ -15,10 +15,12 @@
 //                   latency, age of information, per fault window sent / delivered), per fault
 //                   window the error figures (RunSummary::faults), process events, warnings.
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
-//                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp and plots.csv,
-//                   a copy of the plotted columns cut to at most 2 rows per pixel (per run of
-//                   samples its smallest and largest value). agents.png has one panel per agent
-//                   up to 12 agents, else the 12 with the largest final err_p.
+//                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp, plots.csv
+//                   and plots-agents.csv, copies of the plotted columns cut to at most 2 rows
+//                   per pixel (per run of samples its smallest and largest value); the norms'
+//                   plots and agents.png are drawn by two gnuplot processes side by side.
+//                   agents.png has one panel per agent up to 12 agents, else the 12 with the
+//                   largest final err_p.
 // Every file is written to a temporary name and renamed into place.
 
 #include <string>
@@ -40,8 +42,11 @@ struct ReportOptions {
   int agent_columns_up_to = 64;
 };
 
-/// Runs of samples that the plots' data is cut into (about one per pixel of the plots' width).
+/// Runs of samples that the plots' data is cut into (about one per pixel of the plots' width):
+/// plots.csv for errors.png and tracking.png (1000 pixels wide), plots-agents.csv for the
+/// panels of agents.png (500 pixels wide each).
 inline constexpr std::size_t kPlotBuckets = 1000;
+inline constexpr std::size_t kAgentPlotBuckets = 500;
 /// Panels of agents.png at most.
 inline constexpr int kMaxAgentPanels = 12;
 

@@ -48,7 +48,6 @@ class InMemoryBus {
    private:
     friend class InMemoryBus;
     Endpoint(InMemoryBus* bus, Subscription sub);
-    bool wants(const Sample& s) const;
     InMemoryBus* bus_;
     std::array<bool, std::variant_size_v<Sample>> kinds_{};
     std::vector<bool> sensing_of_, estimates_about_;  ///< by agent id; empty: every agent
@@ -65,6 +64,11 @@ class InMemoryBus {
   void publish_copy(const M& m);
   void deliver(const std::shared_ptr<Sample>& s);
   std::vector<std::unique_ptr<Endpoint>> endpoints_;
+  static constexpr std::size_t kKinds = std::variant_size_v<Sample>;
+  /// Per kind, the endpoints that receive it whatever its agent.
+  std::array<std::vector<Endpoint*>, kKinds> every_agent_;
+  /// Sensing (kind 0) and estimates (kind 1): per agent, the endpoints that list that agent.
+  std::array<std::vector<std::vector<Endpoint*>>, 2> by_agent_;
   /// Per kind, copies that queues may still hold; one no queue holds is reused (its vectors
   /// keep their capacity).
   std::array<std::vector<std::shared_ptr<Sample>>, std::variant_size_v<Sample>> pool_;
