@@ -1,5 +1,5 @@
 // bpe-sim SCENARIO [--out DIR] [--time-model continuous|sampled] [--rate HZ] [--noise on|off]
-//         [--seed N] [--duration S] [--quiet]
+//         [--seed N] [--duration S] [--quiet] [--agent-columns auto|all|none]
 // Runs a scenario in process and writes timeseries.csv, summary.json and plots into DIR.
 
 #include <CLI/CLI.hpp>
@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   std::optional<double> rate, duration;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
+  std::string agent_columns = "auto";
   app.add_option("scenario", path, "scenario YAML file")->required();
   app.add_option("--out", out_dir, "output directory (default out/<scenario name>)");
   app.add_option("--time-model", time_model, "continuous or sampled (default: the scenario's)")
@@ -30,8 +31,14 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of every random draw");
   app.add_option("--duration", duration, "simulated seconds")->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress line");
+  app.add_option("--agent-columns", agent_columns,
+                 "per-agent columns of timeseries.csv: auto (up to 64 agents; above, agents.csv "
+                 "instead), all or none")
+      ->check(CLI::IsMember({"auto", "all", "none"}));
   CLI11_PARSE(app, argc, argv);
 
+  using Clock = std::chrono::steady_clock;
+  const auto load_start = Clock::now();
   bpe::Scenario s;
   try {
     s = bpe::load_scenario(path);
@@ -53,8 +60,8 @@ int main(int argc, char** argv) {
   if (out_dir.empty()) out_dir = "out/" + s.name;
   for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
+  const double load_wall = std::chrono::duration<double>(Clock::now() - load_start).count();
   // Progress line on stderr, rewritten with \r at most ~3 times a second, after the first second.
-  using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto last = start;
   bool shown = false;
@@ -88,11 +95,10 @@ int main(int argc, char** argv) {
     // The fault-free run of the same scenario and seed: the reference of re-convergence.
     try {
       const bpe::SimResult reference = bpe::simulate(bpe::without_faults(s));
-      result.summary.faults = bpe::fault_window_metrics(s, result.rows, &reference.rows,
-                                                        result.summary.events);
+      result.summary.faults =
+          bpe::fault_window_metrics(s, result.rows, &reference.rows, result.summary.events);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s: the fault-free reference run failed: %s\n", path.c_str(),
-                   e.what());
+      std::fprintf(stderr, "%s: the fault-free reference run failed: %s\n", path.c_str(), e.what());
       return 1;
     }
   }
@@ -101,9 +107,12 @@ int main(int argc, char** argv) {
   bpe::report::RunInfo info;
   info.integrator = result.integrator;
   info.messages = result.messages;
+  bpe::report::ReportOptions ro;
+  if (agent_columns == "all") ro.agent_columns_up_to = s.n();
+  if (agent_columns == "none") ro.agent_columns_up_to = 0;
   bpe::report::ReportResult files;
   try {
-    files = bpe::report::write_report(out_dir, s, result.rows, result.summary, info);
+    files = bpe::report::write_report(out_dir, s, result.rows, result.summary, info, ro);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
@@ -114,9 +123,10 @@ int main(int argc, char** argv) {
   for (const std::string& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!quiet) {
     const auto& m = result.summary.metrics;
-    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall\n", s.name.c_str(),
+    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall (load %.3f s)\n", s.name.c_str(),
                 s.time_model == bpe::TimeModel::kContinuous ? "continuous" : "sampled", s.rate_hz,
-                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall);
+                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall,
+                load_wall);
     for (const auto& x : m) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),
