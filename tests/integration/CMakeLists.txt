@@ -12,11 +12,13 @@ target_link_libraries(bpe-rogue PRIVATE bpe::dds bpe::warnings)
 set(_bpe_it_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 set(_bpe_it_programs bpe-sim bpe-launch bpe-world bpe-agent bpe-leader bpe-monitor bpe-rogue)
 
-# bpe_add_script_test(NAME script DOMAIN d [TIMEOUT s])
+# bpe_add_script_test(NAME script DOMAIN d [TIMEOUT s]). A script that cannot run on the machine
+# (no network namespaces, not root, a tool missing) exits 77 (lib.sh's `skip`): ctest reports it
+# skipped, not passed.
 function(bpe_add_script_test NAME SCRIPT DOMAIN TIMEOUT)
   add_test(NAME ${NAME} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${SCRIPT} ${DOMAIN})
   set_tests_properties(${NAME} PROPERTIES LABELS integration TIMEOUT ${TIMEOUT}
-                       ENVIRONMENT "${_bpe_it_env}")
+                       ENVIRONMENT "${_bpe_it_env}" SKIP_RETURN_CODE 77)
 endfunction()
 
 bpe_add_script_test(distributed.lockstep_matches_sim lockstep_matches_sim.sh 31 120)
@@ -36,7 +38,6 @@ bpe_add_script_test(distributed.realtime_fault_schedule realtime_fault_schedule.
 bpe_add_script_test(distributed.netns_partition netns_partition.sh 39 200)
 set_tests_properties(distributed.realtime_fault_schedule distributed.netns_partition
                      PROPERTIES RUN_SERIAL TRUE)
-set_tests_properties(distributed.netns_partition PROPERTIES SKIP_RETURN_CODE 77)
 
 # The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
 find_program(BPE_DOCKER_COMPOSE docker-compose)

@@ -30,16 +30,16 @@ lan_exit() {
 trap lan_exit EXIT
 
 command -v ip >/dev/null && command -v nft >/dev/null ||
-  { echo "SKIP: ip or nft not installed"; exit 0; }
+  skip "ip or nft not installed"
 # Leftovers of an earlier run that was killed before its trap ran.
 for ns in $(ip netns list 2>/dev/null | grep -o '^bpelan[0-9]*-[a-z0-9]*'); do
   pid=${ns#bpelan}; pid=${pid%%-*}
   kill -0 "$pid" 2>/dev/null || ip netns del "$ns" 2>/dev/null
 done
-ip netns add "$NS-sw" 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 0; }
+ip netns add "$NS-sw" 2>/dev/null || skip "cannot create network namespaces"
 ip -n "$NS-sw" link add br0 type bridge && ip -n "$NS-sw" link set br0 up ||
-  { echo "SKIP: cannot create a bridge in a namespace"; exit 0; }
-ip netns exec "$NS-sw" nft -f - <<'EOF' || { echo "SKIP: nftables bridge filtering not available"; exit 0; }
+  skip "cannot create a bridge in a namespace"
+ip netns exec "$NS-sw" nft -f - <<'EOF' || skip "nftables bridge filtering not available"
 table bridge bpe_lan {
   counter passed {}
   counter dropped {}

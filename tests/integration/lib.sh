@@ -20,13 +20,21 @@ cleanup() {
       kill -KILL -- "-$pid" 2>/dev/null
     fi
   done
-  if [ "$rc" -eq 0 ] && [ -z "${KEEP_WORK:-}" ]; then rm -rf "$WORK"; else echo "work dir kept: $WORK"; fi
+  if { [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ]; } && [ -z "${KEEP_WORK:-}" ]; then
+    rm -rf "$WORK"
+  else
+    echo "work dir kept: $WORK"
+  fi
   exit "$rc"
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# skip WHY: the test cannot run on this machine; exit 77 (registered as SKIP_RETURN_CODE 77, so
+# that ctest reports it skipped, not passed).
+skip() { echo "SKIP: $*"; exit 77; }
 
 # start_bg NAME CMD...: runs CMD in its own process group, output in $WORK/NAME.out.
 start_bg() {

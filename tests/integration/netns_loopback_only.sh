@@ -5,8 +5,7 @@ DOMAIN=${1:-35}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 if ! unshare -n true 2>/dev/null; then
-  echo "SKIP: cannot create a network namespace here (unshare -n needs CAP_SYS_ADMIN)"
-  exit 0
+  skip "cannot create a network namespace here (unshare -n needs CAP_SYS_ADMIN)"
 fi
 start_bg launch unshare -n bash -c '
   ip link set lo up || exit 90
