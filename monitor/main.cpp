@@ -58,6 +58,8 @@ int run(const bpe::dds::ProcessOptions& o) {
   bo.partition = o.partition;
   bo.profile = bpe::dds::profile_for(o.mode);
   bo.name = "monitor";
+  bo.scenario = &s;  // every sample validated at the bus boundary
+  bo.self = bpe::kMonitorId;
   bo.read_truth = bo.read_clock = true;
   bo.read_status = bpe::dds::AgentSet::every();
   bo.write_status = {bpe::kMonitorId};

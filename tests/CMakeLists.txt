@@ -23,3 +23,4 @@ target_link_libraries(bpe_test_support INTERFACE bpe::core GTest::gtest)
 
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(fuzz)

@@ -77,6 +77,8 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   bo.partition = o.partition;
   bo.profile = bpe::dds::profile_for(o.mode);
   bo.name = "world";
+  bo.scenario = &s;  // every sample validated at the bus boundary
+  bo.self = bpe::kWorldId;
   bo.read_command = true;
   bo.read_status = bpe::dds::AgentSet::every();
   bo.write_status = {bpe::kWorldId};

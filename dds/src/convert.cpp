@@ -3,8 +3,27 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "bpe/runtime/validation.hpp"
+#include "bpe/scenario/scenario.hpp"
+
 namespace bpe::dds {
 namespace {
+
+// The IDL's sequence bounds follow the supported scenarios (idl/bpe.idl).
+static_assert(bpe_idl_kMaxAgents == kMaxAgents, "idl/bpe.idl kMaxAgents != bpe::kMaxAgents");
+static_assert(bpe_idl_kMaxDegree == kMaxAgents - 1, "idl/bpe.idl kMaxDegree != kMaxAgents - 1");
+static_assert(bpe_idl_kMaxStacked == bpe_idl_kMaxDim * kMaxAgents, "kMaxStacked != 3 kMaxAgents");
+static_assert(bpe_idl_kMaxLinks == kMaxAgents + 2, "idl/bpe.idl kMaxLinks != kMaxAgents + 2");
+static_assert(bpe_idl_kMaxFaults == kMaxFaults, "idl/bpe.idl kMaxFaults != bpe::kMaxFaults");
+static_assert(bpe_idl_kMaxRejectKinds >= kRejectKinds, "idl/bpe.idl kMaxRejectKinds too small");
+static_assert(kMaxAgents <= kWorldId && kMaxAgents <= kMonitorId && kMaxAgents <= kEstimatorId &&
+                  kMaxAgents <= kLauncherId,
+              "agent ids 0..kMaxAgents-1 must not collide with the processes' ids");
+
+template <class Seq>
+bool within(const Seq& s, long bound) {
+  return s._length <= static_cast<std::uint32_t>(bound) && (s._length == 0 || s._buffer != nullptr);
+}
 
 // A field added to a message changes its size: these stop the build until it is converted here
 // and added to idl/bpe.idl (x86-64 / LP64 sizes).
@@ -143,6 +162,45 @@ Wire<StatusMsg>::Wire(const StatusMsg& m) {
 }
 
 // ---------------------------------------------------------------------------------------------
+bool fits(const bpe_idl_SensingMsg& c) {
+  if (!within(c.bearings, bpe_idl_kMaxDegree) || !within(c.fix_p, bpe_idl_kMaxDim)) return false;
+  for (std::uint32_t k = 0; k < c.bearings._length; ++k) {
+    if (!within(c.bearings._buffer[k].g, bpe_idl_kMaxDim)) return false;
+  }
+  return true;
+}
+
+bool fits(const bpe_idl_EstimateMsg& c) {
+  if (!within(c.p_hat, bpe_idl_kMaxDim) || !within(c.v_hat, bpe_idl_kMaxDim) ||
+      !within(c.u, bpe_idl_kMaxDim) || !within(c.edges, bpe_idl_kMaxDegree)) {
+    return false;
+  }
+  for (std::uint32_t k = 0; k < c.edges._length; ++k) {
+    const bpe_idl_EdgeEstimate& e = c.edges._buffer[k];
+    if (!within(e.pbar, bpe_idl_kMaxDim) || !within(e.vbar, bpe_idl_kMaxDim)) return false;
+  }
+  return true;
+}
+
+bool fits(const bpe_idl_CommandMsg& c) { return within(c.u, bpe_idl_kMaxDim); }
+
+bool fits(const bpe_idl_TruthMsg& c) {
+  return within(c.p, bpe_idl_kMaxStacked) && within(c.v, bpe_idl_kMaxStacked) &&
+         within(c.p_star, bpe_idl_kMaxStacked) && within(c.v_star, bpe_idl_kMaxStacked);
+}
+
+bool fits(const bpe_idl_ClockMsg&) { return true; }
+
+bool fits(const bpe_idl_StatusMsg& c) {
+  if (!within(c.rejected_by_kind, bpe_idl_kMaxRejectKinds) || !within(c.links, bpe_idl_kMaxLinks)) {
+    return false;
+  }
+  for (std::uint32_t k = 0; k < c.links._length; ++k) {
+    if (!within(c.links._buffer[k].windows, bpe_idl_kMaxFaults)) return false;
+  }
+  return true;
+}
+
 void from_wire(const bpe_idl_SensingMsg& c, SensingMsg& m) {
   m.header = from_c(c.header);
   m.agent = c.agent;

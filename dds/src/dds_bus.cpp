@@ -14,6 +14,7 @@
 
 #include "bpe/dds/convert.hpp"
 #include "bpe/dds/error.hpp"
+#include "bpe/runtime/network_emulator.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -57,6 +58,19 @@ const char* short_name(TopicKind kind) {
   }
 }
 
+const char* short_topic(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kCommand:
+      return "command";
+    case TopicKind::kTruth:
+      return "truth";
+    case TopicKind::kClock:
+      return "clock";
+    default:
+      return short_name(kind);
+  }
+}
+
 Entity make_group(bool publisher, dds_entity_t participant, const std::vector<std::string>& parts,
                   const std::string& what) {
   Qos q;
@@ -77,14 +91,25 @@ Entity make_group(bool publisher, dds_entity_t participant, const std::vector<st
 constexpr double kHoldBackLockstep = 2.0;
 constexpr double kHoldBackRealtime = 0.05;
 
+/// At most this many samples held back for reordering (per topic), and this many senders in
+/// the reordering table: bounds whatever is received (with a scenario, only known senders pass
+/// the boundary anyway).
+constexpr std::size_t kMaxHeld = 4096;
+constexpr std::size_t kMaxSenders = 2 * kMaxAgents + 16;
+
 struct ReaderSlot {
   TopicKind kind;
   Entity subscriber;
   Entity reader;
   Entity condition;
   bool all = false;  ///< reads every agent's partition (wildcard)
-  /// Next seq expected per (sender, incarnation), for reordering.
-  std::map<std::pair<std::int32_t, std::uint32_t>, std::uint64_t> next_seq;
+  /// Per sender: its incarnation and the next seq expected, for reordering. A new incarnation
+  /// replaces the entry.
+  struct Next {
+    std::uint32_t incarnation = 0;
+    std::uint64_t seq = 0;
+  };
+  std::map<std::int32_t, Next> next_seq;
 };
 
 template <class Msg>
@@ -104,6 +129,12 @@ class DdsBus::Impl {
     if (options.partition.empty() || options.partition.find_first_of("*?") != std::string::npos) {
       throw std::invalid_argument("DDS partition '" + options.partition +
                                   "' must be non-empty and have no '*' or '?'");
+    }
+    if (options.scenario != nullptr) {
+      boundary = std::make_unique<Validator>(*options.scenario, kAnyReceiver);
+      // The past window reaches back as far as the nodes' replay histories (edge_history.hpp).
+      const std::int64_t lag = NetworkEmulator(*options.scenario).max_sensing_lag();
+      boundary->set_boundary(lag > 0 ? lag + 4 : 0);
     }
     participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(options.domain) +
@@ -202,6 +233,24 @@ class DdsBus::Impl {
 
   template <class Msg>
   void write(TopicKind kind, int agent, const Msg& m) {
+    if constexpr (std::is_same_v<Msg, StatusMsg>) {
+      if (boundary && m.header.sender == options.self && !m.rejected_by_kind.empty()) {
+        // The boundary's rejections are the process's too.
+        StatusMsg st = m;
+        st.rejected += boundary->rejected();
+        for (int k = 0; k < kRejectKinds && k < static_cast<int>(st.rejected_by_kind.size()); ++k) {
+          st.rejected_by_kind[static_cast<std::size_t>(k)] += boundary->by_kind()[k];
+        }
+        const Wire<Msg> wire(st);
+        check(dds_write(writer(kind, agent), wire.sample()),
+              std::string("dds_write(") + topic_name(kind) + ")");
+        ++counters[index(kind)].written;
+        return;
+      }
+    } else {
+      // The process's own tick, for the boundary's tick window.
+      if (boundary) boundary->advance(m.tick);
+    }
     const Wire<Msg> wire(m);
     check(dds_write(writer(kind, agent), wire.sample()),
           std::string("dds_write(") + topic_name(kind) + ")");
@@ -219,14 +268,21 @@ class DdsBus::Impl {
       const dds_return_t n =
           check(dds_take(slot.reader.get(), samples.data(), infos.data(), kTakeBatch, kTakeBatch),
                 std::string("dds_take(") + topic_name(slot.kind) + ")");
+      if (boundary) boundary->set_now(dds_time() * 1e-9);
       for (dds_return_t s = 0; s < n; ++s) {
         const C& c = *static_cast<const C*>(samples[s]);
         if (infos[s].valid_data) {
           Msg m;
-          from_wire(c, m);
-          received.push_back(std::move(m));
+          if (admit(slot.kind, c, m)) received.push_back(std::move(m));
         } else if constexpr (std::is_same_v<Msg, StatusMsg>) {
-          if (infos[s].instance_state != DDS_IST_ALIVE) lost.push_back(c.header.sender);
+          if (infos[s].instance_state != DDS_IST_ALIVE) {
+            lost.push_back(c.header.sender);
+            // Every writer gone (not a disposal, which anyone could send): the sender's next
+            // incarnation may start at once.
+            if (boundary && infos[s].instance_state == DDS_IST_NOT_ALIVE_NO_WRITERS) {
+              boundary->note_lost(c.header.sender);
+            }
+          }
         }
       }
       if (n > 0) {
@@ -253,6 +309,29 @@ class DdsBus::Impl {
     return handler ? static_cast<int>(received.size()) : 0;
   }
 
+  /// The boundary: the sample `c` within its IDL bounds, converted into `m` and valid (a
+  /// Validator in boundary mode); false (counted, logged once per kind) otherwise.
+  template <class C, class Msg>
+  bool admit(TopicKind kind, const C& c, Msg& m) {
+    if (!boundary) {
+      from_wire(c, m);
+      return true;
+    }
+    CheckResult r;
+    if (!fits(c)) {
+      r = boundary->refuse(RejectKind::kWrongLength, c.header.sender);
+    } else {
+      from_wire(c, m);
+      r = boundary->check(m);
+      if (r.verdict == Verdict::kAccept) return true;
+    }
+    if (r.verdict == Verdict::kReject && r.first_of_kind) {
+      spdlog::warn("{}: rejected a {} sample from sender {}: {} (further ones are counted only)",
+                   options.name, short_topic(kind), c.header.sender, to_string(r.kind));
+    }
+    return false;
+  }
+
   template <class Msg>
   std::vector<Msg> reorder(ReaderSlot& slot, std::vector<Msg> fresh) {
     auto& held = held_of<Msg>();
@@ -264,18 +343,27 @@ class DdsBus::Impl {
     });
     std::vector<Msg> out;
     std::vector<Held<Msg>> keep;
+    if (slot.next_seq.size() > kMaxSenders) slot.next_seq.clear();  // only without a scenario
+    // Beyond kMaxHeld (a flood without a scenario), the oldest arrivals are released at once.
+    double release_before = -1.0;
+    if (held.size() > kMaxHeld) {
+      std::vector<double> arrivals;
+      arrivals.reserve(held.size());
+      for (const auto& x : held) arrivals.push_back(x.arrival);
+      const auto nth = arrivals.begin() + static_cast<std::ptrdiff_t>(held.size() - kMaxHeld);
+      std::nth_element(arrivals.begin(), nth, arrivals.end());
+      release_before = *nth;
+    }
     for (Held<Msg>& x : held) {
-      const auto key = std::make_pair(x.m.header.sender, x.m.header.incarnation);
       // Nodes number each topic from 0 per incarnation: a sender first seen at seq > 0 waits
       // for its earlier samples (a writer matched late delivers its history late).
-      auto it = slot.next_seq.find(key);
-      const std::uint64_t expected = it == slot.next_seq.end() ? 0 : it->second;
-      const bool in_order = x.m.header.seq <= expected;
+      ReaderSlot::Next& next = slot.next_seq[x.m.header.sender];
+      if (next.incarnation != x.m.header.incarnation) next = {x.m.header.incarnation, 0};
+      const bool in_order = x.m.header.seq <= next.seq;
       const double hold_back =
           options.profile == QosProfile::kLockstep ? kHoldBackLockstep : kHoldBackRealtime;
-      if (in_order || now - x.arrival > hold_back) {
-        std::uint64_t& next = slot.next_seq[key];
-        next = std::max(next, x.m.header.seq + 1);
+      if (in_order || now - x.arrival > hold_back || x.arrival < release_before) {
+        next.seq = std::max(next.seq, x.m.header.seq + 1);
         out.push_back(std::move(x.m));
       } else {
         keep.push_back(std::move(x));
@@ -369,6 +457,7 @@ class DdsBus::Impl {
   std::vector<std::int32_t> lost;
   std::vector<Held<SensingMsg>> held_sensing;
   std::vector<Held<EstimateMsg>> held_estimate;
+  std::unique_ptr<Validator> boundary;  ///< with options.scenario
 };
 
 DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
@@ -409,5 +498,6 @@ int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, 
 
 const TopicCounters& DdsBus::counters(TopicKind kind) const { return impl_->counters[index(kind)]; }
 const DdsBusOptions& DdsBus::options() const { return impl_->options; }
+const Validator* DdsBus::boundary() const { return impl_->boundary.get(); }
 
 }  // namespace bpe::dds

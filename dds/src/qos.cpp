@@ -1,5 +1,7 @@
 #include "bpe/dds/qos.hpp"
 
+#include "bpe/scenario/scenario.hpp"
+
 namespace bpe::dds {
 namespace {
 
@@ -7,6 +9,11 @@ constexpr dds_duration_t ns(std::chrono::nanoseconds d) { return d.count(); }
 
 /// A lockstep writer may block this long when a reader's history is full before write fails.
 constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
+
+/// Instances a reader keeps: one per agent (keyed topics) or per process (statuses), with room
+/// for the world, monitor, estimator and launcher. A flood of samples under other keys (a status
+/// flood of 1e5 forged sender ids) is refused by Cyclone instead of growing the reader.
+constexpr int kMaxInstances = kMaxAgents + 8;
 
 }  // namespace
 
@@ -68,8 +75,14 @@ Qos reader_qos(TopicKind kind, QosProfile profile) {
   Qos q = topic_qos(kind, profile);
   if (kind != TopicKind::kStatus && profile == QosProfile::kLockstep) {
     // Keep every sample until the node takes it: a reader that falls behind slows nobody and
-    // loses nothing.
+    // loses nothing, up to the resource limits: past them the reader refuses (does not
+    // acknowledge) further samples, and the reliable writer repeats them once it has taken some.
     dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(q.get(), kLockstepReaderSamples, kMaxInstances,
+                             kLockstepReaderPerInstance);
+  } else {
+    const int depth = kind == TopicKind::kStatus ? 1 : kRealtimeDepth;
+    dds_qset_resource_limits(q.get(), kMaxInstances * depth, kMaxInstances, depth);
   }
   return q;
 }

@@ -60,6 +60,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   bo.partition = o.partition;
   bo.profile = profile_for(o.mode);
   bo.name = "agent " + std::to_string(id + 1);
+  bo.scenario = &s;  // every sample validated at the bus boundary
+  bo.self = id;
   std::vector<int> about = s.graph.neighbors(id);
   about.push_back(id);
   std::sort(about.begin(), about.end());

@@ -7,19 +7,32 @@
 
 namespace bpe::detail {
 
-namespace {
-
-// Nearest-rank percentile (selection, O(N): heartbeats recompute it over the whole run).
-double percentile(std::vector<double>& values, double q) {
-  if (values.empty()) return 0.0;
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-  const auto nth = values.begin() +
-                   static_cast<std::ptrdiff_t>(std::clamp<std::size_t>(rank, 1, values.size()) - 1);
-  std::nth_element(values.begin(), nth, values.end());
-  return *nth;
+void LatencyHistogram::add(double latency) {
+  if (!std::isfinite(latency)) return;
+  int bin = 0;
+  if (latency > kFloor) {
+    bin = 1 + static_cast<int>(std::log(latency / kFloor) / std::log(kRatio));
+    bin = std::clamp(bin, 1, kBins - 1);
+  }
+  auto [it, fresh] = bins_.try_emplace(bin);
+  Bin& b = it->second;
+  b.max = fresh ? latency : std::max(b.max, latency);
+  ++b.count;
+  ++count_;
+  sum_ += latency;
 }
 
-}  // namespace
+double LatencyHistogram::quantile(double q) const {
+  if (count_ == 0) return 0.0;
+  const auto rank = std::clamp<std::uint64_t>(
+      static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))), 1, count_);
+  std::uint64_t seen = 0;
+  for (const auto& [bin, b] : bins_) {
+    seen += b.count;
+    if (seen >= rank) return b.max;
+  }
+  return bins_.rbegin()->second.max;
+}
 
 LinkStats LinkCounter::stats(std::uint64_t rejected) const {
   LinkStats s;
@@ -28,14 +41,11 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
   s.delivered = delivered_;
   s.dropped = dropped_;
   s.rejected = rejected;
-  if (!latencies_.empty()) {
-    std::vector<double> values = latencies_;
-    s.latency_p50 = percentile(values, 0.50);
-    s.latency_p90 = percentile(values, 0.90);
-    s.latency_p99 = percentile(values, 0.99);
-    double sum = 0.0;
-    for (double x : latencies_) sum += x;  // in arrival order: the same sum on every run
-    s.latency_mean = sum / static_cast<double>(latencies_.size());
+  if (latencies_.count() > 0) {
+    s.latency_p50 = latencies_.quantile(0.50);
+    s.latency_p90 = latencies_.quantile(0.90);
+    s.latency_p99 = latencies_.quantile(0.99);
+    s.latency_mean = latencies_.mean();
   }
   if (aoi_count_ > 0) s.aoi_mean = aoi_sum_ / static_cast<double>(aoi_count_);
   s.duplicates = duplicates_;

@@ -14,6 +14,33 @@
 
 namespace bpe::detail {
 
+/// Latencies of one link in bounded memory: a histogram of log-spaced bins (2% wide, from 1 us
+/// to about 6 h, everything below 1 us in one bin), each keeping its count and the largest
+/// latency it holds. A quantile is the largest latency of the bin that holds its nearest rank:
+/// exact when a bin holds one value (lockstep latencies are whole ticks), otherwise at most 2%
+/// high. Memory grows with the bins used, at most kBins, never with the samples.
+class LatencyHistogram {
+ public:
+  static constexpr double kFloor = 1e-6;
+  static constexpr double kRatio = 1.02;
+  static constexpr int kBins = 1200;
+  void add(double latency);
+  /// Nearest-rank quantile q in (0, 1]; 0 without samples.
+  double quantile(double q) const;
+  double mean() const { return count_ == 0 ? 0.0 : sum_ / static_cast<double>(count_); }
+  std::uint64_t count() const { return count_; }
+  std::size_t bins_used() const { return bins_.size(); }
+
+ private:
+  struct Bin {
+    std::uint64_t count = 0;
+    double max = 0.0;
+  };
+  std::map<int, Bin> bins_;
+  std::uint64_t count_ = 0;
+  double sum_ = 0.0;  ///< in arrival order: the same sum on every run
+};
+
 class LinkCounter {
  public:
   explicit LinkCounter(std::int32_t sender = -1) : sender_(sender) {}
@@ -30,7 +57,7 @@ class LinkCounter {
   void dropped() { ++dropped_; }
   void delivered(double latency) {
     ++delivered_;
-    latencies_.push_back(latency);
+    latencies_.add(latency);
   }
   /// A delivered sample stamped at tick s (measurement tick for sensing): per-window counts.
   void delivered_stamp(std::int64_t s) {
@@ -59,7 +86,7 @@ class LinkCounter {
   std::int32_t sender_;
   std::uint64_t received_ = 0, delivered_ = 0, dropped_ = 0;
   std::uint64_t duplicates_ = 0, superseded_ = 0;
-  std::vector<double> latencies_;
+  LatencyHistogram latencies_;
   const NetworkEmulator* emu_ = nullptr;
   int sender_agent_ = -1, per_tick_ = 1;
   std::vector<std::uint64_t> windows_;  ///< delivered per fault window

@@ -22,6 +22,10 @@ enum Topic : int {
 constexpr std::int32_t kProcessIds[] = {kWorldId, kMonitorId, kEstimatorId, kLauncherId};
 constexpr int kProcesses = 4;
 
+static_assert(kMaxAgents <= kWorldId && kMaxAgents <= kMonitorId && kMaxAgents <= kEstimatorId &&
+                  kMaxAgents <= kLauncherId,
+              "agent ids 0..kMaxAgents-1 must not collide with the processes' ids");
+
 double max_abs(const Vec& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
 /// The scale of the scenario (Validator::magnitude_limit).
@@ -89,6 +93,10 @@ const char* to_string(RejectKind kind) {
       return "sequence number jumps too far ahead";
     case RejectKind::kBadState:
       return "state out of range";
+    case RejectKind::kOutOfWindow:
+      return "tick too far ahead of the receiver's own";
+    case RejectKind::kIncarnation:
+      return "incarnation change refused";
   }
   return "?";
 }
@@ -102,11 +110,41 @@ Validator::Validator(const Scenario& scenario, std::int32_t self)
       K_(std::max<std::int64_t>(1, std::llround(scenario.duration * scenario.rate_hz))),
       h_(1.0 / scenario.rate_hz),
       by_sender_(static_cast<std::size_t>(scenario.n() + kProcesses + 1), 0),
-      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
+      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)),
+      life_(static_cast<std::size_t>(scenario.n() + kProcesses)) {
   const double limit = kMagnitudeFactor * scenario_scale(scenario);
   max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
   max_seq_jump_ = std::max(kMinSeqJump,
                            static_cast<std::uint64_t>(n_ + 1) * static_cast<std::uint64_t>(K_ + 2));
+}
+
+void Validator::set_boundary(std::int64_t history) {
+  boundary_ = true;
+  future_ = static_cast<std::int64_t>(std::ceil(kLookaheadSeconds / h_ - 1e-9)) + 2;
+  past_ = std::max<std::int64_t>(history, 0) + future_;
+}
+
+void Validator::note_lost(std::int32_t sender) {
+  if (known(sender)) life_[slot(sender)].lost = true;
+}
+
+Verdict Validator::window(std::int64_t tick, bool past_applies) const {
+  if (!boundary_ || own_ < 0) return Verdict::kAccept;
+  if (tick > own_ + future_) return Verdict::kReject;
+  if (past_applies && tick < own_ - past_) return Verdict::kIgnore;
+  return Verdict::kAccept;
+}
+
+std::uint64_t Validator::per_tick(std::int32_t sender, int topic) const {
+  const auto n = static_cast<std::uint64_t>(n_);
+  switch (topic) {
+    case kSensing:
+      return n;  // the world, one per agent
+    case kEstimate:
+      return sender == kEstimatorId ? n : 1;
+    default:
+      return 1;  // commands, truth, clock (statuses have no seq ceiling)
+  }
 }
 
 bool Validator::known(std::int32_t id) const {
@@ -143,7 +181,100 @@ CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
   return r;
 }
 
-bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, RejectKind& kind) {
+bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Header& h,
+                                     std::int64_t tick, RejectKind& kind) {
+  Seq& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
+  Life& life = life_[slot(sender)];
+  auto start = [&] {
+    s = Seq{};
+    s.seen = true;
+    s.incarnation = h.incarnation;
+    s.seq = s.base_seq = h.seq;
+    s.base_own = own_;
+    s.bits[0] = 1;
+    s.last_tick = tick;
+    s.last_time = now_;
+  };
+  if (!s.seen) {
+    start();
+    return true;
+  }
+  if (h.incarnation != s.incarnation) {
+    // The incarnation rule (docs/architecture.md, "Validation").
+    const bool retired = std::find(life.retired.begin(), life.retired.begin() + life.count,
+                                   h.incarnation) != life.retired.begin() + life.count;
+    // Statuses are heartbeats (1 s): silent means past their deadline (2 s).
+    const double silence = topic == kStatus ? kStatusSilenceSeconds : kSilenceSeconds;
+    const bool gone = life.lost || now_ - s.last_time > silence;
+    const bool older = tick >= 0 && s.last_tick >= 0 && tick < s.last_tick;
+    if (retired || !gone || older) {
+      kind = RejectKind::kIncarnation;
+      return false;
+    }
+    if (life.count == kRetired) {
+      std::rotate(life.retired.begin(), life.retired.begin() + 1, life.retired.end());
+      --life.count;
+    }
+    life.retired[static_cast<std::size_t>(life.count++)] = s.incarnation;
+    // The sender's other topics keep their state: each changes incarnation on its own sample.
+    life.lost = false;
+    const std::int64_t last_tick = s.last_tick;
+    start();
+    s.last_tick = std::max(last_tick, tick);
+    return true;
+  }
+  if (h.seq <= s.seq) {
+    const std::uint64_t back = s.seq - h.seq;
+    const std::uint64_t bit = std::uint64_t{1} << (back % 64);
+    if (back >= kSeqWindow || (s.bits[back / 64] & bit) != 0) {
+      kind = RejectKind::kStaleSequence;
+      return false;
+    }
+    s.bits[back / 64] |= bit;
+  } else {
+    const std::uint64_t jump = h.seq - s.seq;
+    if (jump > max_seq_jump_) {
+      kind = RejectKind::kSequenceJump;
+      return false;
+    }
+    if (s.base_own < 0 && own_ >= 0) {  // the receiver's own tick is known from now on
+      s.base_own = own_;
+      s.base_seq = s.seq;
+    }
+    if (s.base_own >= 0 && topic != kStatus) {
+      // What the sender can have published by now, with the lookahead and half the window of
+      // slack: a forged jump stays within reach of the genuine samples that follow.
+      const std::uint64_t elapsed = static_cast<std::uint64_t>(own_ - s.base_own + future_ + 2);
+      const std::uint64_t ceiling = s.base_seq + per_tick(sender, topic) * elapsed + kSeqWindow / 2;
+      if (h.seq > ceiling) {
+        kind = RejectKind::kSequenceJump;
+        return false;
+      }
+    }
+    // Shift the window by `jump`.
+    std::array<std::uint64_t, kSeqWindow / 64> bits{};
+    if (jump < kSeqWindow) {
+      const std::size_t words = static_cast<std::size_t>(jump / 64);
+      const unsigned shift = static_cast<unsigned>(jump % 64);
+      for (std::size_t w = bits.size(); w-- > words;) {
+        const std::size_t from = w - words;
+        std::uint64_t v = s.bits[from] << shift;
+        if (shift != 0 && from > 0) v |= s.bits[from - 1] >> (64 - shift);
+        bits[w] = v;
+      }
+    }
+    bits[0] |= 1;
+    s.bits = bits;
+    s.seq = h.seq;
+  }
+  s.last_tick = std::max(s.last_tick, tick);
+  s.last_time = now_;
+  return true;
+}
+
+bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, std::int64_t tick,
+                            RejectKind& kind) {
+  if (boundary_) return boundary_sequence_ok(sender, topic, h, tick, kind);
   // Only known senders get here: agents 0..n-1, then the processes.
   Seq& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
   if (!s.seen || s.incarnation != h.incarnation) {  // a restarted sender starts afresh
@@ -215,7 +346,12 @@ CheckResult Validator::check(const SensingMsg& m) {
     if (m.fix_tick > m.tick) return reject(RejectKind::kBadIndex, s);
     if (m.fix_tick < 0) return reject(RejectKind::kBadTick, s);
   }
-  if (!sequence_ok(s, kSensing, m.header, kind)) return reject(kind, s);
+  if (const Verdict w = window(m.tick, true); w != Verdict::kAccept) {
+    if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
+    ++too_old_;
+    return {Verdict::kIgnore};
+  }
+  if (!sequence_ok(s, kSensing, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 
@@ -256,8 +392,13 @@ CheckResult Validator::check(const EstimateMsg& m) {
     }
     if (!state_ok(e.pbar, d_, kind) || !state_ok(e.vbar, d_, kind)) return reject(kind, s);
   }
+  if (const Verdict w = window(m.tick, true); w != Verdict::kAccept) {
+    if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
+    ++too_old_;
+    return {Verdict::kIgnore};
+  }
   // One sequence per sender and topic; the estimator's per-agent messages share its sequence.
-  if (!sequence_ok(s, kEstimate, m.header, kind)) return reject(kind, s);
+  if (!sequence_ok(s, kEstimate, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 
@@ -269,7 +410,12 @@ CheckResult Validator::check(const CommandMsg& m) {
   if (!tick_ok(m.tick)) return reject(RejectKind::kBadTick, s);
   RejectKind kind{};
   if (!state_ok(m.u, d_, kind)) return reject(kind, s);
-  if (!sequence_ok(s, kCommand, m.header, kind)) return reject(kind, s);
+  if (const Verdict w = window(m.tick, true); w != Verdict::kAccept) {
+    if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
+    ++too_old_;
+    return {Verdict::kIgnore};
+  }
+  if (!sequence_ok(s, kCommand, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 
@@ -286,7 +432,12 @@ CheckResult Validator::check(const TruthMsg& m) {
       !state_ok(m.v_star, dn, kind)) {
     return reject(kind, s);
   }
-  if (!sequence_ok(s, kTruth, m.header, kind)) return reject(kind, s);
+  if (const Verdict w = window(m.tick, false); w != Verdict::kAccept) {
+    if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
+    ++too_old_;
+    return {Verdict::kIgnore};
+  }
+  if (!sequence_ok(s, kTruth, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 
@@ -303,8 +454,9 @@ CheckResult Validator::check(const ClockMsg& m) {
     return reject(RejectKind::kBadTick, s);
   }
   if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
+  if (window(m.tick, false) != Verdict::kAccept) return reject(RejectKind::kOutOfWindow, s);
   RejectKind kind{};
-  if (!sequence_ok(s, kClock, m.header, kind)) return reject(kind, s);
+  if (!sequence_ok(s, kClock, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 
@@ -340,7 +492,7 @@ CheckResult Validator::check(const StatusMsg& m) {
     if (l.windows.size() > scenario_->faults.size()) return reject(RejectKind::kWrongLength, s);
   }
   RejectKind kind{};
-  if (!sequence_ok(s, kStatus, m.header, kind)) return reject(kind, s);
+  if (!sequence_ok(s, kStatus, m.header, m.tick, kind)) return reject(kind, s);
   return {};
 }
 

@@ -687,6 +687,10 @@ std::string window_text(const FaultSpec& f) {
 /// The `faults:` list; needs the graph and the duration of `s`.
 std::vector<FaultSpec> parse_faults(const Reader& r, const Entry& e, const Scenario& s) {
   const YAML::Node& seq = r.sequence(e);
+  if (seq.size() > static_cast<std::size_t>(kMaxFaults)) {
+    r.fail(e, e.path + " lists " + std::to_string(seq.size()) + " faults; at most " +
+                  std::to_string(kMaxFaults) + " are supported");
+  }
   std::vector<FaultSpec> faults;
   for (std::size_t k = 0; k < seq.size(); ++k) {
     const std::string where = e.path + "[" + std::to_string(k) + "]";
@@ -746,6 +750,10 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   const YAML::Node& agents = r.sequence(agents_e);
   const int n = static_cast<int>(agents.size());
   if (n < 2) r.fail(agents_e, "agents must list at least 2 agents, got " + std::to_string(n));
+  if (n > kMaxAgents) {
+    r.fail(agents_e, "agents lists " + std::to_string(n) + " agents; at most " +
+                         std::to_string(kMaxAgents) + " are supported");
+  }
   s.agents.resize(n);
   std::vector<int> id_line(n, 0);
   for (int k = 0; k < n; ++k) {

@@ -5,7 +5,8 @@ set(_rt_dir ${CMAKE_CURRENT_SOURCE_DIR})
 bpe_add_test(NAME test_runtime_network_emulator
   SOURCES ${_rt_dir}/test_runtime_network_emulator.cpp LIBS ${_rt_libs} LABELS unit runtime)
 bpe_add_test(NAME test_runtime_validation
-  SOURCES ${_rt_dir}/test_runtime_validation.cpp LIBS ${_rt_libs} LABELS unit runtime)
+  SOURCES ${_rt_dir}/test_runtime_validation.cpp ${_rt_dir}/test_runtime_boundary.cpp
+  LIBS ${_rt_libs} LABELS unit runtime)
 bpe_add_test(NAME test_runtime_bus
   SOURCES ${_rt_dir}/test_runtime_bus.cpp LIBS ${_rt_libs} LABELS unit runtime)
 bpe_add_test(NAME test_runtime_lockstep

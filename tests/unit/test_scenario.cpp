@@ -1145,3 +1145,26 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
 
 }  // namespace
 }  // namespace bpe
+
+TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
+  // kMaxAgents + 1 agents on a path graph: refused before anything else is read about them.
+  std::string text = "name: big\ndimension: 2\nagents:\n";
+  const int n = kMaxAgents + 1;
+  for (int i = 1; i <= n; ++i) {
+    text += "  - {id: " + std::to_string(i) + ", initial: {p: [" + std::to_string(i) + ", 0]}}\n";
+  }
+  text += "edges:\n";
+  for (int i = 1; i < n; ++i) {
+    text += "  - [" + std::to_string(i) + ", " + std::to_string(i + 1) + "]\n";
+  }
+  text += "leader: 1\nduration: 1\n";
+  try {
+    parse_scenario(text, "big.yaml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), line_in(text, "agents:"));
+    EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxAgents) + " are supported"),
+              std::string::npos)
+        << e.what();
+  }
+}

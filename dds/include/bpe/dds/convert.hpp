@@ -93,6 +93,16 @@ class Wire<StatusMsg> {
 };
 
 // ---- From the wire (copies into the message).
+/// Every sequence of `c` within its IDL bound (idl/bpe.idl). Cyclone already refuses longer ones
+/// on the wire; the bus checks again before converting (and the fuzz harness feeds C samples that
+/// never crossed the wire).
+bool fits(const bpe_idl_SensingMsg& c);
+bool fits(const bpe_idl_EstimateMsg& c);
+bool fits(const bpe_idl_CommandMsg& c);
+bool fits(const bpe_idl_TruthMsg& c);
+bool fits(const bpe_idl_ClockMsg& c);
+bool fits(const bpe_idl_StatusMsg& c);
+
 void from_wire(const bpe_idl_SensingMsg& c, SensingMsg& m);
 void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m);
 void from_wire(const bpe_idl_CommandMsg& c, CommandMsg& m);

@@ -7,8 +7,13 @@
 // sensing and estimates of the agents it names (or all of them, through the wildcard
 // "P.sensing.*"). Different runs on one domain are isolated by P.
 //
-// The bus only moves samples. Headers are filled by the nodes; validation and emulated link
-// impairments happen in the nodes (runtime/validation.hpp, network_emulator.hpp).
+// The bus moves samples. Headers are filled by the nodes; emulated link impairments happen in the
+// nodes (network_emulator.hpp). Given the run's scenario (DdsBusOptions::scenario), the bus is
+// also the validation boundary: every sample taken, on every topic, is checked first (its
+// sequences against the IDL bounds, then a Validator in boundary mode, runtime/validation.hpp),
+// before the bus reorders, holds or hands anything over. A rejected sample is counted by kind,
+// logged once per kind and dropped; the counts are added to the statuses the process publishes
+// as options.self. The nodes check what passes again (their own validators).
 
 #include <chrono>
 #include <cstdint>
@@ -18,6 +23,8 @@
 
 #include "bpe/dds/qos.hpp"
 #include "bpe/runtime/bus.hpp"
+#include "bpe/runtime/validation.hpp"
+#include "bpe/scenario/scenario.hpp"
 
 namespace bpe::dds {
 
@@ -37,6 +44,13 @@ struct DdsBusOptions {
   std::string partition = "bpe";  ///< the run's partition P (no wildcard '*' or '?')
   QosProfile profile = QosProfile::kLockstep;
   std::string name = "bpe";  ///< for log messages
+
+  /// The run's scenario: when set, every sample taken is validated at the boundary (see above).
+  /// Must outlive the bus.
+  const Scenario* scenario = nullptr;
+  /// The process's own id (an agent id, kWorldId, kMonitorId): its statuses carry the boundary's
+  /// rejection counts.
+  std::int32_t self = -1;
 
   // What this process reads.
   AgentSet read_sensing;   ///< by SensingMsg::agent
@@ -104,6 +118,8 @@ class DdsBus final : public Bus {
 
   const TopicCounters& counters(TopicKind kind) const;
   const DdsBusOptions& options() const;
+  /// The boundary's validator (nullptr without options.scenario): what it rejected, by kind.
+  const Validator* boundary() const;
 
   class Impl;
 

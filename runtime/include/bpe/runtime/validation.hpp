@@ -20,7 +20,23 @@
 //    samples that follow stale).
 // Every table is bounded by the scenario, never by what is received: rejections of unknown
 // senders share one counter.
+//
+// At the bus boundary (DdsBus with a scenario: the first check of every sample, before the bus
+// reorders or keeps anything), the validator runs in boundary mode (set_boundary) and adds:
+//  - a tick window around the receiver's own tick (advance(): the newest tick it published):
+//    sensing, estimates and commands older than the past window are ignored (too_old()), any
+//    sample except statuses more than the lookahead ahead is rejected (kOutOfWindow);
+//  - an anti-replay window of seq instead of strictly increasing seq (the bus reorders after
+//    this check): a seq seen before or more than kSeqWindow behind the newest is stale, and the
+//    newest seq may not run ahead of what the sender can have published by the receiver's own
+//    tick (rate x ticks elapsed), so that a jump under a stolen incarnation leaves the genuine
+//    samples inside the window;
+//  - the incarnation rule (docs/architecture.md, "Validation"): a sender's incarnation may change
+//    only after the current one was lost (note_lost()) or fell silent for kSilenceSeconds, never
+//    back to one of its last kRetired incarnations, and the new one's first sample may not carry
+//    an older tick than the last one accepted from the sender.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <utility>
@@ -47,8 +63,14 @@ enum class RejectKind : int {
   kTooLarge,        ///< a position, velocity or input entry above magnitude_limit()
   kSequenceJump,    ///< seq more than max_seq_jump() ahead of the last accepted one
   kBadState,        ///< a status or clock state out of range
+  kOutOfWindow,     ///< boundary: tick more than the lookahead ahead of the receiver's own tick
+  kIncarnation,     ///< boundary: an incarnation change the rule refuses (replay, alternation)
 };
-inline constexpr int kRejectKinds = 13;
+inline constexpr int kRejectKinds = 15;
+
+/// A receiver id for the bus boundary: every sample is checked fully, none is ignored as meant
+/// for another receiver (the process's nodes sort that out behind the bus).
+inline constexpr std::int32_t kAnyReceiver = -2;
 const char* to_string(RejectKind kind);
 
 /// Outcome of a check: accepted, ignored (valid but not addressed to this receiver), or rejected.
@@ -73,7 +95,38 @@ class Validator {
   /// max_seq_jump() is at least this.
   static constexpr std::uint64_t kMinSeqJump = std::uint64_t{1} << 20;
 
+  /// Boundary mode: anti-replay window of seq (bits), retired incarnations kept per sender, and
+  /// silence after which another incarnation may take over.
+  static constexpr std::uint64_t kSeqWindow = 1024;
+  static constexpr int kRetired = 4;
+  static constexpr double kSilenceSeconds = 0.5;
+  /// The same for statuses, heartbeats of 1 s with a deadline of 2 s.
+  static constexpr double kStatusSilenceSeconds = 2.5;
+  /// Boundary mode: lookahead of the tick window in seconds of run time (plus 2 ticks).
+  static constexpr double kLookaheadSeconds = 0.5;
+
   Validator(const Scenario& scenario, std::int32_t self);
+
+  /// Boundary mode with a past window of `history` ticks (the replay history depth of the
+  /// receiver's nodes) plus the lookahead; see the header comment.
+  void set_boundary(std::int64_t history);
+  bool boundary() const { return boundary_; }
+  /// Boundary mode: the receiver's own tick is at least `tick` (the bus calls it for every
+  /// ticked sample the process publishes). Before the first call no window applies.
+  void advance(std::int64_t tick) { own_ = std::max(own_, tick); }
+  std::int64_t own_tick() const { return own_; }
+  /// Boundary mode: the receiver's wall clock in seconds (for kSilenceSeconds).
+  void set_now(double seconds) { now_ = seconds; }
+  /// Boundary mode: every writer of `sender` was lost (its liveliness expired or it exited): its
+  /// next sample may come under a new incarnation.
+  void note_lost(std::int32_t sender);
+  /// Counts a rejection found outside check() (an oversize sequence seen by the bus).
+  CheckResult refuse(RejectKind kind, std::int32_t sender) { return reject(kind, sender); }
+  /// Boundary mode: the tick window's extent in ticks.
+  std::int64_t past_window() const { return past_; }
+  std::int64_t lookahead() const { return future_; }
+  /// Samples ignored because older than the past window.
+  std::uint64_t too_old() const { return too_old_; }
 
   /// SensingMsg: from the world; for an agent receiver, msg.agent == self else ignored.
   CheckResult check(const SensingMsg& m);
@@ -118,12 +171,22 @@ class Validator {
   const std::array<std::uint64_t, kRejectKinds>& by_kind() const { return by_kind_; }
   /// Entries of the tables keyed by sender (rejection counters and sequence state): fixed by the
   /// scenario at construction, whatever is received.
-  std::size_t table_size() const { return by_sender_.size() + last_seq_.size(); }
+  std::size_t table_size() const {
+    return by_sender_.size() + last_seq_.size() + life_.size();
+  }
 
  private:
   CheckResult reject(RejectKind kind, std::int32_t sender);
-  /// true, or false with the kind of the failed check (kStaleSequence, kSequenceJump).
-  bool sequence_ok(std::int32_t sender, int topic, const Header& h, RejectKind& kind);
+  /// true, or false with the kind of the failed check (kStaleSequence, kSequenceJump,
+  /// kIncarnation). `tick` is the sample's (-1 for a status before the run).
+  bool sequence_ok(std::int32_t sender, int topic, const Header& h, std::int64_t tick,
+                   RejectKind& kind);
+  bool boundary_sequence_ok(std::int32_t sender, int topic, const Header& h, std::int64_t tick,
+                            RejectKind& kind);
+  /// Boundary mode: Accept, Ignore (older than the past window) or a kOutOfWindow rejection.
+  Verdict window(std::int64_t tick, bool past_applies) const;
+  /// Most samples `sender` publishes on `topic` per tick (the seq rate of boundary mode).
+  std::uint64_t per_tick(std::int32_t sender, int topic) const;
   bool is_agent(std::int32_t id) const { return id >= 0 && id < n_; }
   bool known(std::int32_t id) const;
   /// Index in by_sender_: agents, then world, monitor, estimator, launcher, then "unknown".
@@ -149,9 +212,27 @@ class Validator {
   struct Seq {
     bool seen = false;
     std::uint32_t incarnation = 0;
-    std::uint64_t seq = 0;
+    std::uint64_t seq = 0;  ///< the newest accepted
+    // Boundary mode:
+    std::array<std::uint64_t, kSeqWindow / 64> bits{};  ///< bit q: seq - q seen
+    std::uint64_t base_seq = 0;  ///< seq when base_own was taken
+    std::int64_t base_own = -1;  ///< the receiver's own tick then (-1: not known yet)
+    std::int64_t last_tick = -1;
+    double last_time = 0.0;
   };
   std::vector<Seq> last_seq_;
+  /// Per sender slot (boundary mode): incarnations replaced, newest last, and the lost flag.
+  struct Life {
+    std::array<std::uint32_t, kRetired> retired{};
+    int count = 0;
+    bool lost = false;
+  };
+  std::vector<Life> life_;
+  bool boundary_ = false;
+  std::int64_t own_ = -1;
+  std::int64_t past_ = 0, future_ = 0;
+  double now_ = 0.0;
+  std::uint64_t too_old_ = 0;
 };
 
 }  // namespace bpe

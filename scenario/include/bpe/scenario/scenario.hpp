@@ -114,6 +114,14 @@ struct MotionAnalysis {
 /// A formation whose bpe_level is below this is reported as not BPE.
 inline constexpr double kBpeWarningLevel = 1e-6;
 
+/// The largest number of agents a scenario may have (checked at load time). The DDS topics'
+/// sequences are bounded by it (idl/bpe.idl: bearings and edge estimates by kMaxAgents - 1, truth
+/// vectors by 3 kMaxAgents, links by kMaxAgents + 2), and agent ids (0-based on the wire) stay
+/// below the ids of the world, the monitor and the estimator (1000 and up, runtime/messages.hpp).
+inline constexpr int kMaxAgents = 256;
+/// The largest number of entries of `faults:` (a status carries one window count per fault).
+inline constexpr int kMaxFaults = 64;
+
 struct Scenario {
   std::string name;
   std::string description;

@@ -1,0 +1,166 @@
+// The validator in boundary mode (validation.hpp, docs/architecture.md "Validation"): the tick
+// window around the receiver's own tick, the anti-replay window of seq, the seq ceiling that
+// keeps a jump under a stolen incarnation within reach of the genuine samples, and the
+// incarnation rule (replays under a fresh incarnation, alternating incarnations, lost senders).
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+
+#include "bpe/runtime/validation.hpp"
+#include "test_runtime_support.hpp"
+
+namespace bpe {
+namespace {
+
+// paper-decentralized: 4 agents, 100 Hz, 10 s (K = 1000).
+class BoundaryTest : public ::testing::Test {
+ protected:
+  Scenario s_ = test::shipped_scenario("paper-decentralized");
+  Validator v_{s_, kAnyReceiver};
+
+  void SetUp() override {
+    v_.set_boundary(0);
+    v_.set_now(0.0);
+  }
+  EstimateMsg estimate(int sender, std::uint32_t inc, std::uint64_t seq, std::int64_t tick) const {
+    EstimateMsg m;
+    m.header = {sender, inc, seq};
+    m.agent = sender;
+    m.tick = tick;
+    m.t = static_cast<double>(tick) / s_.rate_hz;
+    m.p_hat = {1, 2, 3};
+    m.v_hat = {0, 0, 0};
+    m.u = {0, 0, 0};
+    return m;
+  }
+  CommandMsg command(int sender, std::uint64_t seq, std::int64_t tick) const {
+    CommandMsg m;
+    m.header = {sender, 7, seq};
+    m.agent = sender;
+    m.tick = tick;
+    m.u = {0, 0, 0};
+    return m;
+  }
+  ClockMsg clock(std::uint64_t seq, std::int64_t tick, std::int32_t state) const {
+    ClockMsg m;
+    m.header = {kWorldId, 5, seq};
+    m.tick = tick;
+    m.t = static_cast<double>(tick) / s_.rate_hz;
+    m.state = state;
+    return m;
+  }
+  template <class Msg>
+  RejectKind rejected_as(const Msg& m) {
+    const CheckResult r = v_.check(m);
+    EXPECT_EQ(r.verdict, Verdict::kReject);
+    return r.kind;
+  }
+  /// Agent 0's genuine estimates, incarnation 1, seq = tick = 1..10.
+  void genuine_run() {
+    for (std::int64_t k = 1; k <= 10; ++k) {
+      v_.advance(k);
+      ASSERT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict,
+                Verdict::kAccept);
+    }
+  }
+};
+
+TEST_F(BoundaryTest, ReplayUnderAFreshIncarnationIsRefused) {
+  genuine_run();
+  v_.set_now(0.1);  // the genuine sender is alive
+  EXPECT_EQ(rejected_as(estimate(0, 2, 0, 5)), RejectKind::kIncarnation);   // a replay
+  EXPECT_EQ(rejected_as(estimate(0, 2, 0, 11)), RejectKind::kIncarnation);  // new-looking
+  EXPECT_EQ(v_.check(estimate(0, 1, 11, 11)).verdict, Verdict::kAccept);   // genuine goes on
+  v_.set_now(1.0);  // silent for more than kSilenceSeconds: a restart may take over
+  EXPECT_EQ(rejected_as(estimate(0, 3, 0, 5)), RejectKind::kIncarnation);  // but not old ticks
+  v_.advance(12);
+  EXPECT_EQ(v_.check(estimate(0, 3, 0, 12)).verdict, Verdict::kAccept);  // the restart
+  EXPECT_EQ(v_.rejected(RejectKind::kIncarnation), 3u);
+}
+
+TEST_F(BoundaryTest, AlternatingIncarnationsCannotBringAnOldOneBack) {
+  genuine_run();
+  v_.set_now(1.0);
+  v_.advance(11);
+  ASSERT_EQ(v_.check(estimate(0, 2, 0, 11)).verdict, Verdict::kAccept);  // restarted as 2
+  v_.set_now(2.0);
+  // Incarnation 1's samples (replayed or new) never come back, even after a silence.
+  EXPECT_EQ(rejected_as(estimate(0, 1, 11, 12)), RejectKind::kIncarnation);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 3, 3)), RejectKind::kIncarnation);
+  v_.note_lost(0);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 12, 12)), RejectKind::kIncarnation);
+  // A lost sender's next incarnation is accepted at once (no silence needed).
+  EXPECT_EQ(v_.check(estimate(0, 9, 0, 12)).verdict, Verdict::kAccept);
+  EXPECT_EQ(rejected_as(estimate(0, 2, 1, 12)), RejectKind::kIncarnation);  // 2 retired now
+}
+
+TEST_F(BoundaryTest, AntiReplayWindowAcceptsReorderedSamplesOnce) {
+  v_.advance(20);
+  for (std::uint64_t q : {3u, 1u, 2u, 6u, 4u, 5u}) {
+    EXPECT_EQ(v_.check(estimate(0, 1, q, 20)).verdict, Verdict::kAccept) << q;
+  }
+  EXPECT_EQ(rejected_as(estimate(0, 1, 4, 20)), RejectKind::kStaleSequence);  // duplicate
+  EXPECT_EQ(rejected_as(estimate(0, 1, 6, 20)), RejectKind::kStaleSequence);
+  // Far ahead within the ceiling, then the skipped ones, then one out of the window.
+  ASSERT_EQ(v_.check(estimate(0, 1, 300, 20)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v_.check(estimate(0, 1, 7, 20)).verdict, Verdict::kAccept);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 7, 20)), RejectKind::kStaleSequence);
+}
+
+TEST_F(BoundaryTest, SeqJumpUnderAStolenIncarnationLeavesTheGenuineSamplesIn) {
+  genuine_run();
+  // 2^62 and the jump bound are refused; so is anything past what agent 0 can have published
+  // by the receiver's tick 10 (one estimate a tick, the lookahead, half the window).
+  EXPECT_EQ(rejected_as(estimate(0, 1, std::uint64_t{1} << 62, 10)), RejectKind::kSequenceJump);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 10 + v_.max_seq_jump(), 10)), RejectKind::kSequenceJump);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 10 + Validator::kSeqWindow, 10)),
+            RejectKind::kSequenceJump);
+  // The largest jump the ceiling lets through still leaves the genuine seq 11.. in the window.
+  std::uint64_t forged = 11;
+  while (v_.check(estimate(0, 1, forged + 1, 10)).verdict == Verdict::kAccept) ++forged;
+  EXPECT_GT(forged, 11u + 8u);
+  for (std::int64_t k = 11; k <= 40; ++k) {
+    v_.advance(k);
+    EXPECT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict,
+              Verdict::kAccept)
+        << k;
+  }
+}
+
+TEST_F(BoundaryTest, TicksOutsideTheWindowOfTheOwnTick) {
+  const std::int64_t K = v_.last_tick();
+  // Before the receiver has a tick of its own only the run's range applies.
+  EXPECT_EQ(v_.check(command(1, 1, 900)).verdict, Verdict::kAccept);
+  v_.advance(100);
+  const std::int64_t ahead = 100 + v_.lookahead();
+  EXPECT_EQ(v_.check(command(1, 2, ahead)).verdict, Verdict::kAccept);
+  EXPECT_EQ(rejected_as(command(1, 3, ahead + 1)), RejectKind::kOutOfWindow);
+  EXPECT_EQ(rejected_as(command(1, 4, std::numeric_limits<std::int64_t>::max())),
+            RejectKind::kBadTick);
+  // Older than the past window: dropped, not rejected (a genuine late sample).
+  EXPECT_EQ(v_.check(command(1, 5, 100 - v_.past_window() - 1)).verdict, Verdict::kIgnore);
+  EXPECT_EQ(v_.too_old(), 1u);
+  // A forged "finished" clock far before the end; the genuine one at the end.
+  EXPECT_EQ(v_.check(clock(1, 100, kClockRunning)).verdict, Verdict::kAccept);
+  EXPECT_EQ(rejected_as(clock(2, K + 1, kClockFinished)), RejectKind::kOutOfWindow);
+  v_.advance(K);
+  EXPECT_EQ(v_.check(clock(3, K + 1, kClockFinished)).verdict, Verdict::kAccept);
+}
+
+TEST_F(BoundaryTest, TablesStayBoundedWhateverIsReceived) {
+  const std::size_t before = v_.table_size();
+  for (std::int32_t id = 0; id < 100000; ++id) {
+    EstimateMsg m = estimate(0, static_cast<std::uint32_t>(id), static_cast<std::uint64_t>(id), 1);
+    m.header.sender = id % 2 == 0 ? id + 4 : -id;  // unknown senders
+    v_.check(m);
+    m.header.sender = id % 4;  // incarnation games of known senders
+    v_.check(m);
+  }
+  EXPECT_EQ(v_.table_size(), before);
+  EXPECT_GE(v_.rejected(RejectKind::kUnknownSender), 100000u);
+}
+
+}  // namespace
+}  // namespace bpe
