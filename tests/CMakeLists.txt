@@ -9,6 +9,7 @@ include(GoogleTest)
 function(bpe_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
+  set_property(GLOBAL APPEND PROPERTY BPE_UNIT_TEST_TARGETS ${T_NAME})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} bpe_test_support GTest::gtest_main bpe::warnings)
   target_compile_definitions(${T_NAME} PRIVATE BPE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}"
                              BPE_BIN_DIR_DEFAULT="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
@@ -24,3 +25,8 @@ target_link_libraries(bpe_test_support INTERFACE bpe::core GTest::gtest)
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
+
+# `cmake --build ... --target bpe_unit_tests` builds every GoogleTest program and nothing else
+# (the sanitizer pass of .ci/run).
+get_property(_bpe_unit_tests GLOBAL PROPERTY BPE_UNIT_TEST_TARGETS)
+add_custom_target(bpe_unit_tests DEPENDS ${_bpe_unit_tests})

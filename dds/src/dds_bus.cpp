@@ -323,7 +323,12 @@ class DdsBus::Impl {
     } else {
       from_wire(c, m);
       r = boundary->check(m);
-      if (r.verdict == Verdict::kAccept) return true;
+      if (r.verdict == Verdict::kAccept) {
+        // The world's truth tells a process that publishes no ticks of its own (the monitor)
+        // where the run is.
+        if constexpr (std::is_same_v<Msg, TruthMsg>) boundary->advance(m.tick);
+        return true;
+      }
     }
     if (r.verdict == Verdict::kReject && r.first_of_kind) {
       spdlog::warn("{}: rejected a {} sample from sender {}: {} (further ones are counted only)",

@@ -125,7 +125,7 @@ void Validator::set_boundary(std::int64_t history) {
 }
 
 void Validator::note_lost(std::int32_t sender) {
-  if (known(sender)) life_[slot(sender)].lost = true;
+  if (known(sender)) life_[slot(sender)].lost = (1U << kTopics) - 1;  // every topic
 }
 
 Verdict Validator::window(std::int64_t tick, bool past_applies) const {
@@ -205,19 +205,23 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
                                    h.incarnation) != life.retired.begin() + life.count;
     // Statuses are heartbeats (1 s): silent means past their deadline (2 s).
     const double silence = topic == kStatus ? kStatusSilenceSeconds : kSilenceSeconds;
-    const bool gone = life.lost || now_ - s.last_time > silence;
+    const unsigned bit = 1U << static_cast<unsigned>(topic);
+    const bool gone = (life.lost & bit) != 0 || now_ - s.last_time > silence;
     const bool older = tick >= 0 && s.last_tick >= 0 && tick < s.last_tick;
     if (retired || !gone || older) {
       kind = RejectKind::kIncarnation;
       return false;
     }
-    if (life.count == kRetired) {
-      std::rotate(life.retired.begin(), life.retired.begin() + 1, life.retired.end());
-      --life.count;
+    const auto end = life.retired.begin() + life.count;
+    if (std::find(life.retired.begin(), end, s.incarnation) == end) {  // once for every topic
+      if (life.count == kRetired) {
+        std::rotate(life.retired.begin(), life.retired.begin() + 1, life.retired.end());
+        --life.count;
+      }
+      life.retired[static_cast<std::size_t>(life.count++)] = s.incarnation;
     }
-    life.retired[static_cast<std::size_t>(life.count++)] = s.incarnation;
     // The sender's other topics keep their state: each changes incarnation on its own sample.
-    life.lost = false;
+    life.lost &= ~bit;
     const std::int64_t last_tick = s.last_tick;
     start();
     s.last_tick = std::max(last_tick, tick);
@@ -242,10 +246,10 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
       s.base_seq = s.seq;
     }
     if (s.base_own >= 0 && topic != kStatus) {
-      // What the sender can have published by now, with the lookahead and half the window of
-      // slack: a forged jump stays within reach of the genuine samples that follow.
+      // What the sender can have published by now, with the lookahead and kSeqSlack: a forged
+      // jump stays within reach of the genuine samples that follow.
       const std::uint64_t elapsed = static_cast<std::uint64_t>(own_ - s.base_own + future_ + 2);
-      const std::uint64_t ceiling = s.base_seq + per_tick(sender, topic) * elapsed + kSeqWindow / 2;
+      const std::uint64_t ceiling = s.base_seq + per_tick(sender, topic) * elapsed + kSeqSlack;
       if (h.seq > ceiling) {
         kind = RejectKind::kSequenceJump;
         return false;
@@ -455,6 +459,10 @@ CheckResult Validator::check(const ClockMsg& m) {
   }
   if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
   if (window(m.tick, false) != Verdict::kAccept) return reject(RejectKind::kOutOfWindow, s);
+  // A finish only at the end of the receiver's own run (a forged one ends nothing early).
+  if (boundary_ && own_ >= 0 && m.state == kClockFinished && m.tick - own_ > kFinishSlack) {
+    return reject(RejectKind::kOutOfWindow, s);
+  }
   RejectKind kind{};
   if (!sequence_ok(s, kClock, m.header, m.tick, kind)) return reject(kind, s);
   return {};

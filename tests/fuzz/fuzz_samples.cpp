@@ -28,6 +28,7 @@
 #include "bpe/dds/convert.hpp"
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
+#include "bpe/runtime/simulator.hpp"
 #include "bpe/runtime/validation.hpp"
 #include "bpe/runtime/world_node.hpp"
 #include "bpe/scenario/scenario.hpp"

@@ -6,8 +6,12 @@
 bpe_add_test(NAME test_dds_bus SOURCES dds_bus_test.cpp LIBS bpe::dds LABELS integration)
 
 # A participant that publishes malformed samples into a run.
+# rogue.idl: the estimate topic without sequence bounds (its oversize attack).
+idlc_generate(TARGET bpe_rogue_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/rogue.idl
+              DEFAULT_EXTENSIBILITY final)
 add_executable(bpe-rogue rogue.cpp)
-target_link_libraries(bpe-rogue PRIVATE bpe::dds bpe::warnings)
+target_link_libraries(bpe-rogue PRIVATE bpe::dds bpe_rogue_idl bpe::warnings)
+target_include_directories(bpe-rogue SYSTEM PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 set(_bpe_it_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 set(_bpe_it_programs bpe-sim bpe-launch bpe-world bpe-agent bpe-leader bpe-monitor bpe-rogue)
@@ -25,6 +29,9 @@ bpe_add_script_test(distributed.lockstep_matches_sim lockstep_matches_sim.sh 31 
 bpe_add_script_test(distributed.realtime_converges realtime_converges.sh 32 150)
 bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
 bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
+# Every attack class of a rogue participant at once (forged and absurd clocks, INT64_MAX ticks,
+# absurd times, seq jumps, replays under fresh incarnations, a status flood with memory measured).
+bpe_add_script_test(distributed.rogue_attacks_rejected rogue_attacks.sh 41 180)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
 bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 240)

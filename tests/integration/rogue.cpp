@@ -1,88 +1,332 @@
-// bpe-rogue (test program): joins a run's domain and partition and publishes malformed samples
-// into it: an unknown sender, NaN estimates, non-unit bearings, and replays of genuine estimates
-// (same sender, incarnation and seq). The run must still converge, and the receivers must count
-// the rejects (runtime/validation.hpp).
+// bpe-rogue (test program): joins a run's domain and partition and publishes hostile samples
+// into it. The run must still finish and converge, and the receivers must count the rejects
+// (runtime/validation.hpp, the DDS bus boundary). --attacks picks them (comma-separated):
+//   basic      an unknown sender, NaN estimates, non-unit bearings, replays of genuine estimates
+//              (same sender, incarnation and seq)
+//   finish     a forged "finished" clock under the world's incarnation (stolen: sent in clear)
+//   clock      absurd clocks: t = 1e300, NaN, tick INT64_MAX, an unknown state
+//   command    a command of every agent at tick INT64_MAX under its stolen incarnation
+//   time       a genuine estimate with t = 1e200
+//   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
+//   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
+//              and the genuine one
+//   flood      once, --flood-at seconds after the start: --flood-ids statuses with distinct
+//              sender ids (one writer); prints "flood done" when written
+//   oversize   estimates with 100000-entry vectors and 1000 edges, written with the unbounded
+//              type of rogue.idl under bpe.idl's type name (the bounded type refuses to write
+//              them); prints "oversize written" with the count
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <map>
+#include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
+#include "bpe/dds/convert.hpp"
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/entity.hpp"
+#include "bpe/dds/error.hpp"
 #include "bpe/dds/program.hpp"
+#include "rogue.h"
+
+namespace {
+
+std::set<std::string> split(const std::string& s) {
+  std::set<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) out.insert(item);
+  return out;
+}
+
+/// 1e5 statuses with distinct sender ids through one raw writer of "P.status.0" (the bus makes
+/// one writer per sender id, which a flood does not need).
+void flood(int domain, const std::string& partition, bpe::dds::QosProfile profile, int ids) {
+  using namespace bpe::dds;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant (flood)");
+  Qos tq = topic_qos(TopicKind::kStatus, profile);
+  Entity topic(dds_create_topic(participant.get(), Wire<bpe::StatusMsg>::descriptor(),
+                                topic_name(TopicKind::kStatus), tq.get(), nullptr),
+               "topic (flood)");
+  Qos pq;
+  const std::string part = partition + ".status.0";
+  const char* names[] = {part.c_str()};
+  dds_qset_partition(pq.get(), 1, names);
+  Entity pub(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher (flood)");
+  Qos wq = writer_qos(TopicKind::kStatus, profile);
+  Entity writer(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer (flood)");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  bpe::StatusMsg m;
+  m.role = bpe::kRoleAgent;
+  m.state = bpe::kStateRunning;
+  m.tick = 1;
+  m.rejected_by_kind.assign(bpe::kRejectKinds, 0);
+  int written = 0, failed = 0;
+  for (int q = 0; q < ids; ++q) {
+    m.header = {5000 + q, 1, 1};
+    const Wire<bpe::StatusMsg> wire(m);
+    if (dds_write(writer.get(), wire.sample()) < 0) {
+      ++failed;
+    } else {
+      ++written;
+    }
+  }
+  spdlog::info("flood done: {} statuses of distinct ids written, {} refused", written, failed);
+}
+
+/// The unbounded estimate type of rogue.idl, named as bpe.idl's and without type information
+/// (matched by name).
+const dds_topic_descriptor_t kOversizeEstimate = {
+    rogue_idl_EstimateMsg_desc.m_size,
+    rogue_idl_EstimateMsg_desc.m_align,
+    rogue_idl_EstimateMsg_desc.m_flagset & ~static_cast<std::uint32_t>(DDS_TOPIC_XTYPES_METADATA),
+    rogue_idl_EstimateMsg_desc.m_nkeys,
+    "bpe_idl::EstimateMsg",
+    rogue_idl_EstimateMsg_desc.m_keys,
+    rogue_idl_EstimateMsg_desc.m_nops,
+    rogue_idl_EstimateMsg_desc.m_ops,
+    rogue_idl_EstimateMsg_desc.m_meta,
+    {nullptr, 0},
+    {nullptr, 0},
+    rogue_idl_EstimateMsg_desc.restrict_data_representation};
+
+/// Writes `count` oversize estimates claiming to come from every agent in turn, into each
+/// agent's estimate partition.
+void oversize(int domain, const std::string& partition, bpe::dds::QosProfile profile, int n,
+              int count) {
+  using namespace bpe::dds;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant (oversize)");
+  Qos tq = topic_qos(TopicKind::kEstimate, profile);
+  Entity topic(dds_create_topic(participant.get(), &kOversizeEstimate,
+                                topic_name(TopicKind::kEstimate), tq.get(), nullptr),
+               "topic (oversize)");
+  std::vector<Entity> pubs, writers;
+  for (int i = 0; i < n; ++i) {
+    Qos pq;
+    const std::string part = partition + ".estimate." + std::to_string(i);
+    const char* names[] = {part.c_str()};
+    dds_qset_partition(pq.get(), 1, names);
+    pubs.emplace_back(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+    Qos wq = writer_qos(TopicKind::kEstimate, profile);
+    writers.emplace_back(dds_create_writer(pubs.back().get(), topic.get(), wq.get(), nullptr),
+                         "writer (oversize)");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
+  std::vector<double> big(100000, 0.5);
+  std::vector<rogue_idl_EdgeEstimate> edges(1000);
+  for (auto& e : edges) {
+    e.pbar = {3, 3, big.data(), false};
+    e.vbar = {3, 3, big.data(), false};
+  }
+  int written = 0, matched = 0;
+  for (int q = 0; q < count; ++q) {
+    const int i = q % n;
+    rogue_idl_EstimateMsg m{};
+    m.header = {i, 1, static_cast<std::uint64_t>(1000000 + q)};
+    m.agent = i;
+    m.tick = 1;
+    m.t = 0.01;
+    m.p_hat = {static_cast<std::uint32_t>(big.size()), static_cast<std::uint32_t>(big.size()),
+               big.data(), false};
+    m.v_hat = m.u = m.p_hat;
+    m.edges = {static_cast<std::uint32_t>(edges.size()), static_cast<std::uint32_t>(edges.size()),
+               edges.data(), false};
+    if (dds_write(writers[static_cast<std::size_t>(i)].get(), &m) >= 0) ++written;
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writers[static_cast<std::size_t>(i)].get(), &st);
+    matched = std::max(matched, static_cast<int>(st.current_count));
+  }
+  spdlog::info("oversize written: {} estimates of 100000-entry vectors ({} readers matched)",
+               written, matched);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bpe-rogue: publishes bad samples into a bpe run (integration tests)"};
-  int domain = 0, n = 4, d = 3;
+  CLI::App app{"bpe-rogue: publishes hostile samples into a bpe run (integration tests)"};
+  int domain = 0, n = 4, d = 3, flood_ids = 100000;
+  std::int64_t last_tick = 1000;
   std::string partition = "bpe";
-  double duration = 5.0, period = 0.02;
-  std::string mode = "lockstep";
+  double duration = 5.0, period = 0.02, rate = 100.0, flood_at = 2.0;
+  std::string mode = "lockstep", attacks = "basic";
   app.add_option("--domain", domain)->required();
   app.add_option("--partition", partition)->required();
   app.add_option("--agents", n, "number of agents of the run");
   app.add_option("--dim", d, "dimension d");
+  app.add_option("--rate", rate, "the run's rate (Hz)");
+  app.add_option("--last-tick", last_tick, "K, the run's last tick (the finish clock is K+1)");
   app.add_option("--duration", duration, "seconds to keep publishing");
   app.add_option("--period", period, "seconds between bursts");
+  app.add_option("--attacks", attacks, "comma-separated: basic, finish, clock, command, time, "
+                                       "seqjump, replay, flood; oversize (alone)");
+  app.add_option("--flood-at", flood_at, "seconds after the start of the status flood");
+  app.add_option("--flood-ids", flood_ids, "distinct sender ids of the status flood");
   app.add_option("--mode", mode, "QoS profile of the run: lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   CLI11_PARSE(app, argc, argv);
   bpe::dds::setup_logging("rogue", false);
+  const std::set<std::string> on = split(attacks);
+  auto has = [&](const char* a) { return on.count(a) > 0; };
   try {
     bpe::dds::ProcessOptions po;
     bpe::dds::require_network_config(po);
+    const auto profile =
+        mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
+    if (has("oversize")) {
+      // On its own (the bounded and the unbounded type of one topic in one process).
+      std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<long>(flood_at * 1000)));
+      oversize(domain, partition, profile, n, 40);
+      return 0;
+    }
     bpe::dds::DdsBusOptions bo;
     bo.domain = domain;
     bo.partition = partition;
     // The run's profile: its readers accept only writers offering at least their durability.
-    bo.profile =
-        mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
+    bo.profile = profile;
     bo.name = "rogue";
     bo.read_estimate = bpe::dds::AgentSet::every();
+    bo.read_clock = bo.read_command = true;  // to steal incarnations and seqs
     bpe::dds::DdsBus bus(bo);
 
     const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::int64_t int64_max = std::numeric_limits<std::int64_t>::max();
+    const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
-    std::vector<bpe::EstimateMsg> genuine;
-    bpe::BusHandlers h;
-    h.on_estimate = [&](const bpe::EstimateMsg& m) {
-      if (m.header.sender >= 0 && m.header.sender < n && genuine.size() < 64) genuine.push_back(m);
+    std::vector<bpe::EstimateMsg> genuine;     // this burst's
+    std::deque<bpe::EstimateMsg> old;          // kept for replays
+    std::map<int, bpe::CommandMsg> commands;   // newest genuine per agent
+    bool have_clock = false;
+    bpe::ClockMsg clock;
+    bpe::BusHandlers hd;
+    hd.on_estimate = [&](const bpe::EstimateMsg& m) {
+      if (m.header.sender < 0 || m.header.sender >= n) return;
+      if (genuine.size() < 64) genuine.push_back(m);
+      if (old.size() < 256) old.push_back(m);
+    };
+    hd.on_command = [&](const bpe::CommandMsg& m) {
+      if (m.header.sender >= 0 && m.header.sender < n) commands[m.header.sender] = m;
+    };
+    hd.on_clock = [&](const bpe::ClockMsg& m) {
+      if (m.header.sender == bpe::kWorldId && (!have_clock || m.header.seq > clock.header.seq)) {
+        clock = m;
+        have_clock = true;
+      }
     };
     std::uint64_t sent = 0, seq = 1;
-    const auto t_end = std::chrono::steady_clock::now() +
-                       std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto t_end = t0 + std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
+    bool flooded = false;
+    const std::uint32_t fresh = 0x5eed0000U;
     while (std::chrono::steady_clock::now() < t_end) {
-      bus.poll(h, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
-      for (int i = 0; i < n; ++i) {
-        // Unknown sender: an agent id that does not exist, about agent i.
-        bpe::EstimateMsg unknown;
-        unknown.header = {n + 40, 99, seq};
-        unknown.agent = i;
-        unknown.p_hat = unknown.v_hat = unknown.u = zero;
-        bus.publish(unknown);
-        // NaN estimate claiming to come from agent i.
-        bpe::EstimateMsg bad = unknown;
-        bad.header = {i, 0xbad0000U + static_cast<std::uint32_t>(i), seq};
-        bad.p_hat[0] = nan;
-        bus.publish(bad);
-        // Non-unit bearing claiming to come from the world.
-        bpe::SensingMsg s;
-        s.header = {bpe::kWorldId, 0xbad1000U, seq};
-        s.agent = i;
-        s.bearings = {{(i + 1) % n, 0, 0.0, std::vector<double>(static_cast<std::size_t>(d), 1.0)}};
-        bus.publish(s);
-        sent += 3;
+      bus.poll(hd, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
+      const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (has("flood") && !flooded && since >= flood_at) {
+        flood(domain, partition, bo.profile, flood_ids);
+        flooded = true;
       }
-      // Replays: genuine estimates sent again, unchanged.
-      for (const bpe::EstimateMsg& m : genuine) {
+      if (has("basic")) {
+        for (int i = 0; i < n; ++i) {
+          // Unknown sender: an agent id that does not exist, about agent i.
+          bpe::EstimateMsg unknown;
+          unknown.header = {n + 40, 99, seq};
+          unknown.agent = i;
+          unknown.p_hat = unknown.v_hat = unknown.u = zero;
+          bus.publish(unknown);
+          // NaN estimate claiming to come from agent i.
+          bpe::EstimateMsg bad = unknown;
+          bad.header = {i, 0xbad0000U + static_cast<std::uint32_t>(i), seq};
+          bad.p_hat[0] = nan;
+          bus.publish(bad);
+          // Non-unit bearing claiming to come from the world.
+          bpe::SensingMsg s;
+          s.header = {bpe::kWorldId, 0xbad1000U, seq};
+          s.agent = i;
+          s.bearings = {
+              {(i + 1) % n, 0, 0.0, std::vector<double>(static_cast<std::size_t>(d), 1.0)}};
+          bus.publish(s);
+          sent += 3;
+        }
+        // Replays: genuine estimates sent again, unchanged.
+        for (const bpe::EstimateMsg& m : genuine) {
+          bus.publish(m);
+          ++sent;
+        }
+      }
+      // Within kFinishSlack ticks of the end a forged finish cannot be told from the real one
+      // (validation.hpp): stop 10 ticks before.
+      if (have_clock && has("finish") && clock.tick < last_tick - 10) {
+        bpe::ClockMsg m = clock;
+        m.header.seq += 1;
+        m.tick = last_tick + 1;
+        m.t = static_cast<double>(m.tick) * h;
+        m.state = bpe::kClockFinished;
         bus.publish(m);
         ++sent;
+      }
+      if (have_clock && has("clock")) {
+        bpe::ClockMsg m = clock;
+        m.header.seq += 1;
+        m.t = 1e300;
+        bus.publish(m);
+        m.t = nan;
+        bus.publish(m);
+        m.t = clock.t;
+        m.tick = int64_max;
+        bus.publish(m);
+        m.tick = clock.tick;
+        m.state = 7;
+        bus.publish(m);
+        sent += 4;
+      }
+      if (has("command")) {
+        for (const auto& [i, c] : commands) {
+          bpe::CommandMsg m = c;
+          m.header.seq += 1;
+          m.tick = int64_max;
+          bus.publish(m);
+          ++sent;
+        }
+      }
+      for (const bpe::EstimateMsg& g : genuine) {
+        if (has("time")) {
+          bpe::EstimateMsg m = g;
+          m.header.seq += 1;
+          m.t = 1e200;
+          bus.publish(m);
+          ++sent;
+        }
+        if (has("seqjump")) {
+          bpe::EstimateMsg m = g;
+          m.header.seq += std::uint64_t{1} << 62;
+          bus.publish(m);
+          m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
+          bus.publish(m);
+          sent += 2;
+        }
+      }
+      if (has("replay") && !old.empty()) {
+        // Old genuine estimates under a fresh incarnation (seq from 0), then under the genuine
+        // one again (alternating).
+        for (std::size_t q = 0; q < std::min<std::size_t>(old.size(), 8); ++q) {
+          bpe::EstimateMsg m = old[q];
+          const bpe::Header real = m.header;
+          m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
+          m.header.seq = q;
+          bus.publish(m);
+          m.header = real;
+          bus.publish(m);
+          sent += 2;
+        }
       }
       genuine.clear();
       ++seq;
     }
-    spdlog::info("published {} bad samples", sent);
+    spdlog::info("published {} hostile samples", sent);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

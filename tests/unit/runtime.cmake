@@ -7,6 +7,8 @@ bpe_add_test(NAME test_runtime_network_emulator
 bpe_add_test(NAME test_runtime_validation
   SOURCES ${_rt_dir}/test_runtime_validation.cpp ${_rt_dir}/test_runtime_boundary.cpp
   LIBS ${_rt_libs} LABELS unit runtime)
+# The latency histogram is internal to the nodes (runtime/src).
+target_include_directories(test_runtime_validation PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 bpe_add_test(NAME test_runtime_bus
   SOURCES ${_rt_dir}/test_runtime_bus.cpp LIBS ${_rt_libs} LABELS unit runtime)
 bpe_add_test(NAME test_runtime_lockstep

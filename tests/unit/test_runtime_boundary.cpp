@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "bpe/runtime/validation.hpp"
+#include "link_stats.hpp"  // detail::LatencyHistogram (runtime/src)
 #include "test_runtime_support.hpp"
 
 namespace bpe {
@@ -104,7 +109,7 @@ TEST_F(BoundaryTest, AntiReplayWindowAcceptsReorderedSamplesOnce) {
   EXPECT_EQ(rejected_as(estimate(0, 1, 4, 20)), RejectKind::kStaleSequence);  // duplicate
   EXPECT_EQ(rejected_as(estimate(0, 1, 6, 20)), RejectKind::kStaleSequence);
   // Far ahead within the ceiling, then the skipped ones, then one out of the window.
-  ASSERT_EQ(v_.check(estimate(0, 1, 300, 20)).verdict, Verdict::kAccept);
+  ASSERT_EQ(v_.check(estimate(0, 1, 100, 20)).verdict, Verdict::kAccept);
   EXPECT_EQ(v_.check(estimate(0, 1, 7, 20)).verdict, Verdict::kAccept);
   EXPECT_EQ(rejected_as(estimate(0, 1, 7, 20)), RejectKind::kStaleSequence);
 }
@@ -117,10 +122,10 @@ TEST_F(BoundaryTest, SeqJumpUnderAStolenIncarnationLeavesTheGenuineSamplesIn) {
   EXPECT_EQ(rejected_as(estimate(0, 1, 10 + v_.max_seq_jump(), 10)), RejectKind::kSequenceJump);
   EXPECT_EQ(rejected_as(estimate(0, 1, 10 + Validator::kSeqWindow, 10)),
             RejectKind::kSequenceJump);
-  // The largest jump the ceiling lets through still leaves the genuine seq 11.. in the window.
-  std::uint64_t forged = 11;
-  while (v_.check(estimate(0, 1, forged + 1, 10)).verdict == Verdict::kAccept) ++forged;
-  EXPECT_GT(forged, 11u + 8u);
+  // A jump within the ceiling (1 + 63 + 64 = 128 at tick 10) passes, one past it does not; the
+  // genuine seq 11.. that follow are still inside the anti-replay window.
+  EXPECT_EQ(v_.check(estimate(0, 1, 110, 10)).verdict, Verdict::kAccept);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 200, 10)), RejectKind::kSequenceJump);
   for (std::int64_t k = 11; k <= 40; ++k) {
     v_.advance(k);
     EXPECT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict,
@@ -153,13 +158,41 @@ TEST_F(BoundaryTest, TablesStayBoundedWhateverIsReceived) {
   const std::size_t before = v_.table_size();
   for (std::int32_t id = 0; id < 100000; ++id) {
     EstimateMsg m = estimate(0, static_cast<std::uint32_t>(id), static_cast<std::uint64_t>(id), 1);
-    m.header.sender = id % 2 == 0 ? id + 4 : -id;  // unknown senders
+    m.header.sender = id % 2 == 0 ? id + 2000 : -id;  // unknown senders
     v_.check(m);
     m.header.sender = id % 4;  // incarnation games of known senders
     v_.check(m);
   }
   EXPECT_EQ(v_.table_size(), before);
   EXPECT_GE(v_.rejected(RejectKind::kUnknownSender), 100000u);
+}
+
+TEST(LatencyHistogram, ExactForWholeTicksBoundedForever) {
+  detail::LatencyHistogram hist;
+  // Lockstep latencies are whole ticks: 30% at 0.05 s, 60% at 0.06 s, 10% at 0.07 s.
+  for (int q = 0; q < 1000; ++q) hist.add(q < 300 ? 0.05 : (q < 900 ? 0.06 : 0.07));
+  EXPECT_EQ(hist.quantile(0.50), 0.06);
+  EXPECT_EQ(hist.quantile(0.90), 0.06);
+  EXPECT_EQ(hist.quantile(0.99), 0.07);
+  EXPECT_NEAR(hist.mean(), 0.058, 1e-12);
+  // A long real-time run: 1e6 latencies spread over 1 us .. 10 s; at most kBins bins, and the
+  // quantiles within 2% above the exact ones.
+  detail::LatencyHistogram wide;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-6.0, 1.0);
+  std::vector<double> all;
+  for (int q = 0; q < 1000000; ++q) {
+    const double x = std::pow(10.0, u(rng));
+    wide.add(x);
+    if (q % 10 == 0) all.push_back(x);
+  }
+  EXPECT_LE(wide.bins_used(), static_cast<std::size_t>(detail::LatencyHistogram::kBins));
+  std::sort(all.begin(), all.end());
+  const double p90 = all[static_cast<std::size_t>(0.9 * static_cast<double>(all.size()))];
+  EXPECT_GE(wide.quantile(0.90), p90 * 0.98);
+  EXPECT_LE(wide.quantile(0.90), p90 * 1.04);
+  wide.add(std::numeric_limits<double>::quiet_NaN());  // ignored
+  EXPECT_EQ(wide.count(), 1000000u);
 }
 
 }  // namespace

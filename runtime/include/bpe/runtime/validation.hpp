@@ -23,7 +23,8 @@
 //
 // At the bus boundary (DdsBus with a scenario: the first check of every sample, before the bus
 // reorders or keeps anything), the validator runs in boundary mode (set_boundary) and adds:
-//  - a tick window around the receiver's own tick (advance(): the newest tick it published):
+//  - a tick window around the receiver's own tick (advance(): the newest tick it published, or
+//    for the monitor the newest truth it accepted), a finished clock only at the end of it:
 //    sensing, estimates and commands older than the past window are ignored (too_old()), any
 //    sample except statuses more than the lookahead ahead is rejected (kOutOfWindow);
 //  - an anti-replay window of seq instead of strictly increasing seq (the bus reorders after
@@ -98,12 +99,19 @@ class Validator {
   /// Boundary mode: anti-replay window of seq (bits), retired incarnations kept per sender, and
   /// silence after which another incarnation may take over.
   static constexpr std::uint64_t kSeqWindow = 1024;
+  /// Boundary mode: seq may run this far past what the sender can have published by the
+  /// receiver's own tick (see boundary_sequence_ok).
+  static constexpr std::uint64_t kSeqSlack = 64;
   static constexpr int kRetired = 4;
   static constexpr double kSilenceSeconds = 0.5;
   /// The same for statuses, heartbeats of 1 s with a deadline of 2 s.
   static constexpr double kStatusSilenceSeconds = 2.5;
   /// Boundary mode: lookahead of the tick window in seconds of run time (plus 2 ticks).
   static constexpr double kLookaheadSeconds = 0.5;
+  /// Boundary mode: a finished clock (tick K + 1) is accepted only once the receiver's own tick
+  /// is at least K + 1 - kFinishSlack (the world may finish before the slowest agent's last
+  /// tick, and the monitor's own tick is the newest truth it took).
+  static constexpr std::int64_t kFinishSlack = 4;
 
   Validator(const Scenario& scenario, std::int32_t self);
 
@@ -221,11 +229,12 @@ class Validator {
     double last_time = 0.0;
   };
   std::vector<Seq> last_seq_;
-  /// Per sender slot (boundary mode): incarnations replaced, newest last, and the lost flag.
+  /// Per sender slot (boundary mode): incarnations replaced, newest last, and per topic (bit)
+  /// whether the sender was lost since that topic last changed incarnation.
   struct Life {
     std::array<std::uint32_t, kRetired> retired{};
     int count = 0;
-    bool lost = false;
+    unsigned lost = 0;
   };
   std::vector<Life> life_;
   bool boundary_ = false;
