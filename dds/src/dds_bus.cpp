@@ -275,7 +275,9 @@ class DdsBus::Impl {
           Msg m;
           if (admit(slot.kind, c, m)) received.push_back(std::move(m));
         } else if constexpr (std::is_same_v<Msg, StatusMsg>) {
-          if (infos[s].instance_state != DDS_IST_ALIVE) {
+          // Only the run's processes (a flood of forged ids leaves instances behind).
+          if (infos[s].instance_state != DDS_IST_ALIVE &&
+              (!boundary || boundary->is_known(c.header.sender))) {
             lost.push_back(c.header.sender);
             // Every writer gone (not a disposal, which anyone could send): the sender's next
             // incarnation may start at once.

@@ -79,6 +79,12 @@ void Inbox::receive(const EstimateMsg& m) {
     return;
   }
   if (m.tick <= checked_ || queued(m.tick)) return;  // already handled (the bus repeated it)
+  if (queue_.size() >= kMaxQueued) {
+    // More samples of one sender in flight than any emulated lag allows (validated ticks are
+    // within the receiver's window at the DDS boundary): refuse rather than grow.
+    counter_.dropped();
+    return;
+  }
   enqueue(m, dec, false);
   if (dec.duplicate) {
     // The emulated network delivers a second copy one tick later.

@@ -99,6 +99,10 @@ class LinkCounter {
 /// The samples of one sender (one per stamp tick) on their way through the emulated link.
 class Inbox {
  public:
+  /// At most this many samples of the sender wait for their emulated delivery: an emulated lag
+  /// of 2 s at 1 kHz, duplicates included (the shipped scenarios and suites keep at most a few
+  /// hundred in flight).
+  static constexpr std::size_t kMaxQueued = 4096;
   using Decide = std::function<LinkDecision(std::int64_t stamp)>;
   Inbox(std::int32_t sender, Decide decide, double h)
       : counter_(sender), decide_(std::move(decide)), h_(h) {}

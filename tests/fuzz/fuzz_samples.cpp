@@ -125,7 +125,7 @@ class Mutator {
         return K_ / 2;
     }
   }
-  std::int32_t id(std::int32_t x) {
+  std::int32_t id(std::int32_t) {
     switch (pick(7)) {
       case 0:
         return -1 - pick(100);

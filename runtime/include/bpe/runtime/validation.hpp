@@ -128,6 +128,8 @@ class Validator {
   /// Boundary mode: every writer of `sender` was lost (its liveliness expired or it exited): its
   /// next sample may come under a new incarnation.
   void note_lost(std::int32_t sender);
+  /// An agent of the scenario or a process with a fixed id.
+  bool is_known(std::int32_t id) const { return known(id); }
   /// Counts a rejection found outside check() (an oversize sequence seen by the bus).
   CheckResult refuse(RejectKind kind, std::int32_t sender) { return reject(kind, sender); }
   /// Boundary mode: the tick window's extent in ticks.
