@@ -1,6 +1,7 @@
 // bpe-bench-core: cost of one sample step of the centralized and of the decentralized observer
 // for n = 4 .. 256 agents in d = 3, and of the whole paper closed-loop run (10 s at 1 kHz) in
-// process. Results and the command line are in docs/benchmarks.md.
+// process, and the cost of an agent step under 100 ms of neighbour latency for each
+// `delay_compensation` mode. Results and the command line are in docs/benchmarks.md.
 
 #include <benchmark/benchmark.h>
 
@@ -133,6 +134,40 @@ void BM_PaperClosedLoop10sAt1kHz(benchmark::State& state) {
   state.counters["ticks"] = static_cast<double>(ticks);
 }
 BENCHMARK(BM_PaperClosedLoop10sAt1kHz)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The paper closed loop, 10 s at 100 Hz, every neighbour estimate 100 ms late (10 ticks), for
+// delay_compensation replay (0), predict (1), none (2). `per_agent_step` is the wall time of the
+// whole run divided by the agent steps (ticks x 4): world, bus and recorder included, so the
+// difference between the modes is the replay's cost per agent-step.
+void BM_PaperClosedLoop100msLatency(benchmark::State& state) {
+  bpe::Scenario s =
+      bpe::load_scenario(std::string(BPE_BENCH_SOURCE_DIR) + "/scenarios/paper-closed-loop.yaml");
+  s.rate_hz = 100.0;
+  s.duration = 10.0;
+  s.noise_on = false;
+  s.time_model = bpe::TimeModel::kSampled;
+  s.network.neighbor.latency = 0.1;
+  const bpe::DelayCompensation modes[] = {bpe::DelayCompensation::kReplay,
+                                          bpe::DelayCompensation::kPredict,
+                                          bpe::DelayCompensation::kNone};
+  s.delay_compensation = modes[state.range(0)];
+  std::uint64_t ticks = 0;
+  for (auto _ : state) {
+    const bpe::SimResult r = bpe::simulate(s);
+    ticks = r.ticks;
+    benchmark::DoNotOptimize(r.rows.data());
+  }
+  state.counters["per_agent_step"] = benchmark::Counter(
+      static_cast<double>(ticks) * s.n(),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperClosedLoop100msLatency)
+    ->ArgName("mode")
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
 
 }  // namespace
 

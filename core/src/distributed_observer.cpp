@@ -20,6 +20,14 @@ void DistributedObserver<D>::Innovation::add_edge(const MatDd& sigma_k,
 }
 
 template <int D>
+void DistributedObserver<D>::Innovation::add_pe_edge(const VecDd& signed_pbar_hat,
+                                                     const VecDd& p_hat_j) {
+  BPE_DEMAND(signed_pbar_hat.size() == b.size() && p_hat_j.size() == b.size());
+  Dm.diagonal().array() += 1.0;
+  b += signed_pbar_hat + p_hat_j;
+}
+
+template <int D>
 void DistributedObserver<D>::Innovation::add_leader_fix(const VecDd& p_1) {
   BPE_DEMAND(p_1.size() == b.size());
   // eq:dist_observer: the leader term C1 (p - p^) enters with the same gains Lambda as the edges.

@@ -109,10 +109,11 @@ void EdgeObserver<D>::correct(const VecDd& g, double h) {
   // definite by construction; equals M^{-1} <- M^{-1} + C^T Q h C.
   const double r = 1.0 / (gains_.q * h);
   const Eigen::Matrix<double, N, D> K = spd_solve(Sc + r * I_d, CM).transpose();
-  Cov IKC = Cov::Identity(2 * d, 2 * d);
-  IKC.template block<N, D>(0, 0, 2 * d, d).noalias() -= K * P;
-  const Cov MIKC = M_ * IKC.transpose();
-  M_.noalias() = IKC * MIKC;
+  // (I - K C) M (I - K C)^T + r K K^T expanded with C = [pi_g 0]: A = M - K C M, then
+  // A - (A C^T) K^T + r K K^T (a third of the products of the 2d x 2d form).
+  const Cov A = M_ - K * CM;
+  const Eigen::Matrix<double, N, D> AC = A.template block<N, D>(0, 0, 2 * d, d) * P;
+  M_.noalias() = A - AC * K.transpose();
   M_.noalias() += r * (K * K.transpose());
   M_ = 0.5 * (M_ + M_.transpose()).eval();
 }

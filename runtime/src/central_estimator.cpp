@@ -3,14 +3,14 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <deque>
-#include <map>
+#include <cmath>
 
 #include "bpe/core/centralized_observer.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/validation.hpp"
-#include "edge_history.hpp"
 #include "link_stats.hpp"
+#include "replay_history.hpp"
+#include "sensing_buffer.hpp"
 #include "std_vec.hpp"
 
 namespace bpe {
@@ -33,7 +33,7 @@ class CentralEstimator::Impl {
         emu_(s),
         val_(s, kEstimatorId),
         obs_(s.graph, s.d, s.leader, s.centralized_gains, stacked_p0(s), stacked_v0(s)),
-        sensing_(s.n()),
+        sensing_(s.n(), detail::SensingBuffer<Eigen::Dynamic>(s.d)),
         world_link_(kWorldId),
         start_(start) {
     for (int i = 0; i < n_; ++i) {
@@ -58,7 +58,14 @@ class CentralEstimator::Impl {
     // Sensing of every agent: one bearing per incident edge end, and the leader's fix.
     world_link_.count_windows(&emu_, -1, 2 * s.graph.num_edges() + 1);
     world_link_.first_tick(start);
-    history_depth_ = detail::history_depth(emu_);
+    // Late bearings (sensing latency) and, under `delay_compensation: replay`, late agent
+    // inputs (a lag of one tick is exact already: the input of tick k-1 arrives at tick k).
+    const std::int64_t sensing_lag = emu_.max_sensing_lag();
+    const std::int64_t input_lag = emu_.max_neighbor_lag();
+    replay_inputs_ = s.delay_compensation == DelayCompensation::kReplay && input_lag > 1;
+    hist_ = detail::ReplayHistory<Entry>(
+        detail::replay_depth(replay_inputs_ ? std::max(sensing_lag, input_lag) : sensing_lag));
+    u_stamp_.assign(static_cast<std::size_t>(n_), -1);
   }
 
   static Vec stacked_p0(const Scenario& s) {
@@ -86,7 +93,7 @@ class CentralEstimator::Impl {
     for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
       world_link_.received();
     }
-    sensing_[m.agent].insert_or_assign(m.tick, m);
+    sensing_[m.agent].insert(m);
   }
 
   void on_estimate(const EstimateMsg& m) {
@@ -98,7 +105,7 @@ class CentralEstimator::Impl {
 
   bool ready(std::int64_t k) const {
     for (int i = 0; i < n_; ++i) {
-      if (sensing_[i].count(k) == 0 || !inboxes_[i].ready(k)) return false;
+      if (!sensing_[i].has(k) || !inboxes_[i].ready(k)) return false;
     }
     return true;
   }
@@ -119,30 +126,38 @@ class CentralEstimator::Impl {
         in.take_due(k);
       }
       in.record_age(t);
-      if (in.has()) u.segment(d_ * i, d_) = Eigen::Map<const Vec>(in.newest().u.data(), d_);
+      if (!in.has()) continue;
+      const EstimateMsg& m = in.newest();
+      u.segment(d_ * i, d_) = Eigen::Map<const Vec>(m.u.data(), d_);
+      if (replay_inputs_ && m.tick > u_stamp_[i]) {
+        // replay: the input was held over the intervals that start at or after its stamp.
+        for (std::size_t q = hist_.lower_bound(m.tick + 1); q < hist_.size(); ++q) {
+          Entry& e = hist_.at(q);
+          const std::int64_t s = hist_.tick(q);
+          if (e.dt <= 0.0 || s - std::llround(e.dt / h_) < m.tick) continue;
+          e.u.segment(d_ * i, d_) = u.segment(d_ * i, d_);
+          hist_.mark(s);
+        }
+      }
+      u_stamp_[i] = std::max(u_stamp_[i], m.tick);
     }
     // Bearings that arrive at this tick: per edge, the tail's measurement, else the head's. One
     // measured at an earlier tick that the history still holds (sensing latency) joins that
-    // tick's measurements, which are then corrected again from there (as the edge observers do,
-    // edge_history.hpp); an older one counts as current.
+    // tick's measurements, which are then corrected again from there (the replay shared with the
+    // edge observers, replay_history.hpp); an older one counts as current.
     Measurements now_m = empty_measurements();
-    std::int64_t replay_from = k;
     auto slot = [&](std::int64_t tick) -> Measurements& {
       if (tick < k) {
-        for (Entry& e : hist_) {
-          if (e.k == tick) {
-            replay_from = std::min(replay_from, tick);
-            return e.m;
-          }
+        if (const std::size_t q = hist_.find(tick); q < hist_.size()) {
+          hist_.mark(tick);
+          return hist_.at(q).m;
         }
       }
       return now_m;
     };
     for (int i = 0; i < n_; ++i) {
-      auto& q = sensing_[i];
-      for (auto it = q.begin(); it != q.end() && it->first <= k;) {
-        const SensingMsg& msg = it->second;
-        for (const BearingSample& b : msg.bearings) {
+      sensing_[i].consume(k, [&](const detail::SensingBuffer<Eigen::Dynamic>::Sensed& msg) {
+        for (const auto& b : msg.bearings) {
           world_link_.delivered(static_cast<double>(msg.tick - b.tick) * h_);
           world_link_.delivered_stamp(b.tick);
           const int e = s_.graph.find_edge(i, b.neighbor);
@@ -150,44 +165,44 @@ class CentralEstimator::Impl {
           Measurements& mm = slot(b.tick);
           if (rank >= mm.source[e]) {
             mm.source[e] = rank;
-            mm.gbar.segment(d_ * e, d_) = Eigen::Map<const Vec>(b.g.data(), d_);
+            mm.gbar.segment(d_ * e, d_) = b.g;
           }
         }
         if (msg.has_fix) {
           world_link_.delivered(static_cast<double>(msg.tick - msg.fix_tick) * h_);
           world_link_.delivered_stamp(msg.fix_tick);
-        }
-        if (msg.has_fix) {
           Measurements& mm = slot(msg.fix_tick);
           if (!mm.fix_ok || msg.fix_tick > mm.fix_tick) {
             mm.fix_ok = true;
             mm.fix_tick = msg.fix_tick;
-            mm.p_leader = Eigen::Map<const Vec>(msg.fix_p.data(), d_);
+            mm.p_leader = msg.fix;
           }
         }
-        it = q.erase(it);
-      }
+      });
     }
-    // thm:centralize, sampled: exact propagation with u held, correction at t_k.
-    if (k > 0 && dt > 0.0) obs_.predict(dt, u);
-    if (history_depth_ == 0) {
+    if (!hist_.enabled()) {
+      // thm:centralize, sampled: exact propagation with u held, correction at t_k.
+      if (k > 0 && dt > 0.0) obs_.predict(dt, u);
       correct(now_m);
     } else {
-      hist_.push_back({k, k > 0 ? dt : 0.0, u, obs_.x(), obs_.M(), std::move(now_m)});
-      bool replaying = false;
-      for (Entry& e : hist_) {
-        if (e.k == replay_from) {
-          replaying = true;
-          obs_.set(e.x, e.M);
-        } else if (replaying) {
-          if (e.dt > 0.0) obs_.predict(e.dt, e.u);
-          e.x = obs_.x();
-          e.M = obs_.M();
+      // The same on every tick from the oldest one with late data (replay_history.hpp).
+      Entry& e = hist_.push(k);
+      e.dt = k > 0 ? dt : 0.0;
+      e.u = u;
+      e.m = std::move(now_m);
+      hist_.mark(k);
+      hist_.replay([&](std::int64_t s, Entry& x, bool first) {
+        if (first && s < k) {
+          obs_.set(x.x, x.M);
+        } else {
+          if (x.dt > 0.0) obs_.predict(x.dt, x.u);
+          x.x = obs_.x();
+          x.M = obs_.M();
         }
-        if (replaying) correct(e.m);
-      }
+        correct(x.m);
+      });
       // Trimmed only now: the oldest tick may have just received a late sample.
-      while (hist_.size() > history_depth_) hist_.pop_front();
+      hist_.trim();
     }
     last_tick_ = k;
 
@@ -215,10 +230,10 @@ class CentralEstimator::Impl {
     bool fix_ok = false;
     std::int64_t fix_tick = -1;
   };
-  /// A tick under sensing latency: the state after its prediction, and its measurements.
+  /// A tick under late data: its interval and held inputs, the state after its prediction,
+  /// and its measurements.
   struct Entry {
-    std::int64_t k;
-    double dt;
+    double dt = 0.0;
     Vec u, x;
     Mat M;
     Measurements m;
@@ -327,13 +342,14 @@ class CentralEstimator::Impl {
   NetworkEmulator emu_;
   Validator val_;
   CentralizedObserver obs_;
-  std::vector<std::map<std::int64_t, SensingMsg>> sensing_;
+  std::vector<detail::SensingBuffer<Eigen::Dynamic>> sensing_;  ///< per agent
   std::vector<detail::Inbox> inboxes_;
   detail::LinkCounter world_link_;
   Vec last_g_;
-  /// Under emulated sensing latency, the last ticks (see step); 0: no history.
-  std::size_t history_depth_ = 0;
-  std::deque<Entry> hist_;
+  /// Under late data, the last ticks (see step); off without.
+  detail::ReplayHistory<Entry> hist_;
+  bool replay_inputs_ = false;         ///< late agent inputs replayed (delay_compensation)
+  std::vector<std::int64_t> u_stamp_;  ///< per agent, the stamp of the newest input used
   std::int64_t last_tick_ = -1;
   std::int64_t start_ = 0;  ///< first tick of this incarnation
   std::uint64_t seq_est_ = 0;

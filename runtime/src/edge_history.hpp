@@ -2,30 +2,23 @@
 // Late bearings for an edge observer (sampled model). A bearing measured at tick s that the
 // emulated network delivers at tick k > s must correct the observer as it was at t_s, not at t_k:
 // the edge has moved meanwhile, and correcting the state at t_k with the direction of t_s biases
-// it. The history keeps, for the last ticks, the observer's state after its prediction to that
-// tick, the interval and relative input of that prediction, and the bearing used there (if any).
-// A late bearing restores the state of its tick, corrects it, then predicts and corrects again
-// through every later tick: the result is what the observer would hold had the bearing come on
-// time (out-of-sequence measurement by replay; the distributed observer is not replayed, it uses
-// the edge estimate from now on).
+// it. The history (a ReplayHistory, replay_history.hpp) keeps, for the last ticks, the observer's
+// state after its prediction to that tick, the interval and relative input of that prediction,
+// and the bearing used there (if any). A late bearing restores the state of its tick, corrects
+// it, then predicts and corrects again through every later tick: the result is what the observer
+// would hold had the bearing come on time (out-of-sequence measurement by replay). Under
+// `delay_compensation: replay` a neighbour's input that arrives late revises the relative input
+// of the ticks it was held over, replayed the same way (revise_ubar).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
+#include <utility>
 
 #include "bpe/core/edge_observer.hpp"
-#include "bpe/runtime/network_emulator.hpp"
+#include "replay_history.hpp"
 
 namespace bpe::detail {
-
-/// How many ticks a replay history keeps: none without emulated sensing latency, else the ticks
-/// a late sample can reach back to plus a margin for the transport's own delay in real time.
-/// Shared by the edge histories, the leader's fix history and the central estimator.
-inline std::size_t history_depth(const NetworkEmulator& emu) {
-  constexpr std::size_t kMargin = 4;
-  const std::int64_t lag = emu.max_sensing_lag();
-  return lag > 0 ? static_cast<std::size_t>(lag) + kMargin : 0;
-}
 
 template <int D>
 class EdgeHistory {
@@ -34,14 +27,20 @@ class EdgeHistory {
   using VecDd = typename Observer::VecDd;
 
   /// Keeps the last `depth` ticks; 0 turns it off (every bearing corrects at once).
-  explicit EdgeHistory(std::size_t depth = 0) : depth_(depth) {}
-  bool enabled() const { return depth_ > 0; }
+  explicit EdgeHistory(std::size_t depth = 0) : hist_(depth) {}
+  bool enabled() const { return hist_.enabled(); }
 
   /// Tick k's prediction is done (over dt with ubar; dt = 0 at the first tick): record the state.
   void record(std::int64_t k, double dt, const VecDd& ubar, const Observer& eo) {
     if (!enabled()) return;
-    hist_.push_back({k, dt, ubar, eo.x(), eo.M(), false, VecDd::Zero(ubar.size())});
-    while (hist_.size() > depth_) hist_.pop_front();
+    Entry& e = hist_.push(k);
+    e.dt = dt;
+    e.ubar = ubar;
+    e.x = eo.x();
+    e.M = eo.M();
+    e.has_g = false;
+    e.pbar = eo.pbar();
+    hist_.trim();
   }
 
   /// Corrects `eo` with bearing g measured at tick s (h weighs the measurement, as in
@@ -50,42 +49,72 @@ class EdgeHistory {
   /// never) in the history corrects the current state, and is not replayed by later bearings.
   /// Hand the bearings of one tick newest first, so that the current tick's is recorded first.
   void correct(std::int64_t s, const VecDd& g, double h, Observer& eo) {
-    std::size_t q = hist_.size();
-    for (std::size_t i = 0; i < hist_.size(); ++i) {
-      if (hist_[i].k == s) q = i;
-    }
+    const std::size_t q = hist_.find(s);
     if (q == hist_.size()) {
       eo.correct(g, h);
       return;
     }
-    if (hist_[q].has_g) return;
-    hist_[q].has_g = true;
-    hist_[q].g = g;
-    eo.set(hist_[q].x, hist_[q].M);
-    eo.correct(g, h);
-    for (std::size_t i = q + 1; i < hist_.size(); ++i) {
-      Entry& e = hist_[i];
-      if (e.dt > 0.0) eo.predict(e.dt, e.ubar);
-      e.x = eo.x();
-      e.M = eo.M();
+    Entry& e = hist_.at(q);
+    if (e.has_g) return;
+    e.has_g = true;
+    e.g = g;
+    hist_.mark(s);
+    replay(h, eo);
+  }
+
+  /// The relative input held over the interval that ends at recorded tick s becomes `ubar` (a
+  /// neighbour's input that arrived late); replay() recomputes from there. False when s is not
+  /// kept.
+  bool revise_ubar(std::int64_t s, const VecDd& ubar) {
+    const std::size_t q = hist_.find(s);
+    if (q == hist_.size()) return false;
+    Entry& e = hist_.at(q);
+    if (e.dt <= 0.0 || e.ubar == ubar) return true;
+    e.ubar = ubar;
+    hist_.mark(s);
+    return true;
+  }
+
+  /// Recomputes the marked ticks (restores the oldest, then predicts and corrects to now) and
+  /// notes the oldest tick recomputed since the last take_replayed().
+  void replay(double h, Observer& eo) {
+    replayed_ = std::min(replayed_, hist_.dirty_from());
+    hist_.replay([&](std::int64_t, Entry& e, bool first) {
+      if (first) {
+        eo.set(e.x, e.M);
+      } else {
+        if (e.dt > 0.0) eo.predict(e.dt, e.ubar);
+        e.x = eo.x();
+        e.M = eo.M();
+      }
       if (e.has_g) eo.correct(e.g, h);
-    }
+      e.pbar = eo.pbar();
+    });
+  }
+
+  /// The oldest tick recomputed since the last call (ReplayHistory::kClean when none).
+  std::int64_t take_replayed() { return std::exchange(replayed_, ReplayHistory<int>::kClean); }
+  /// The relative position estimate after the correction of recorded tick s (nullptr when s is
+  /// not kept).
+  const VecDd* pbar_at(std::int64_t s) const {
+    const std::size_t q = hist_.find(s);
+    return q == hist_.size() ? nullptr : &hist_.at(q).pbar;
   }
 
   std::size_t size() const { return hist_.size(); }
 
  private:
   struct Entry {
-    std::int64_t k;
-    double dt;
+    double dt = 0.0;
     VecDd ubar;
     typename Observer::State x;  ///< after the prediction to t_k, before any correction at t_k
     typename Observer::Cov M;
-    bool has_g;
-    VecDd g;  ///< the bearing that corrected tick k (when has_g)
+    bool has_g = false;
+    VecDd g;     ///< the bearing that corrected tick k (when has_g)
+    VecDd pbar;  ///< the relative position estimate after tick k's correction
   };
-  std::size_t depth_;
-  std::deque<Entry> hist_;
+  ReplayHistory<Entry> hist_;
+  std::int64_t replayed_ = ReplayHistory<int>::kClean;
 };
 
 }  // namespace bpe::detail

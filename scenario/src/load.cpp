@@ -874,11 +874,18 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 
   // observer
   if (const Entry* e = top.find("observer")) {
-    const MapView m = r.map(*e, {"kind", "centralized", "edge", "kappa_o1", "kappa_o2"});
+    const MapView m = r.map(
+        *e, {"kind", "centralized", "edge", "kappa_o1", "kappa_o2", "delay_compensation"});
     if (const Entry* k = m.find("kind")) {
       s.observer = r.choice(*k, {"decentralized", "centralized"}) == "centralized"
                        ? ObserverKind::kCentralized
                        : ObserverKind::kDecentralized;
+    }
+    if (const Entry* k = m.find("delay_compensation")) {
+      const std::string c = r.choice(*k, {"replay", "predict", "none"});
+      s.delay_compensation = c == "replay"    ? DelayCompensation::kReplay
+                             : c == "predict" ? DelayCompensation::kPredict
+                                              : DelayCompensation::kNone;
     }
     if (const Entry* x = m.find("centralized")) {
       s.centralized_gains = parse_riccati(r, *x, s.centralized_gains);

@@ -215,6 +215,11 @@ std::string to_yaml(const Scenario& s) {
   os << "  edge: " << riccati(s.edge_gains) << "\n";
   os << "  kappa_o1: " << num(s.kappa_o1) << "\n";
   os << "  kappa_o2: " << num(s.kappa_o2) << "\n";
+  os << "  delay_compensation: "
+     << (s.delay_compensation == DelayCompensation::kReplay    ? "replay"
+         : s.delay_compensation == DelayCompensation::kPredict ? "predict"
+                                                               : "none")
+     << "\n";
   os << "controller: {kp: " << num(s.controller.kp) << ", kv: " << num(s.controller.kv) << "}\n";
   os << "sensing:\n";
   os << "  rate: " << num(s.rate_hz) << "\n";

@@ -40,3 +40,8 @@ bpe_add_test(NAME test_launcher_faults
   SOURCES ${_rt_dir}/test_launcher_faults.cpp LIBS bpe_launch_lib LABELS unit launcher)
 bpe_add_test(NAME test_run_clock
   SOURCES ${_rt_dir}/test_run_clock.cpp LIBS bpe::dds LABELS unit runtime)
+# Late neighbour data: ReplayHistory (runtime/src) and replay in an agent.
+bpe_add_test(NAME test_runtime_replay
+  SOURCES ${_rt_dir}/test_runtime_replay.cpp LIBS ${_rt_libs} LABELS unit runtime)
+target_include_directories(test_runtime_replay PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_compile_definitions(test_runtime_replay PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -134,6 +134,7 @@ std::string join_warnings(const Scenario& s) {
   BPE_SAME(leader);
   BPE_SAME(motion);
   BPE_SAME(observer);
+  BPE_SAME(delay_compensation);
   BPE_SAME(kappa_o1);
   BPE_SAME(kappa_o2);
   BPE_SAME(controller.kp);
@@ -480,6 +481,7 @@ TEST(ScenarioFile, MissingOptionalKeysTakeTheScenarioDefaults) {
   EXPECT_TRUE(SameGains(s.centralized_gains, defaults.centralized_gains));
   EXPECT_TRUE(SameGains(s.edge_gains, defaults.edge_gains));
   EXPECT_EQ(s.observer, defaults.observer);
+  EXPECT_EQ(s.delay_compensation, DelayCompensation::kReplay);
   EXPECT_EQ(s.kappa_o1, defaults.kappa_o1);
   EXPECT_EQ(s.kappa_o2, defaults.kappa_o2);
   EXPECT_EQ(s.controller.kp, defaults.controller.kp);
@@ -522,6 +524,19 @@ TEST(ScenarioFile, BaseScenarioWithLinksPolynomialAndCircleRoundTrips) {
   const Scenario s = parse_scenario(kBase, "base.yaml");
   const Scenario back = parse_scenario(to_yaml(s), "round-trip.yaml");
   EXPECT_TRUE(SameScenario(s, back)) << to_yaml(s);
+}
+
+TEST(ScenarioFile, DelayCompensationParsesAndRoundTrips) {
+  for (const auto& [word, mode] :
+       {std::pair{"replay", DelayCompensation::kReplay},
+        std::pair{"predict", DelayCompensation::kPredict}, std::pair{"none", DelayCompensation::kNone}}) {
+    std::string text = kBase;
+    const std::string at = "  kappa_o2: 5\n";
+    text.replace(text.find(at), at.size(), at + "  delay_compensation: " + word + "\n");
+    const Scenario s = parse_scenario(text, "compensation.yaml");
+    EXPECT_EQ(s.delay_compensation, mode) << word;
+    EXPECT_EQ(parse_scenario(to_yaml(s), "round-trip.yaml").delay_compensation, mode) << word;
+  }
 }
 
 TEST(ScenarioFile, FileOnDiskIsReportedWithItsPathAndLine) {
@@ -575,7 +590,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "unknown key 'durration' in the scenario; allowed keys: name, description"},
         BadInput{"UnknownNestedKey", "  kappa_o1: 10", "  kappa_o3: 10", "  kappa_o1: 10",
                  "unknown key 'kappa_o3' in observer; allowed keys: kind, centralized, edge, "
-                 "kappa_o1, kappa_o2"},
+                 "kappa_o1, kappa_o2, delay_compensation"},
         BadInput{"UnknownKeyInTrajectoryTerm", "omega: 6.28, phase: 0}", "omega: 6.28, phse: 0}",
                  "omega: 6.28, phase: 0}", "unknown key 'phse'"},
         BadInput{"RepeatedKey", "seed: 1", "seed: 1\nseed: 2", "seed: 1",
@@ -594,6 +609,14 @@ INSTANTIATE_TEST_SUITE_P(
                  "must be true or false"},
         BadInput{"WrongChoice", "time_model: sampled", "time_model: discrete",
                  "time_model: sampled", "must be one of sampled, continuous"},
+        BadInput{"WrongDelayCompensation", "  kappa_o2: 5\n",
+                 "  kappa_o2: 5\n  delay_compensation: interpolate\n", "  kappa_o2: 5",
+                 "observer.delay_compensation must be one of replay, predict, none; got "
+                 "interpolate",
+                 1},
+        BadInput{"DelayCompensationNotAWord", "  kappa_o2: 5\n",
+                 "  kappa_o2: 5\n  delay_compensation: [replay]\n", "  kappa_o2: 5",
+                 "observer.delay_compensation must be one of replay, predict, none", 1},
         BadInput{"MissingLeader", "leader: 1\n", "", "name: base",
                  "missing required key 'leader' in the scenario"},
         BadInput{"MissingInitialInControlledMotion", "    initial: {p: [-1, 1, 1]}\n", "", "id: 2",

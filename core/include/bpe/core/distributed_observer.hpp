@@ -28,6 +28,8 @@ class DistributedObserver {
     VecDd b;   ///< sum of sigma_k (s_ak pbar^_k + p^_j) (+ p_1 at the leader)
     explicit Innovation(int d);
     void add_edge(const MatDd& sigma_k, const VecDd& signed_pbar_hat, const VecDd& p_hat_j);
+    /// add_edge with sigma_k = I (a PE edge).
+    void add_pe_edge(const VecDd& signed_pbar_hat, const VecDd& p_hat_j);
     void add_leader_fix(const VecDd& p_1);
     VecDd evaluate(const VecDd& p_hat_a) const { return b - Dm * p_hat_a; }
   };

@@ -7,7 +7,8 @@
 // its tail i; the head j uses the owner's relative estimate from EstimateMsg.edges, predicted to
 // its own time), and its controller (eq:control). Centralized observer: the agent has no observer
 // of its own; it controls from the central estimate of itself (from kEstimatorId), predicted to
-// its own time with its own input.
+// its own time with its own input. Late neighbour data is replayed, predicted or used as it is
+// (scenario `observer.delay_compensation`, docs/math.md "Late neighbour data").
 //
 // The dimension is dispatched at construction (d = 2 -> D = 2, d = 3 -> D = 3, else Dynamic)
 // behind this non-template interface.
@@ -93,7 +94,7 @@ class AgentNode {
   void derivative(double t, const Eigen::Ref<const Vec>& y_i, const SensingMsg& sensing,
                   const std::vector<EstimateMsg>& snapshots, Eigen::Ref<Vec> dy_i) const;
 
-  /// Interface of the dimension-specific implementation (agent_node.cpp).
+  /// Interface of the dimension-specific implementation (agent_common.hpp).
   class Impl;
 
  private:

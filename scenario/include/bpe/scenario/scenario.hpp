@@ -21,6 +21,11 @@ namespace bpe {
 enum class MotionKind { kPrescribed, kControlled };
 enum class ObserverKind { kCentralized, kDecentralized };
 
+/// How an observer uses neighbour data that arrives late (docs/math.md, "Late neighbour data").
+/// kReplay: applied at its stamp tick and the ticks since recomputed; kPredict: the newest
+/// sample predicted to now with the double-integrator model; kNone: the newest sample as it is.
+enum class DelayCompensation { kReplay, kPredict, kNone };
+
 struct AgentSpec {
   Vec p0, v0;             ///< initial true state (prescribed: trajectory at t = 0)
   Vec p_hat0, v_hat0;     ///< initial estimate
@@ -126,6 +131,7 @@ struct Scenario {
   bool pe_edges_auto = false;   ///< pe flags came from a BPE analysis of the desired motion
   MotionKind motion = MotionKind::kPrescribed;
   ObserverKind observer = ObserverKind::kDecentralized;
+  DelayCompensation delay_compensation = DelayCompensation::kReplay;
   RiccatiGains centralized_gains{10.0, 1.0, 10.0, 0.01};
   RiccatiGains edge_gains{10.0, 100.0, 10.0, 0.01};
   double kappa_o1 = 10.0;
