@@ -125,10 +125,11 @@ cases:
       rms_err_p_max: 0.15       # measured worst 0.118
     per_scenario:
       ring10-bpe:
-        # Bounded but 8x the baseline: neighbour estimates are predicted over 10 ticks.
+        # 2x the baseline with replay (the default; 9x with delay_compensation: predict, see
+        # the latency sweeps below).
         expect:
-          final_err_p_max: 1.4      # measured worst 1.12
-          rms_err_p_max: 1.4        # measured worst 1.07
+          final_err_p_max: 0.37     # measured worst 0.29
+          rms_err_p_max: 0.41       # measured worst 0.321
   - name: jitter-reorder
     description: 10 ms + U[0, 50 ms] more latency, and 20% of the samples held back 50 ms, 8-11 s
     faults:
@@ -266,6 +267,40 @@ cases:
         expect: {reconverge_s_max: 5.0}   # measured: never, every seed, every window
 
   # ---- loss on every neighbour link for the whole run, swept ---------------------------------
+  # ---- late neighbour data: the three observer.delay_compensation modes (docs/math.md) -----
+  # Neighbour latency on every link for the whole run, swept; the plot of each case is err_p
+  # against the latency (docs/robustness.md, "Late neighbour data").
+  - name: latency-sweep-replay
+    description: neighbour latency 0-100 ms, late estimates replayed at their tick (the default)
+    set: {observer.delay_compensation: replay}
+    sweep: {key: network.neighbor.latency, values: [0, 0.05, 0.1]}
+    expect:
+      final_err_p_max: 0.24     # measured worst 0.189
+    per_scenario:
+      ring10-bpe:
+        expect:
+          final_err_p_max: 0.37     # measured worst 0.29 (at 0.1; median 0.113 / 0.121 / 0.218)
+  - name: latency-sweep-predict
+    description: neighbour latency 0-100 ms, the newest estimate predicted to now
+    set: {observer.delay_compensation: predict}
+    sweep: {key: network.neighbor.latency, values: [0, 0.05, 0.1]}
+    expect:
+      final_err_p_max: 0.24     # measured worst 0.187
+    per_scenario:
+      ring10-bpe:
+        expect:
+          final_err_p_max: 1.4      # measured worst 1.12 (at 0.1; median 0.113 / 0.419 / 1.06)
+  - name: latency-sweep-none
+    description: neighbour latency 0-100 ms, the newest estimate used as it is
+    set: {observer.delay_compensation: none}
+    sweep: {key: network.neighbor.latency, values: [0, 0.05, 0.1]}
+    expect:
+      final_err_p_max: 0.47     # measured worst 0.369 (at 0.1; median 0.117 / 0.111 / 0.27)
+    per_scenario:
+      ring10-bpe:
+        expect:
+          final_err_p_max: 1.9      # measured worst 1.47 (at 0.1; median 0.172 / 0.58 / 1.39)
+
   - name: loss-sweep
     sweep: {key: network.neighbor.loss, values: [0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9]}
     expect:

@@ -77,7 +77,7 @@ TEST(ReplayHistory, TheOldestTickStillTakesALateSampleInTheTickThatPushesANewOne
 // Agent 2 of paper-decentralized (prescribed motion: its input does not depend on its estimate)
 // with synthetic neighbours 1 and 3 that send the estimates of a smooth made-up motion up to
 // stamp kLast and then fall silent, every sample `lag_ticks` late. Returns the agent's p^ at
-// every tick.
+// every tick (real-time steps at t_k).
 constexpr int kSelf = 1;
 constexpr std::int64_t kLast = 120;
 constexpr std::int64_t kTicks = 160;
@@ -106,8 +106,9 @@ std::vector<Vec> run_with_lag(Scenario s, DelayCompensation mode, double latency
   for (std::int64_t k = 0; k < kTicks; ++k) {
     const WorldOutput w = world.begin_tick(k);
     agent.on_sensing(w.sensing[kSelf]);
-    EXPECT_TRUE(agent.ready(k)) << agent.waiting_for(k);
-    const AgentOutput& out = agent.step(k);
+    // Real-time steps (the neighbours fall silent, which lockstep would wait for): a sample
+    // stamped s is handed over once s h + latency <= now.
+    const AgentOutput& out = agent.step_realtime(k, static_cast<double>(k) / s.rate_hz + 1e-9);
     p.push_back(Eigen::Map<const Vec>(out.estimate.p_hat.data(), s.d));
     // Sent right away; the agent's emulated link holds each until its delivery tick.
     if (k <= kLast) {

@@ -612,7 +612,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"WrongDelayCompensation", "  kappa_o2: 5\n",
                  "  kappa_o2: 5\n  delay_compensation: interpolate\n", "  kappa_o2: 5",
                  "observer.delay_compensation must be one of replay, predict, none; got "
-                 "interpolate",
+                 "'interpolate'",
                  1},
         BadInput{"DelayCompensationNotAWord", "  kappa_o2: 5\n",
                  "  kappa_o2: 5\n  delay_compensation: [replay]\n", "  kappa_o2: 5",

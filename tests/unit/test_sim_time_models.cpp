@@ -4,12 +4,12 @@
 // reference: within 1.25x at 50 Hz and 2x at 20 Hz. Being better is allowed (its corrections
 // are a contraction for every h and converge faster on some modes); the ratios are printed.
 //
-// Known miss: the closed loop at 20 Hz measures 2.22 (2.2 at 20 Hz, 1.61 at 25 Hz, 1.14 at
-// 33 Hz, 0.99 at 40 Hz). Both models converge to zero (noise off, exact zero-order-hold world);
-// the window 8-10 s is still in the transient, where the sampled distributed observer carries a
-// larger, slowly decaying common error from t ~ 2-3 s: its neighbour estimates are one sample
-// old (kappa_o1 h = 0.5 per edge at 20 Hz). That case is held to the measured envelope 2.5
-// instead of the 2x target, so that a regression beyond today's behaviour still fails.
+// The closed loop at 20 Hz is held to the 1.5x of the late-neighbour-data target: it measured
+// 2.22 before neighbour estimates were replayed at their stamp tick (one sample = 50 ms of
+// neighbour delay) and 0.82 with replay. At 1 kHz the check is two-sided: every paper scenario's
+// sampled RMS within 3% of the continuous one, so that the sampled observers are the paper's
+// observers and not only better ones (measured 0.982 .. 0.997). These are regression guards; the
+// figures against the targets come from bpe-bench-fidelity (docs/math.md).
 
 #include <gtest/gtest.h>
 
@@ -35,7 +35,7 @@ struct Target {
   double rate_hz;
   double max_ratio;
 };
-constexpr double kClosedLoop20HzEnvelope = 2.5;  // see the header comment: misses the 2x target
+constexpr double kClosedLoop20Hz = 1.5;  // the late-neighbour-data target (issue: 2x)
 
 class SampledVsContinuous : public ::testing::TestWithParam<std::string> {};
 
@@ -45,14 +45,23 @@ TEST_P(SampledVsContinuous, SampledErrorWithinTargetOfContinuous) {
     const double sampled = rms_err_p(s, TimeModel::kSampled, target.rate_hz);
     const double continuous = rms_err_p(s, TimeModel::kContinuous, target.rate_hz);
     const double ratio = sampled / continuous;
-    const bool known_miss = GetParam() == "paper-closed-loop" && target.rate_hz == 20.0;
-    std::printf(
-        "%s at %g Hz: rms err_p sampled %.5g, continuous %.5g, ratio %.3f (target <= %g%s)\n",
-        GetParam().c_str(), target.rate_hz, sampled, continuous, ratio, target.max_ratio,
-        known_miss && ratio > target.max_ratio ? ": MISSED, held to the measured envelope" : "");
-    EXPECT_LE(ratio, known_miss ? kClosedLoop20HzEnvelope : target.max_ratio)
-        << GetParam() << " at " << target.rate_hz << " Hz";
+    const bool closed_20 = GetParam() == "paper-closed-loop" && target.rate_hz == 20.0;
+    const double bound = closed_20 ? kClosedLoop20Hz : target.max_ratio;
+    std::printf("%s at %g Hz: rms err_p sampled %.5g, continuous %.5g, ratio %.3f (target <= %g)\n",
+                GetParam().c_str(), target.rate_hz, sampled, continuous, ratio, bound);
+    EXPECT_LE(ratio, bound) << GetParam() << " at " << target.rate_hz << " Hz (regression guard)";
   }
+}
+
+TEST_P(SampledVsContinuous, At1kHzWithinThreePercentBothWaysRegressionGuard) {
+  const Scenario s = test::shipped_scenario(GetParam());
+  const double sampled = rms_err_p(s, TimeModel::kSampled, 1000.0);
+  const double continuous = rms_err_p(s, TimeModel::kContinuous, 1000.0);
+  const double ratio = sampled / continuous;
+  std::printf("%s at 1 kHz: rms err_p sampled %.5g, continuous %.5g, ratio %.4f (0.97 .. 1.03)\n",
+              GetParam().c_str(), sampled, continuous, ratio);
+  EXPECT_GE(ratio, 0.97) << GetParam() << ": regression guard (sampled better than the paper's)";
+  EXPECT_LE(ratio, 1.03) << GetParam() << ": regression guard";
 }
 
 INSTANTIATE_TEST_SUITE_P(SecSim, SampledVsContinuous,
