@@ -53,7 +53,8 @@ void latency() {
                         {"100 ms on sensing and neighbour", 0.1, 0.1, 0.0, 0.0, 1.6},
                         {"the same + 20 ms jitter, 20% loss", 0.1, 0.1, 0.02, 0.2, 2.0}};
   std::printf("## latency at 100 Hz: RMS err_p [8, 10] s / the same without latency\n\n");
-  std::printf("| case | scenario | target | replay | predict | none |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | scenario | target | replay | predict | none |\n|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     for (const char* name : {"paper-decentralized", "paper-closed-loop"}) {
       bpe::Scenario s = shipped(name);
@@ -92,8 +93,9 @@ void latency() {
 
 void rates() {
   std::printf("## sampled / continuous: RMS err_p [8, 10] s\n\n");
-  std::printf("| scenario | rate | target | sampled | continuous | ratio |\n"
-              "|---|---|---|---|---|---|\n");
+  std::printf(
+      "| scenario | rate | target | sampled | continuous | ratio |\n"
+      "|---|---|---|---|---|---|\n");
   struct Rate {
     double hz;
     const char* target;

@@ -83,8 +83,7 @@ class AgentCommon : public AgentNode::Impl {
       nbrs_.push_back(nb);
     }
     // The world sends one bearing per neighbour per tick, and the leader its fix.
-    world_link_.count_windows(&emu_, -1,
-                              static_cast<int>(nbrs_.size()) + (id == s.leader ? 1 : 0));
+    world_link_.count_windows(&emu_, -1, static_cast<int>(nbrs_.size()) + (id == s.leader ? 1 : 0));
     world_link_.first_tick(start_);
   }
 
@@ -314,7 +313,7 @@ class AgentCommon : public AgentNode::Impl {
   VecDd u_prev_;  ///< u_i of the last tick (held since)
   VecDd v_next_;  ///< the trajectory's velocity at t_k + h of the last tick (input_at)
   std::int64_t v_next_tick_ = -2;
-  VecDd fix_;     ///< the leader's newest fix, measured at fix_tick_
+  VecDd fix_;  ///< the leader's newest fix, measured at fix_tick_
   std::int64_t fix_tick_ = -1;
   bool fix_fresh_ = false;  ///< a newer fix arrived at this tick
   std::int64_t last_tick_ = -1;

@@ -106,10 +106,10 @@ class DecentralizedAgent final : public AgentCommon<D> {
   /// What tick k of the distributed observer used, and the state it found (replay).
   struct DistEntry {
     double dt = 0.0;
-    VecDd u;       ///< own input held over the interval that ends at t_k
-    VecDd p0, v0;  ///< the observer's state before the tick
-    std::vector<VecDd> pbar;        ///< per owned edge, after the tick's correction
-    std::vector<VecDd> g;           ///< per neighbour: the newest bearing measured by t_k
+    VecDd u;                  ///< own input held over the interval that ends at t_k
+    VecDd p0, v0;             ///< the observer's state before the tick
+    std::vector<VecDd> pbar;  ///< per owned edge, after the tick's correction
+    std::vector<VecDd> g;     ///< per neighbour: the newest bearing measured by t_k
     std::vector<std::int64_t> g_tick;
     bool has_fix = false;
     VecDd fix;
@@ -204,8 +204,8 @@ class DecentralizedAgent final : public AgentCommon<D> {
           const EstimateMsg& m = inboxes[q].newest();
           const EdgeEstimate* ee = find_edge(m, nb.edge);
           if (ee == nullptr) continue;
-          owner_edge(m.t, to_vec<D>(ee->pbar, d), to_vec<D>(ee->vbar, d), msg_u(m),
-                     this->u_prev_, t, pbar);
+          owner_edge(m.t, to_vec<D>(ee->pbar, d), to_vec<D>(ee->vbar, d), msg_u(m), this->u_prev_,
+                     t, pbar);
         }
         inn.add_pe_edge(nb.sign * pbar, pj[q]);
       } else {
@@ -400,8 +400,7 @@ class DecentralizedAgent final : public AgentCommon<D> {
     if (this->fix_tick_ >= k) return this->fix_;
     for (const auto& [tick, p_s] : p_hist_) {
       if (tick != this->fix_tick_) continue;
-      const VecDd p_pred =
-          dist_->p_hat() + dt * dist_->v_hat() + (0.5 * dt * dt) * this->u_prev_;
+      const VecDd p_pred = dist_->p_hat() + dt * dist_->v_hat() + (0.5 * dt * dt) * this->u_prev_;
       return this->fix_ + (p_pred - p_s);
     }
     return this->fix_;
@@ -417,9 +416,9 @@ class DecentralizedAgent final : public AgentCommon<D> {
   std::vector<Edge_> edges_;
   std::vector<EdgeHistory<D>> histories_;  ///< per owned edge (off without late data)
   std::optional<DistributedObserver<D>> dist_;
-  ReplayHistory<DistEntry> dist_hist_;             ///< replay: the last ticks
-  std::vector<ReplayHistory<NbrSample>> store_;    ///< replay: per neighbour, by stamp
-  std::vector<VecDd> scratch_p_;                   ///< neighbours predicted to t_k
+  ReplayHistory<DistEntry> dist_hist_;           ///< replay: the last ticks
+  std::vector<ReplayHistory<NbrSample>> store_;  ///< replay: per neighbour, by stamp
+  std::vector<VecDd> scratch_p_;                 ///< neighbours predicted to t_k
   /// Leader under sensing latency: its estimates of the last ticks, to move a late fix to now.
   std::size_t fix_lag_ = 0;
   std::deque<std::pair<std::int64_t, VecDd>> p_hist_;

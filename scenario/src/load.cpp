@@ -874,8 +874,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 
   // observer
   if (const Entry* e = top.find("observer")) {
-    const MapView m = r.map(
-        *e, {"kind", "centralized", "edge", "kappa_o1", "kappa_o2", "delay_compensation"});
+    const MapView m =
+        r.map(*e, {"kind", "centralized", "edge", "kappa_o1", "kappa_o2", "delay_compensation"});
     if (const Entry* k = m.find("kind")) {
       s.observer = r.choice(*k, {"decentralized", "centralized"}) == "centralized"
                        ? ObserverKind::kCentralized

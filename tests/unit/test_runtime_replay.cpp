@@ -134,13 +134,13 @@ TEST(ReplayInAnAgent, OnceEverySampleIsInTheEstimateNoLongerDependsOnHowLateItCa
   const std::int64_t settled = kLast + 9;
   const double replay = max_gap_after(run_with_lag(s, DelayCompensation::kReplay, 0.03),
                                       run_with_lag(s, DelayCompensation::kReplay, 0.08), settled);
-  const double predict =
-      max_gap_after(run_with_lag(s, DelayCompensation::kPredict, 0.03),
-                    run_with_lag(s, DelayCompensation::kPredict, 0.08), settled);
+  const double predict = max_gap_after(run_with_lag(s, DelayCompensation::kPredict, 0.03),
+                                       run_with_lag(s, DelayCompensation::kPredict, 0.08), settled);
   const double none = max_gap_after(run_with_lag(s, DelayCompensation::kNone, 0.03),
                                     run_with_lag(s, DelayCompensation::kNone, 0.08), settled);
-  std::printf("|p^(30 ms) - p^(80 ms)| after the last sample: replay %.3g, predict %.3g, none %.3g\n",
-              replay, predict, none);
+  std::printf(
+      "|p^(30 ms) - p^(80 ms)| after the last sample: replay %.3g, predict %.3g, none %.3g\n",
+      replay, predict, none);
   EXPECT_LT(replay, 1e-9);
   EXPECT_GT(predict, 1e-4) << "predict uses each sample when it arrives";
   EXPECT_GT(none, 1e-4);

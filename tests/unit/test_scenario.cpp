@@ -527,9 +527,9 @@ TEST(ScenarioFile, BaseScenarioWithLinksPolynomialAndCircleRoundTrips) {
 }
 
 TEST(ScenarioFile, DelayCompensationParsesAndRoundTrips) {
-  for (const auto& [word, mode] :
-       {std::pair{"replay", DelayCompensation::kReplay},
-        std::pair{"predict", DelayCompensation::kPredict}, std::pair{"none", DelayCompensation::kNone}}) {
+  for (const auto& [word, mode] : {std::pair{"replay", DelayCompensation::kReplay},
+                                   std::pair{"predict", DelayCompensation::kPredict},
+                                   std::pair{"none", DelayCompensation::kNone}}) {
     std::string text = kBase;
     const std::string at = "  kappa_o2: 5\n";
     text.replace(text.find(at), at.size(), at + "  delay_compensation: " + word + "\n");
