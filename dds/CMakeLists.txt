@@ -7,11 +7,12 @@ add_library(bpe_dds STATIC
   src/convert.cpp
   src/dds_bus.cpp
   src/program.cpp
+  src/security.cpp
   src/vehicle.cpp
 )
 add_library(bpe::dds ALIAS bpe_dds)
 target_include_directories(bpe_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_dds
   PUBLIC bpe::idl bpe::runtime bpe::scenario CycloneDDS::ddsc CLI11::CLI11 spdlog::spdlog
-  PRIVATE bpe::warnings)
+  PRIVATE bpe::warnings ${CMAKE_DL_LIBS})
 target_compile_features(bpe_dds PUBLIC cxx_std_20)

@@ -108,6 +108,38 @@ std::optional<fs::path> find_loopback_config() {
   return std::nullopt;
 }
 
+/// deploy/security/make-credentials.sh, looked for where find_loopback_config looks.
+std::optional<fs::path> find_credentials_script() {
+  std::vector<fs::path> candidates;
+  if (const char* src = std::getenv("BPE_SOURCE_DIR")) {
+    candidates.push_back(fs::path(src) / "deploy/security/make-credentials.sh");
+  }
+  const fs::path dir = self_dir();
+  candidates.push_back(dir / "../share/bpe/security/make-credentials.sh");
+  for (fs::path p = dir; !p.empty() && p != p.root_path(); p = p.parent_path()) {
+    candidates.push_back(p / "deploy/security/make-credentials.sh");
+  }
+#ifdef BPE_SOURCE_DIR_DEFAULT
+  candidates.push_back(fs::path(BPE_SOURCE_DIR_DEFAULT) / "deploy/security/make-credentials.sh");
+#endif
+  for (const fs::path& c : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c);
+  }
+  return std::nullopt;
+}
+
+/// make-credentials.sh's credentials.txt ("key value" lines), empty if there is none.
+std::map<std::string, std::string> read_credentials_manifest(const fs::path& p) {
+  std::map<std::string, std::string> m;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    const auto sp = line.find(' ');
+    if (sp != std::string::npos) m[line.substr(0, sp)] = line.substr(sp + 1);
+  }
+  return m;
+}
+
 fs::path find_program(const fs::path& bin_dir, const std::string& name) {
   const fs::path p = bin_dir / name;
   if (access(p.c_str(), X_OK) != 0) {
@@ -197,6 +229,8 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   std::optional<int> domain;
   bool quiet = false;
+  bool secure = false;
+  std::string security_dir;
   app.add_option("scenario", scenario_path, "scenario file (YAML)")->required();
   app.add_option("--mode", mode, "lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -221,6 +255,12 @@ int main(int argc, char** argv) {
   app.add_option("--dead-timeout", dead_timeout,
                  "lockstep: seconds without an answer before an agent is declared dead");
   app.add_option("--bin-dir", bin_dir, "where bpe-world, bpe-agent, ... are (default: here)");
+  app.add_flag("--secure", secure,
+               "DDS Security: every process authenticates (its own certificate), may publish only "
+               "its own topics, and encrypts (deploy/README.md, DDS Security)");
+  app.add_option("--security-dir", security_dir,
+                 "with --secure: credentials of deploy/security/make-credentials.sh (made there if "
+                 "it has none; default: made afresh in <out>/security)");
   CLI11_PARSE(app, argc, argv);
   signal(SIGPIPE, SIG_IGN);
   // From here on SIGINT/SIGTERM/SIGHUP only set a flag: the loop stops every process and the
@@ -284,6 +324,32 @@ int main(int argc, char** argv) {
       }
     }
 
+    // ---- DDS Security: credentials given with --security-dir fix the partition and the domain.
+    std::map<std::string, std::string> manifest;
+    if (secure && !security_dir.empty()) {
+      manifest = read_credentials_manifest(fs::path(security_dir) / "credentials.txt");
+    }
+    if (!manifest.empty()) {
+      const std::string where = (fs::path(security_dir) / "credentials.txt").string();
+      if (!partition.empty() && partition != manifest["partition"]) {
+        throw UsageError("--partition " + partition + ": the credentials of " + where +
+                         " are for partition " + manifest["partition"]);
+      }
+      if (domain && std::to_string(*domain) != manifest["domain"]) {
+        throw UsageError("--domain " + std::to_string(*domain) + ": the credentials of " + where +
+                         " are for domain " + manifest["domain"]);
+      }
+      if (manifest["agents"] != std::to_string(n) ||
+          manifest["leader"] != std::to_string(s.leader + 1) ||
+          manifest["centralized"] != (s.observer == bpe::ObserverKind::kCentralized ? "1" : "0")) {
+        throw UsageError(where + " was made for " + manifest["agents"] + " agents, leader " +
+                         manifest["leader"] + ", centralized " + manifest["centralized"] +
+                         ": not for " + scenario_path);
+      }
+      partition = manifest["partition"];
+      domain = std::stoi(manifest["domain"]);
+    }
+
     std::mt19937_64 rng(std::random_device{}() ^ static_cast<std::uint64_t>(getpid()));
     const int dom = domain.value_or(1 + static_cast<int>(rng() % 200));
     if (partition.empty())
@@ -296,6 +362,29 @@ int main(int argc, char** argv) {
     const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
     const fs::path t0_file = out_dir / "logs" / "t0";
     fs::remove(t0_file);
+
+    fs::path sec_dir;
+    if (secure) {
+      sec_dir = security_dir.empty() ? out_dir / "security" : fs::absolute(security_dir);
+      if (manifest.empty()) {
+        const auto script = find_credentials_script();
+        if (!script) {
+          throw std::runtime_error(
+              "--secure: cannot find deploy/security/make-credentials.sh (set BPE_SOURCE_DIR)");
+        }
+        std::vector<std::string> cmd{"/bin/bash",        script->string(), "--out",
+                                     sec_dir.string(),   "--partition",    partition,
+                                     "--domain",         std::to_string(dom),
+                                     "--agents",         std::to_string(n),
+                                     "--leader",         std::to_string(s.leader + 1)};
+        if (s.observer == bpe::ObserverKind::kCentralized) cmd.push_back("--centralized");
+        if (security_dir.empty()) cmd.push_back("--force");  // <out>/security: this run's own
+        const CommandResult r = run_command(cmd);
+        if (!r.ok()) {
+          throw std::runtime_error("--secure: " + join_command(cmd) + " failed:\n" + r.output);
+        }
+      }
+    }
 
     // ---- Network: loopback unless told otherwise; on netns, the namespaces and their own
     // configuration.
@@ -337,6 +426,7 @@ int main(int argc, char** argv) {
       common.insert(common.end(), {"--dead-timeout", std::to_string(*dead_timeout)});
     if (substrate == Substrate::kNetns) common.insert(common.end(), {"--substrate", "netns"});
     if (quiet) common.push_back("--quiet");
+    if (secure) common.insert(common.end(), {"--secure", "--security-dir", sec_dir.string()});
 
     ChildrenGuard guard{&children};
     auto add = [&](const std::string& name, int agent, const std::string& prog,
@@ -373,6 +463,7 @@ int main(int argc, char** argv) {
     std::ostringstream head;
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
          << ", partition " << partition << ", substrate " << substrate_name
+         << (secure ? ", DDS Security (credentials " + sec_dir.string() + ")" : "")
          << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
       head << "\n  namespaces " << netns->plan().prefix << "-*: switch " << netns->plan().switch_ns()

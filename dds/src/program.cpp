@@ -12,6 +12,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "bpe/dds/security.hpp"
+
 namespace bpe::dds {
 namespace {
 
@@ -53,6 +55,10 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
                  "emulated | netns (bpe-launch's namespaces apply loss, burst_loss and partition "
                  "in real time; the process then does not emulate them)")
       ->transform(CLI::CheckedTransformer(substrates, CLI::ignore_case));
+  app.add_flag("--secure", o.secure,
+               "DDS Security: authenticate, access control and encrypt (needs --security-dir)");
+  app.add_option("--security-dir", o.security_dir,
+                 "credentials of deploy/security/make-credentials.sh (with --secure)");
 }
 
 Scenario load_scenario_with_overrides(const ProcessOptions& o) {
@@ -122,6 +128,17 @@ double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+void enable_process_security(const ProcessOptions& o, const std::string& log_name) {
+  if (o.security_dir.empty()) throw std::runtime_error("--secure needs --security-dir DIR");
+  std::string identity = log_name;
+  if (log_name != "world" && log_name != "monitor") {
+    // A vehicle: agent-N, N from --id (the leader process without --id: the scenario's leader).
+    identity = "agent-" + std::to_string(o.id > 0 ? o.id : load_scenario(o.scenario).leader + 1);
+  }
+  enable_security(o.domain, security_files(o.security_dir, identity));
+  spdlog::info("DDS Security on: identity {} ({})", identity, o.security_dir);
+}
+
 int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
                 const std::function<std::string()>& log_name, const std::function<int()>& run) {
   try {
@@ -132,6 +149,7 @@ int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
   try {
     setup_logging(log_name(), o.quiet);
     require_network_config(o);
+    if (o.secure) enable_process_security(o, log_name());
     return run();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -9,8 +9,13 @@ bpe_add_test(NAME test_dds_bus SOURCES dds_bus_test.cpp LIBS bpe::dds LABELS int
 add_executable(bpe-rogue rogue.cpp)
 target_link_libraries(bpe-rogue PRIVATE bpe::dds bpe::warnings)
 
+# A participant that tries to read and write a secure run (DDS Security tests).
+add_executable(bpe-secure-probe secure_probe.cpp)
+target_link_libraries(bpe-secure-probe PRIVATE bpe::dds bpe::warnings)
+
 set(_bpe_it_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-set(_bpe_it_programs bpe-sim bpe-launch bpe-world bpe-agent bpe-leader bpe-monitor bpe-rogue)
+set(_bpe_it_programs bpe-sim bpe-launch bpe-world bpe-agent bpe-leader bpe-monitor bpe-rogue
+                      bpe-secure-probe)
 
 # bpe_add_script_test(NAME script DOMAIN d [TIMEOUT s])
 function(bpe_add_script_test NAME SCRIPT DOMAIN TIMEOUT)
@@ -37,6 +42,15 @@ bpe_add_script_test(distributed.netns_partition netns_partition.sh 39 200)
 set_tests_properties(distributed.realtime_fault_schedule distributed.netns_partition
                      PROPERTIES RUN_SERIAL TRUE)
 set_tests_properties(distributed.netns_partition PROPERTIES SKIP_RETURN_CODE 77)
+
+# DDS Security (bpe-launch --secure, deploy/security/): a secure run matches a plain one and
+# bpe-sim; participants without valid credentials get nothing in or out; an agent's credentials
+# cannot create the world's writers. Skip (77) without openssl or Cyclone's security plugins.
+bpe_add_script_test(distributed.secure_converges secure_converges.sh 49 240)
+bpe_add_script_test(distributed.secure_rogue_rejected secure_rogue_rejected.sh 50 240)
+bpe_add_script_test(distributed.secure_agent_permissions secure_agent_permissions.sh 51 120)
+set_tests_properties(distributed.secure_converges distributed.secure_rogue_rejected
+                     distributed.secure_agent_permissions PROPERTIES SKIP_RETURN_CODE 77)
 
 # The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
 find_program(BPE_DOCKER_COMPOSE docker-compose)

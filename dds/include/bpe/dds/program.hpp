@@ -43,6 +43,8 @@ struct ProcessOptions {
   double dead_timeout = 5.0;    ///< lockstep: seconds without an answer before an agent is dead
   double start_timeout = 30.0;  ///< seconds to wait for every process at start
   Substrate substrate = Substrate::kEmulated;
+  bool secure = false;        ///< DDS Security (security.hpp) with the credentials of security_dir
+  std::string security_dir;   ///< make-credentials.sh's output directory
 };
 
 /// Adds the shared options to `app`; `with_id` adds --id (required), `with_out` adds --out.
@@ -65,9 +67,16 @@ std::uint32_t new_incarnation();
 /// spdlog: "[name] message" on stderr; --quiet keeps warnings and errors only.
 void setup_logging(const std::string& name, bool quiet);
 
+/// --secure: the secure DDS domain for this process (security.hpp). `log_name` "world" and
+/// "monitor" are their own identities; any other is the vehicle agent-<--id> (the scenario's
+/// leader when --id is 0). @throws std::runtime_error (no --security-dir, missing files, ...).
+void enable_process_security(const ProcessOptions& o, const std::string& log_name);
+
 /// The common part of every process's main: parses the command line into the options `app` was
 /// given, sets up logging as `log_name()` (called after parsing, so it may use the options),
-/// refuses to start without a network configuration, then runs `run`. A bad command line exits as
+/// refuses to start without a network configuration, with --secure creates the secure DDS domain
+/// (security.hpp; identity "world", "monitor" or "agent-N" from the log name and --id), then runs
+/// `run`. A bad command line exits as
 /// CLI11 says; an exception is logged and gives exit code 1.
 int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
                 const std::function<std::string()>& log_name, const std::function<int()>& run);

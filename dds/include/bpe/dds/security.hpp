@@ -1,0 +1,54 @@
+#pragma once
+// DDS Security (OMG DDS-Security 1.1, Cyclone's builtin plugins): authentication
+// (DDS:Auth:PKI-DH), access control (DDS:Access:Permissions) and cryptography (DDS:Crypto:AES-GCM-GMAC)
+// for the participant of a bpe process.
+//
+// The credentials of a run are made by deploy/security/make-credentials.sh: one CA, a signed
+// governance document, and per process (world, monitor, agent-N) an identity certificate, its
+// private key and signed permissions. enable_security() creates the process's DDS domain with
+// Cyclone's <Security> configuration section added to CYCLONEDDS_URI, so that the participant
+// the bus creates on that domain afterwards authenticates, is access controlled and encrypts
+// (Cyclone applies a domain's security configuration to every participant of the domain).
+// deploy/README.md, "DDS Security", documents the files and the permissions.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace bpe::dds {
+
+/// The files of one process's identity (absolute paths).
+struct SecurityFiles {
+  std::string identity_ca;   ///< ca_cert.pem
+  std::string certificate;   ///< NAME/cert.pem
+  std::string private_key;   ///< NAME/key.pem
+  std::string permissions_ca;  ///< ca_cert.pem (one CA signs identities and documents)
+  std::string governance;    ///< governance.p7s
+  std::string permissions;   ///< NAME/permissions.p7s
+};
+
+/// The identity name of a process: "world", "monitor", or "agent-N" (N 1-based, as in files).
+std::string security_identity_name(const std::string& role, int agent_1based = 0);
+
+/// The files of identity `name` under `dir` (make-credentials.sh's layout).
+/// @throws std::runtime_error naming the first file that is missing.
+SecurityFiles security_files(const std::string& dir, const std::string& name);
+
+/// Directory holding Cyclone's security plugins (libdds_security_auth.so, _ac, _crypto):
+/// $BPE_DDS_SECURITY_LIBDIR, or next to libddsc (Debian: <libdir>/libddsc0debian), or none
+/// (then the plugins are loaded by name from the library search path).
+std::optional<std::string> security_plugin_dir();
+
+/// Cyclone configuration fragment: <Domain Id="domain"><Security>...</Security></Domain>.
+std::string security_config(std::int32_t domain, const SecurityFiles& files);
+
+/// Creates DDS domain `domain` with CYCLONEDDS_URI's configuration plus security_config(): the
+/// participant created on it next (DdsBus) is a secure one. Call once, before the bus.
+/// @throws std::runtime_error when the domain cannot be created (bad files, missing plugins:
+///         Cyclone logs why on stderr).
+void enable_security(std::int32_t domain, const SecurityFiles& files);
+
+/// True once enable_security() succeeded in this process.
+bool security_enabled();
+
+}  // namespace bpe::dds

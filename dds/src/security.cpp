@@ -1,0 +1,132 @@
+#include "bpe/dds/security.hpp"
+
+#include <dds/dds.h>
+#include <dlfcn.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+namespace bpe::dds {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool g_enabled = false;
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string plugin(const std::optional<std::string>& dir, const std::string& name) {
+  if (!dir) return name;  // dlopen by name: lib<name>.so on the library search path
+  return (fs::path(*dir) / ("lib" + name + ".so")).string();
+}
+
+}  // namespace
+
+std::string security_identity_name(const std::string& role, int agent_1based) {
+  if (role == "world" || role == "monitor") return role;
+  return "agent-" + std::to_string(agent_1based);
+}
+
+SecurityFiles security_files(const std::string& dir, const std::string& name) {
+  const fs::path d = fs::absolute(dir);
+  SecurityFiles f;
+  f.identity_ca = (d / "ca_cert.pem").string();
+  f.permissions_ca = f.identity_ca;
+  f.governance = (d / "governance.p7s").string();
+  f.certificate = (d / name / "cert.pem").string();
+  f.private_key = (d / name / "key.pem").string();
+  f.permissions = (d / name / "permissions.p7s").string();
+  for (const std::string* p :
+       {&f.identity_ca, &f.governance, &f.certificate, &f.private_key, &f.permissions}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(*p, ec)) {
+      throw std::runtime_error("--secure: no " + *p + " (credentials of '" + name +
+                               "'; make them with deploy/security/make-credentials.sh)");
+    }
+  }
+  return f;
+}
+
+std::optional<std::string> security_plugin_dir() {
+  auto has = [](const fs::path& d) {
+    std::error_code ec;
+    return fs::is_regular_file(d / "libdds_security_auth.so", ec) &&
+           fs::is_regular_file(d / "libdds_security_ac.so", ec) &&
+           fs::is_regular_file(d / "libdds_security_crypto.so", ec);
+  };
+  if (const char* env = std::getenv("BPE_DDS_SECURITY_LIBDIR"); env != nullptr && *env != '\0') {
+    return std::string(env);
+  }
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) != 0 &&
+      info.dli_fname != nullptr) {
+    const fs::path lib_dir = fs::path(info.dli_fname).parent_path();
+    for (const fs::path& d : {lib_dir / "libddsc0debian", lib_dir}) {
+      if (has(d)) return d.string();
+    }
+  }
+  return std::nullopt;
+}
+
+std::string security_config(std::int32_t domain, const SecurityFiles& f) {
+  const std::optional<std::string> dir = security_plugin_dir();
+  auto lib = [&](const std::string& name, const std::string& init, const std::string& fini) {
+    return "<Library path=\"" + xml_escape(plugin(dir, name)) + "\" initFunction=\"" + init +
+           "\" finalizeFunction=\"" + fini + "\"/>";
+  };
+  auto file = [](const std::string& p) { return xml_escape("file:" + p); };
+  return "<Domain Id=\"" + std::to_string(domain) + "\"><Security>" +
+         "<Authentication>" +
+         lib("dds_security_auth", "init_authentication", "finalize_authentication") +
+         "<IdentityCA>" + file(f.identity_ca) + "</IdentityCA>" + "<IdentityCertificate>" +
+         file(f.certificate) + "</IdentityCertificate>" + "<PrivateKey>" + file(f.private_key) +
+         "</PrivateKey>" + "</Authentication>" + "<AccessControl>" +
+         lib("dds_security_ac", "init_access_control", "finalize_access_control") +
+         "<PermissionsCA>" + file(f.permissions_ca) + "</PermissionsCA>" + "<Governance>" +
+         file(f.governance) + "</Governance>" + "<Permissions>" + file(f.permissions) +
+         "</Permissions>" + "</AccessControl>" + "<Cryptographic>" +
+         lib("dds_security_crypto", "init_crypto", "finalize_crypto") + "</Cryptographic>" +
+         "</Security></Domain>";
+}
+
+void enable_security(std::int32_t domain, const SecurityFiles& files) {
+  // The network configuration stays CYCLONEDDS_URI's (a list of files and fragments).
+  std::string config;
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+    config = std::string(uri) + ",";
+  }
+  config += security_config(domain, files);
+  const dds_entity_t d = dds_create_domain(domain, config.c_str());
+  if (d < 0) {
+    throw std::runtime_error("--secure: cannot create DDS domain " + std::to_string(domain) +
+                             " with the security configuration (" + dds_strretcode(d) +
+                             "); Cyclone's messages above say why");
+  }
+  g_enabled = true;
+}
+
+bool security_enabled() { return g_enabled; }
+
+}  // namespace bpe::dds
