@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -14,6 +15,7 @@
 
 #include "bpe/dds/convert.hpp"
 #include "bpe/dds/error.hpp"
+#include "bpe/dds/security.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -108,6 +110,7 @@ class DdsBus::Impl {
     participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(options.domain) +
                              ") — check CYCLONEDDS_URI and the interface it names");
+    if (security_enabled()) origin.emplace(options.partition);
     for (int k = 0; k < kTopicKinds; ++k) {
       const auto kind = static_cast<TopicKind>(k);
       Qos q = topic_qos(kind, options.profile);
@@ -208,6 +211,17 @@ class DdsBus::Impl {
     ++counters[index(kind)].written;
   }
 
+  /// DDS Security: the sample came from a writer of the partition of the id it claims
+  /// (security.hpp, OriginCheck). Always true without security.
+  template <class M>
+  bool from_own_partition(const ReaderSlot& slot, const dds_sample_info_t& info, const M& m) {
+    if (!origin) return true;
+    std::int32_t id = -1;
+    if constexpr (requires { m.agent; }) id = m.agent;
+    if (slot.kind == TopicKind::kStatus) id = m.header.sender;
+    return origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id);
+  }
+
   template <class Msg>
   int take(ReaderSlot& slot, const std::function<void(const Msg&)>& handler) {
     using C = typename Wire<Msg>::C;
@@ -224,9 +238,12 @@ class DdsBus::Impl {
         if (infos[s].valid_data) {
           Msg m;
           from_wire(c, m);
+          if (!from_own_partition(slot, infos[s], m)) continue;
           received.push_back(std::move(m));
         } else if constexpr (std::is_same_v<Msg, StatusMsg>) {
-          if (infos[s].instance_state != DDS_IST_ALIVE) lost.push_back(c.header.sender);
+          if (infos[s].instance_state != DDS_IST_ALIVE && from_own_partition(slot, infos[s], c)) {
+            lost.push_back(c.header.sender);
+          }
         }
       }
       if (n > 0) {
@@ -369,6 +386,7 @@ class DdsBus::Impl {
   std::vector<std::int32_t> lost;
   std::vector<Held<SensingMsg>> held_sensing;
   std::vector<Held<EstimateMsg>> held_estimate;
+  std::optional<OriginCheck> origin;  ///< with DDS Security only
 };
 
 DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}

@@ -3,6 +3,8 @@
 #include <dds/dds.h>
 #include <dlfcn.h>
 
+#include <spdlog/spdlog.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
@@ -128,5 +130,47 @@ void enable_security(std::int32_t domain, const SecurityFiles& files) {
 }
 
 bool security_enabled() { return g_enabled; }
+
+bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
+                          std::int32_t id) {
+  const char* what = kind == TopicKind::kSensing    ? "sensing"
+                     : kind == TopicKind::kEstimate ? "estimate"
+                     : kind == TopicKind::kStatus   ? "status"
+                                                    : nullptr;
+  if (what == nullptr) return true;
+  auto it = writers_.find(publication);
+  if (it == writers_.end()) {
+    std::vector<std::string> parts;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication)) {
+      std::uint32_t n = 0;
+      char** ps = nullptr;
+      if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &ps)) {
+        for (std::uint32_t k = 0; k < n; ++k) {
+          parts.emplace_back(ps[k]);
+          dds_free(ps[k]);
+        }
+        dds_free(ps);
+      }
+      dds_builtintopic_free_endpoint(ep);
+      if (writers_.size() >= kMaxWriters) writers_.clear();
+      it = writers_.emplace(publication, std::move(parts)).first;
+    }
+  }
+  const std::string expected = partition_ + "." + what + "." + std::to_string(id);
+  if (it != writers_.end() && it->second.size() == 1 && it->second[0] == expected) return true;
+  if (refused_[static_cast<int>(kind)]++ == 0) {
+    std::string got;
+    if (it == writers_.end()) {
+      got = "an unknown writer";
+    } else {
+      for (const std::string& p : it->second) got += (got.empty() ? "" : ", ") + p;
+      got = "a writer of partition(s) [" + got + "]";
+    }
+    spdlog::warn("DDS Security: refused a {} sample claiming id {} from {} (only {} may carry it; "
+                 "further refusals of this topic counted, not logged)",
+                 what, id, got, expected);
+  }
+  return false;
+}
 
 }  // namespace bpe::dds

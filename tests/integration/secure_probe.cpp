@@ -8,6 +8,9 @@
 //                             NAME's real credentials (e.g. an agent's);
 //   ... --permissions-dir F   NAME's real certificate and key with the permissions CA,
 //                             governance and NAME/permissions.p7s of F (signed by another CA).
+// --impersonate ID (with an agent's real credentials): publishes, through writers of the agent's
+// own partitions P.estimate.<own> and P.status.<own> (which its permissions allow), estimates
+// and statuses that claim to be agent ID's: the receivers must refuse them (OriginCheck).
 // --passive: reads what a monitor may read and publishes nothing (the tests' control: with the
 // monitor's credentials it must receive the run's samples).
 // --try-writers: creates one writer per topic and partition the run has and prints, per writer,
@@ -21,9 +24,12 @@
 #include <cstdio>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "bpe/dds/convert.hpp"
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/entity.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/dds/security.hpp"
 
@@ -48,6 +54,7 @@ int main(int argc, char** argv) {
   std::string partition, security_dir, identity, permissions_dir, mode = "lockstep";
   double duration = 5.0;
   bool try_writers = false, passive = false, check_plugins = false;
+  int impersonate = -1;
   app.add_option("--domain", domain)->required();
   app.add_option("--partition", partition)->required();
   app.add_option("--agents", n, "number of agents of the run");
@@ -60,6 +67,8 @@ int main(int argc, char** argv) {
   app.add_option("--permissions-dir", permissions_dir,
                  "take the permissions CA, governance and permissions from here instead");
   app.add_flag("--try-writers", try_writers, "only try to create the run's writers");
+  app.add_option("--impersonate", impersonate,
+                 "claim to be this agent (0-based) in the identity's own partitions");
   app.add_flag("--passive", passive,
                "read truth, clock, estimates and statuses only (a monitor's rights), publish nothing");
   app.add_flag("--check-plugins", check_plugins,
@@ -150,6 +159,58 @@ int main(int argc, char** argv) {
                           s.state = 2;
                           bus.publish(s);
                         }});
+
+    if (impersonate >= 0) {
+      using bpe::dds::Entity;
+      const int own = std::stoi(identity.substr(identity.find('-') + 1)) - 1;
+      Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
+      auto writer_in = [&](TopicKind k, const dds_topic_descriptor_t* desc, Entity& topic,
+                           Entity& pub) {
+        bpe::dds::Qos tq = bpe::dds::topic_qos(k, bo.profile);
+        topic = Entity(dds_create_topic(participant.get(), desc, bpe::dds::topic_name(k), tq.get(),
+                                        nullptr),
+                       "topic");
+        const std::string part = partition + (k == TopicKind::kEstimate ? ".estimate." : ".status.") +
+                                 std::to_string(own);
+        bpe::dds::Qos pq;
+        const char* names[] = {part.c_str()};
+        dds_qset_partition(pq.get(), 1, names);
+        pub = Entity(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+        bpe::dds::Qos wq = bpe::dds::writer_qos(k, bo.profile);
+        return Entity(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer");
+      };
+      Entity et, ep, st, sp;
+      Entity ew = writer_in(TopicKind::kEstimate, bpe::dds::Wire<bpe::EstimateMsg>::descriptor(), et, ep);
+      Entity sw = writer_in(TopicKind::kStatus, bpe::dds::Wire<bpe::StatusMsg>::descriptor(), st, sp);
+      int matched = 0;
+      const auto t_end = std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
+      while (!stop.load() && std::chrono::steady_clock::now() < t_end) {
+        ++seq;
+        bpe::EstimateMsg e;
+        e.header = {impersonate, kForged, seq};
+        e.agent = impersonate;
+        e.tick = static_cast<std::int64_t>(seq);
+        e.t = 0.01 * static_cast<double>(seq);
+        e.p_hat = far;
+        e.v_hat = e.u = zero;
+        const bpe::dds::Wire<bpe::EstimateMsg> we(e);
+        dds_write(ew.get(), we.sample());
+        bpe::StatusMsg st_msg;
+        st_msg.header = {impersonate, kForged, seq};
+        st_msg.state = 2;
+        const bpe::dds::Wire<bpe::StatusMsg> ws(st_msg);
+        dds_write(sw.get(), ws.sample());
+        dds_publication_matched_status_t ms{};
+        dds_get_publication_matched_status(ew.get(), &ms);
+        matched = std::max(matched, static_cast<int>(ms.current_count));
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      std::printf("probe: impersonated agent %d from partitions of agent %d: %llu rounds; "
+                  "estimate writer matched by %d readers\n",
+                  impersonate, own, static_cast<unsigned long long>(seq), matched);
+      return 0;
+    }
 
     if (try_writers) {
       bpe::dds::DdsBus bus(bo);

@@ -6,7 +6,9 @@
 # both read every topic and publish forged clocks ("finished"), truth, sensing, commands,
 # estimates and statuses throughout. Neither receives a single sample, no reader matches their
 # writers, and the run's timeseries.csv is byte-identical to bpe-sim's: none of their samples
-# was accepted. Control: a passive participant with the monitor's credentials does receive the
+# was accepted. And agent 2's real credentials, writing in agent 2's own partitions (which its
+# permissions allow) estimates and statuses that claim to be agent 4's: the readers match them,
+# and refuse every sample (the receiving half, OriginCheck in dds/security.hpp). Control: a passive participant with the monitor's credentials does receive the
 # run's samples (the probe's readers work).
 DOMAIN=${1:-50}
 source "$(dirname "$0")/lib.sh"
@@ -37,10 +39,11 @@ start_bg plain "${PROBE[@]}"
 start_bg forged "${PROBE[@]}" --security-dir "$WORK/cred" --identity agent-2 \
   --permissions-dir "$WORK/forged"
 start_bg control "${PROBE[@]}" --security-dir "$WORK/cred" --identity monitor --passive
+start_bg impostor "${PROBE[@]}" --security-dir "$WORK/cred" --identity agent-2 --impersonate 3
 run_launch launch 120 "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --secure --security-dir "$WORK/cred"
 LAUNCH_RC=$BG_RC
-for p in plain forged control; do
+for p in plain forged control impostor; do
   kill -TERM -- "-${BG_PID[$p]}" 2>/dev/null
   wait_bg "$p" 30
   [ "$BG_RC" -eq 0 ] || { cat "$WORK/$p.out"; fail "probe $p exited $BG_RC"; }
@@ -54,6 +57,12 @@ for p in plain forged; do
 done
 grep -Eq "^probe: received [1-9][0-9]* samples" "$WORK/control.out" ||
   fail "control: the monitor's credentials received nothing"
+grep -Eq "matched by [1-9][0-9]* readers" "$WORK/impostor.out" ||
+  fail "impostor: agent 2's credentials did not reach a reader (the test proves nothing)"
+grep -l "DDS Security: refused a estimate sample claiming id 3" "$WORK"/out/logs/*.log ||
+  fail "nobody refused the impostor's estimates"
+grep -l "DDS Security: refused a status sample claiming id 3" "$WORK"/out/logs/*.log ||
+  fail "nobody refused the impostor's statuses"
 cmp "$WORK/sim/timeseries.csv" "$WORK/out/timeseries.csv" ||
   fail "the secure run differs from bpe-sim: a forged sample was taken"
 echo "OK: $(wc -l <"$WORK/out/timeseries.csv") lines identical to bpe-sim"

@@ -11,9 +11,16 @@
 // (Cyclone applies a domain's security configuration to every participant of the domain).
 // deploy/README.md, "DDS Security", documents the files and the permissions.
 
+#include <dds/dds.h>
+
+#include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "bpe/dds/qos.hpp"
 
 namespace bpe::dds {
 
@@ -50,5 +57,33 @@ void enable_security(std::int32_t domain, const SecurityFiles& files);
 
 /// True once enable_security() succeeded in this process.
 bool security_enabled();
+
+/// The receiving half of "each process writes only its own samples". The permissions let only
+/// agent i (and the central estimator) write in P.estimate.i, only the world in P.sensing.*, only
+/// sender s in P.status.s; but one reader reads several of those partitions, and a sample's
+/// content claims its own agent id. OriginCheck accepts a sample only if the writer it came
+/// from (the reader's matched publication, as discovery announced it) writes in exactly one
+/// partition, and that partition is the one of the id the sample claims: P.<topic>.<id>.
+/// Topics in P itself (command, truth, clock) are bound by their permissions alone.
+class OriginCheck {
+ public:
+  explicit OriginCheck(std::string run_partition) : partition_(std::move(run_partition)) {}
+
+  /// A sample of `kind` taken by `reader` from writer `publication` claims id `id`.
+  /// Logs the first refusal per topic (a warning naming the writer's partitions).
+  bool accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
+               std::int32_t id);
+
+  /// Samples refused so far, per TopicKind.
+  const std::array<std::uint64_t, kTopicKinds>& refused() const { return refused_; }
+
+ private:
+  /// Writers' partitions by publication handle, read once per writer; bounded (cleared when
+  /// full: a peer that makes writer after writer costs lookups, not memory).
+  static constexpr std::size_t kMaxWriters = 4096;
+  std::string partition_;
+  std::map<dds_instance_handle_t, std::vector<std::string>> writers_;
+  std::array<std::uint64_t, kTopicKinds> refused_{};
+};
 
 }  // namespace bpe::dds
