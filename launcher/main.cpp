@@ -372,11 +372,10 @@ int main(int argc, char** argv) {
           throw std::runtime_error(
               "--secure: cannot find deploy/security/make-credentials.sh (set BPE_SOURCE_DIR)");
         }
-        std::vector<std::string> cmd{"/bin/bash",        script->string(), "--out",
-                                     sec_dir.string(),   "--partition",    partition,
-                                     "--domain",         std::to_string(dom),
-                                     "--agents",         std::to_string(n),
-                                     "--leader",         std::to_string(s.leader + 1)};
+        std::vector<std::string> cmd{
+            "/bin/bash",   script->string(),  "--out",    sec_dir.string(),
+            "--partition", partition,         "--domain", std::to_string(dom),
+            "--agents",    std::to_string(n), "--leader", std::to_string(s.leader + 1)};
         if (s.observer == bpe::ObserverKind::kCentralized) cmd.push_back("--centralized");
         if (security_dir.empty()) cmd.push_back("--force");  // <out>/security: this run's own
         const CommandResult r = run_command(cmd);

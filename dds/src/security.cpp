@@ -2,7 +2,6 @@
 
 #include <dds/dds.h>
 #include <dlfcn.h>
-
 #include <spdlog/spdlog.h>
 
 #include <cstdlib>
@@ -99,8 +98,7 @@ std::string security_config(std::int32_t domain, const SecurityFiles& f) {
            "\" finalizeFunction=\"" + fini + "\"/>";
   };
   auto file = [](const std::string& p) { return xml_escape("file:" + p); };
-  return "<Domain Id=\"" + std::to_string(domain) + "\"><Security>" +
-         "<Authentication>" +
+  return "<Domain Id=\"" + std::to_string(domain) + "\"><Security>" + "<Authentication>" +
          lib("dds_security_auth", "init_authentication", "finalize_authentication") +
          "<IdentityCA>" + file(f.identity_ca) + "</IdentityCA>" + "<IdentityCertificate>" +
          file(f.certificate) + "</IdentityCertificate>" + "<PrivateKey>" + file(f.private_key) +
@@ -166,9 +164,10 @@ bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication
       for (const std::string& p : it->second) got += (got.empty() ? "" : ", ") + p;
       got = "a writer of partition(s) [" + got + "]";
     }
-    spdlog::warn("DDS Security: refused a {} sample claiming id {} from {} (only {} may carry it; "
-                 "further refusals of this topic counted, not logged)",
-                 what, id, got, expected);
+    spdlog::warn(
+        "DDS Security: refused a {} sample claiming id {} from {} (only {} may carry it; "
+        "further refusals of this topic counted, not logged)",
+        what, id, got, expected);
   }
   return false;
 }

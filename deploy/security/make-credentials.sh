@@ -122,16 +122,23 @@ cat > governance.xml <<XML
 XML
 sign governance
 
-# rule publish|subscribe TOPIC PARTITION...: one criteria block.
+# rule publish|subscribe "TOPIC..." PARTITION...: one criteria block.
 rule() {
-  local kind=$1 topic=$2; shift 2
+  local kind=$1 topics=$2 t; shift 2
   echo "        <$kind>"
-  echo "          <topics><topic>$topic</topic></topics>"
+  echo -n "          <topics>"
+  for t in $topics; do echo -n "<topic>$t</topic>"; done
+  echo "</topics>"
   echo -n "          <partitions>"
   for part in "$@"; do echo -n "<partition>$part</partition>"; done
   echo "</partitions>"
   echo "        </$kind>"
 }
+
+# Every process creates all the run's topics (dds_bus.cpp), and Cyclone lets a participant create
+# a topic only if its permissions name it: each grant ends with every topic in a partition that
+# nobody uses (P.topic-only), which permits creating the topic and reading nothing.
+TOPICS="bpe_sensing bpe_estimate bpe_command bpe_truth bpe_clock bpe_status"
 
 # identity NAME RULES: key, certificate signed by the CA, and signed permissions for NAME.
 identity() {
@@ -153,6 +160,7 @@ identity() {
       <allow_rule>
         <domains><id>$DOMAIN</id></domains>
 $rules
+$(rule subscribe "$TOPICS" "$P.topic-only")
       </allow_rule>
       <default>DENY</default>
     </grant>

@@ -69,8 +69,9 @@ int main(int argc, char** argv) {
   app.add_flag("--try-writers", try_writers, "only try to create the run's writers");
   app.add_option("--impersonate", impersonate,
                  "claim to be this agent (0-based) in the identity's own partitions");
-  app.add_flag("--passive", passive,
-               "read truth, clock, estimates and statuses only (a monitor's rights), publish nothing");
+  app.add_flag(
+      "--passive", passive,
+      "read truth, clock, estimates and statuses only (a monitor's rights), publish nothing");
   app.add_flag("--check-plugins", check_plugins,
                "exit 0 if Cyclone's security plugins are found (printing where), 77 if not");
   CLI11_PARSE(app, argc, argv);
@@ -140,17 +141,17 @@ int main(int argc, char** argv) {
                           bus.publish(c);
                         }});
     for (int i = 0; i < 2; ++i) {
-      attempts.push_back(
-          {"bpe_estimate", partition + ".estimate." + std::to_string(i), [&, i](bpe::dds::DdsBus& bus) {
-             bpe::EstimateMsg e;
-             e.header = {i, kForged, seq};
-             e.agent = i;
-             e.tick = static_cast<std::int64_t>(seq);
-             e.t = 0.01 * static_cast<double>(seq);
-             e.p_hat = far;
-             e.v_hat = e.u = zero;
-             bus.publish(e);
-           }});
+      attempts.push_back({"bpe_estimate", partition + ".estimate." + std::to_string(i),
+                          [&, i](bpe::dds::DdsBus& bus) {
+                            bpe::EstimateMsg e;
+                            e.header = {i, kForged, seq};
+                            e.agent = i;
+                            e.tick = static_cast<std::int64_t>(seq);
+                            e.t = 0.01 * static_cast<double>(seq);
+                            e.p_hat = far;
+                            e.v_hat = e.u = zero;
+                            bus.publish(e);
+                          }});
     }
     attempts.push_back({"bpe_status", partition + ".status.1000", [&](bpe::dds::DdsBus& bus) {
                           bpe::StatusMsg s;
@@ -167,10 +168,11 @@ int main(int argc, char** argv) {
       auto writer_in = [&](TopicKind k, const dds_topic_descriptor_t* desc, Entity& topic,
                            Entity& pub) {
         bpe::dds::Qos tq = bpe::dds::topic_qos(k, bo.profile);
-        topic = Entity(dds_create_topic(participant.get(), desc, bpe::dds::topic_name(k), tq.get(),
-                                        nullptr),
-                       "topic");
-        const std::string part = partition + (k == TopicKind::kEstimate ? ".estimate." : ".status.") +
+        topic = Entity(
+            dds_create_topic(participant.get(), desc, bpe::dds::topic_name(k), tq.get(), nullptr),
+            "topic");
+        const std::string part = partition +
+                                 (k == TopicKind::kEstimate ? ".estimate." : ".status.") +
                                  std::to_string(own);
         bpe::dds::Qos pq;
         const char* names[] = {part.c_str()};
@@ -180,8 +182,10 @@ int main(int argc, char** argv) {
         return Entity(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer");
       };
       Entity et, ep, st, sp;
-      Entity ew = writer_in(TopicKind::kEstimate, bpe::dds::Wire<bpe::EstimateMsg>::descriptor(), et, ep);
-      Entity sw = writer_in(TopicKind::kStatus, bpe::dds::Wire<bpe::StatusMsg>::descriptor(), st, sp);
+      Entity ew =
+          writer_in(TopicKind::kEstimate, bpe::dds::Wire<bpe::EstimateMsg>::descriptor(), et, ep);
+      Entity sw =
+          writer_in(TopicKind::kStatus, bpe::dds::Wire<bpe::StatusMsg>::descriptor(), st, sp);
       int matched = 0;
       const auto t_end = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
@@ -206,9 +210,10 @@ int main(int argc, char** argv) {
         matched = std::max(matched, static_cast<int>(ms.current_count));
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-      std::printf("probe: impersonated agent %d from partitions of agent %d: %llu rounds; "
-                  "estimate writer matched by %d readers\n",
-                  impersonate, own, static_cast<unsigned long long>(seq), matched);
+      std::printf(
+          "probe: impersonated agent %d from partitions of agent %d: %llu rounds; "
+          "estimate writer matched by %d readers\n",
+          impersonate, own, static_cast<unsigned long long>(seq), matched);
       return 0;
     }
 
@@ -258,10 +263,11 @@ int main(int argc, char** argv) {
         matched_writers = std::max(matched_writers, bus.matched_writers(k) - own);
       }
     }
-    std::printf("probe: received %llu samples; writers matched by %d readers; readers matched %d "
-                "writers; published %llu rounds\n",
-                static_cast<unsigned long long>(received), matched_readers, matched_writers,
-                static_cast<unsigned long long>(seq));
+    std::printf(
+        "probe: received %llu samples; writers matched by %d readers; readers matched %d "
+        "writers; published %llu rounds\n",
+        static_cast<unsigned long long>(received), matched_readers, matched_writers,
+        static_cast<unsigned long long>(seq));
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

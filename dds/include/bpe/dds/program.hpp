@@ -43,8 +43,8 @@ struct ProcessOptions {
   double dead_timeout = 5.0;    ///< lockstep: seconds without an answer before an agent is dead
   double start_timeout = 30.0;  ///< seconds to wait for every process at start
   Substrate substrate = Substrate::kEmulated;
-  bool secure = false;        ///< DDS Security (security.hpp) with the credentials of security_dir
-  std::string security_dir;   ///< make-credentials.sh's output directory
+  bool secure = false;       ///< DDS Security (security.hpp) with the credentials of security_dir
+  std::string security_dir;  ///< make-credentials.sh's output directory
 };
 
 /// Adds the shared options to `app`; `with_id` adds --id (required), `with_out` adds --out.

@@ -1,7 +1,7 @@
 #pragma once
 // DDS Security (OMG DDS-Security 1.1, Cyclone's builtin plugins): authentication
-// (DDS:Auth:PKI-DH), access control (DDS:Access:Permissions) and cryptography (DDS:Crypto:AES-GCM-GMAC)
-// for the participant of a bpe process.
+// (DDS:Auth:PKI-DH), access control (DDS:Access:Permissions) and cryptography
+// (DDS:Crypto:AES-GCM-GMAC) for the participant of a bpe process.
 //
 // The credentials of a run are made by deploy/security/make-credentials.sh: one CA, a signed
 // governance document, and per process (world, monitor, agent-N) an identity certificate, its
@@ -26,12 +26,12 @@ namespace bpe::dds {
 
 /// The files of one process's identity (absolute paths).
 struct SecurityFiles {
-  std::string identity_ca;   ///< ca_cert.pem
-  std::string certificate;   ///< NAME/cert.pem
-  std::string private_key;   ///< NAME/key.pem
+  std::string identity_ca;     ///< ca_cert.pem
+  std::string certificate;     ///< NAME/cert.pem
+  std::string private_key;     ///< NAME/key.pem
   std::string permissions_ca;  ///< ca_cert.pem (one CA signs identities and documents)
-  std::string governance;    ///< governance.p7s
-  std::string permissions;   ///< NAME/permissions.p7s
+  std::string governance;      ///< governance.p7s
+  std::string permissions;     ///< NAME/permissions.p7s
 };
 
 /// The identity name of a process: "world", "monitor", or "agent-N" (N 1-based, as in files).
