@@ -107,6 +107,7 @@ class DdsBus::Impl {
       throw std::invalid_argument("DDS partition '" + options.partition +
                                   "' must be non-empty and have no '*' or '?'");
     }
+    open_secure_domain(options.domain);  // with --secure only (security.hpp)
     participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(options.domain) +
                              ") — check CYCLONEDDS_URI and the interface it names");
@@ -149,6 +150,7 @@ class DdsBus::Impl {
     shared_publisher.reset();
     for (auto& t : topics) t.reset();
     participant.reset();
+    if (origin) close_secure_domain();
   }
 
   std::string agent_partition(TopicKind kind, const std::string& agent) const {

@@ -13,7 +13,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool g_enabled = false;
+struct SecureDomain {
+  std::int32_t id = -1;
+  std::string config;
+  dds_entity_t handle = 0;  ///< 0: not open
+};
+std::optional<SecureDomain> g_secure;
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -113,21 +118,37 @@ std::string security_config(std::int32_t domain, const SecurityFiles& f) {
 
 void enable_security(std::int32_t domain, const SecurityFiles& files) {
   // The network configuration stays CYCLONEDDS_URI's (a list of files and fragments).
-  std::string config;
+  SecureDomain d;
+  d.id = domain;
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
-    config = std::string(uri) + ",";
+    d.config = std::string(uri) + ",";
   }
-  config += security_config(domain, files);
-  const dds_entity_t d = dds_create_domain(domain, config.c_str());
+  d.config += security_config(domain, files);
+  g_secure = std::move(d);
+}
+
+bool security_enabled() { return g_secure.has_value(); }
+
+void open_secure_domain(std::int32_t domain) {
+  if (!g_secure || g_secure->handle > 0) return;
+  if (domain != g_secure->id) {
+    throw std::runtime_error("--secure: credentials set up for DDS domain " +
+                             std::to_string(g_secure->id) + ", not " + std::to_string(domain));
+  }
+  const dds_entity_t d = dds_create_domain(domain, g_secure->config.c_str());
   if (d < 0) {
     throw std::runtime_error("--secure: cannot create DDS domain " + std::to_string(domain) +
                              " with the security configuration (" + dds_strretcode(d) +
                              "); Cyclone's messages above say why");
   }
-  g_enabled = true;
+  g_secure->handle = d;
 }
 
-bool security_enabled() { return g_enabled; }
+void close_secure_domain() {
+  if (!g_secure || g_secure->handle <= 0) return;
+  dds_delete(g_secure->handle);
+  g_secure->handle = 0;
+}
 
 bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
                           std::int32_t id) {

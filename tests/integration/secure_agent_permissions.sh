@@ -22,7 +22,7 @@ for tp in "bpe_clock $P" "bpe_truth $P" "bpe_sensing $P.sensing.0" "bpe_estimate
           "bpe_status $P.status.1000"; do
   expect agent-2 $tp refused
 done
-grep -q "refused (.*[Nn]ot allowed by security" "$WORK/agent-2.out" ||
+grep -qi "refused (.*not allowed by security" "$WORK/agent-2.out" ||
   fail "refusals are not Cyclone's 'not allowed by security'"
 expect agent-2 bpe_estimate "$P.estimate.1" created
 expect agent-2 bpe_command "$P" created

@@ -10,7 +10,7 @@ OPTS=(--duration 3 --seed 7)
 "$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/sim" \
   >"$WORK/sim.out" 2>&1 || { cat "$WORK/sim.out"; fail "bpe-sim failed"; }
 run_launch plain 90 "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
-  --partition "${PARTITION}_plain" --out "$WORK/plain" --quiet
+  --partition "${PARTITION}_plain" --out "$WORK/plain"
 [ "$BG_RC" -eq 0 ] || { cat "$WORK/plain.out"; fail "plain run: bpe-launch exited $BG_RC"; }
 # --secure without --security-dir: the launcher makes the credentials in <out>/security.
 run_launch secure 120 "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \

@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
   double duration = 5.0;
   bool try_writers = false, passive = false, check_plugins = false;
   int impersonate = -1;
-  app.add_option("--domain", domain)->required();
-  app.add_option("--partition", partition)->required();
+  app.add_option("--domain", domain, "the run's DDS domain");
+  app.add_option("--partition", partition, "the run's partition");
   app.add_option("--agents", n, "number of agents of the run");
   app.add_option("--dim", d, "dimension d");
   app.add_option("--duration", duration, "seconds to keep reading and publishing");
@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
     const auto dir = bpe::dds::security_plugin_dir();
     std::printf("%s\n", dir ? dir->c_str() : "no libdds_security_{auth,ac,crypto}.so found");
     return dir ? 0 : 77;
+  }
+  if (partition.empty()) {
+    std::fprintf(stderr, "--partition is required\n");
+    return 2;
   }
   bpe::dds::setup_logging("probe", false);
   const auto& stop = bpe::dds::install_stop_signals();
@@ -164,6 +168,7 @@ int main(int argc, char** argv) {
     if (impersonate >= 0) {
       using bpe::dds::Entity;
       const int own = std::stoi(identity.substr(identity.find('-') + 1)) - 1;
+      bpe::dds::open_secure_domain(domain);
       Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
       auto writer_in = [&](TopicKind k, const dds_topic_descriptor_t* desc, Entity& topic,
                            Entity& pub) {
@@ -214,6 +219,14 @@ int main(int argc, char** argv) {
           "probe: impersonated agent %d from partitions of agent %d: %llu rounds; "
           "estimate writer matched by %d readers\n",
           impersonate, own, static_cast<unsigned long long>(seq), matched);
+      ew.reset();
+      sw.reset();
+      sp.reset();
+      st.reset();
+      ep.reset();
+      et.reset();
+      participant.reset();
+      bpe::dds::close_secure_domain();
       return 0;
     }
 
@@ -256,6 +269,8 @@ int main(int argc, char** argv) {
       if (passive) continue;
       ++seq;
       for (const Attempt& a : attempts) a.publish(bus);
+      // poll() returns at once when the probe's own samples are in: pace the rounds.
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
       for (TopicKind k : kinds) {
         // Its own reader of each topic matches its own writers (two of estimates): others only.
         const int own = k == TopicKind::kEstimate ? 2 : 1;

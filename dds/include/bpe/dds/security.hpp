@@ -49,14 +49,24 @@ std::optional<std::string> security_plugin_dir();
 /// Cyclone configuration fragment: <Domain Id="domain"><Security>...</Security></Domain>.
 std::string security_config(std::int32_t domain, const SecurityFiles& files);
 
-/// Creates DDS domain `domain` with CYCLONEDDS_URI's configuration plus security_config(): the
-/// participant created on it next (DdsBus) is a secure one. Call once, before the bus.
-/// @throws std::runtime_error when the domain cannot be created (bad files, missing plugins:
-///         Cyclone logs why on stderr).
+/// From now on, the DDS domain `domain` of this process is a secure one: open_secure_domain()
+/// (called by DdsBus just before it creates its participant) creates it with CYCLONEDDS_URI's
+/// configuration plus security_config(), so the participant authenticates, is access controlled
+/// and encrypts. Creating the domain only then keeps it from hearing other participants before
+/// its own participant exists (Cyclone drops those: "Remote secure participant ... not allowed").
 void enable_security(std::int32_t domain, const SecurityFiles& files);
 
-/// True once enable_security() succeeded in this process.
+/// True once enable_security() was called in this process.
 bool security_enabled();
+
+/// With security enabled for `domain`: creates the secure domain if it is not open yet.
+/// Without: does nothing. @throws std::runtime_error when Cyclone refuses the configuration
+/// (bad files, missing plugins: Cyclone logs why on stderr).
+void open_secure_domain(std::int32_t domain);
+
+/// Deletes the secure domain opened by open_secure_domain (after the last participant on it is
+/// gone; an orderly end of the security plugins' threads before the process exits).
+void close_secure_domain();
 
 /// The receiving half of "each process writes only its own samples". The permissions let only
 /// agent i (and the central estimator) write in P.estimate.i, only the world in P.sensing.*, only
