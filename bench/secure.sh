@@ -2,7 +2,8 @@
 # The cost of DDS Security (bpe-launch --secure) in lockstep: ticks per second of the same
 # scenario with and without, as bpe-world reports them (ticks / wall time from tick 0 to the
 # last; discovery and the security handshakes come before tick 0 and are timed separately, from
-# bpe-launch's start to the world's first tick, as "start s"). Plain and secure runs alternate
+# bpe-launch's start to the world's "starting", as "start s"; secure runs reuse credentials made
+# once per scenario, whose making is timed on its own line). Plain and secure runs alternate
 # (A B A B ...) so that both see the same machine load; the load average is printed.
 # Documented in docs/benchmarks-distributed.md, "DDS Security". Measures, decides nothing.
 # Usage: bench/secure.sh [BIN_DIR]   Environment: BENCH_SECURE_SCENARIOS (default the paper's
@@ -15,6 +16,7 @@ export CYCLONEDDS_URI="file://$SRC/deploy/cyclonedds/loopback.xml"
 DOMAIN=${BENCH_DOMAIN:-52}
 REPEAT=${BENCH_SECURE_REPEAT:-3}
 DUR=${BENCH_SECURE_DURATION:-10}
+credentials=()
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/bpe-bench-secure.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 
@@ -24,14 +26,20 @@ echo "| scenario | run | mode | ticks | wall s | ticks/s | start s | load (1 min
 echo "|---|---:|---|---:|---:|---:|---:|---:|"
 for scen in ${BENCH_SECURE_SCENARIOS:-$SRC/scenarios/paper-closed-loop.yaml}; do
   name=$(basename "$scen" .yaml)
+  cred="$WORK/cred-$name"
+  c0=$(date +%s.%N)
+  bash "$SRC/deploy/security/make-credentials.sh" --out "$cred" --partition "bench_sec_$name" \
+    --domain "$DOMAIN" --scenario "$scen" >/dev/null
+  cred_s=$(python3 -c "print(f'{$(date +%s.%N) - $c0:.2f}')")
   for ((r = 1; r <= REPEAT; r++)); do
     for mode in plain secure; do
       out="$WORK/$name-$r-$mode"
       extra=()
-      [ "$mode" = secure ] && extra=(--secure)
+      part="bench_plain_$name"
+      [ "$mode" = secure ] && extra=(--secure --security-dir "$cred") && part="bench_sec_$name"
       t0=$(date +%H:%M:%S.%N)
       "$BIN/bpe-launch" "$scen" --mode lockstep --duration "$DUR" --domain "$DOMAIN" \
-        --partition "bench_sec_${r}_$mode" --out "$out" --timeout 600 "${extra[@]}" \
+        --partition "$part" --out "$out" --timeout 600 "${extra[@]}" \
         >"$out.log" 2>&1 || true
       line=$(grep -h "finished after" "$out/logs/world.log" 2>/dev/null || true)
       if [ -z "$line" ]; then echo "| $name | $r | $mode | failed | | | | |"; continue; fi
@@ -53,4 +61,8 @@ print(f"| {name} | {r} | {mode} | {m.group(1)} | {float(m.group(2)):.2f} | {m.gr
 PY
     done
   done
+  credentials+=("$name: make-credentials.sh $cred_s s")
 done
+echo
+echo "Credentials (wall, once per deployment): ${credentials[*]}"
+
