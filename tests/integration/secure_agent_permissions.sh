@@ -7,7 +7,7 @@
 DOMAIN=${1:-51}
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/secure_lib.sh"
-make_credentials "$WORK/cred" "$SRC/scenarios/paper-closed-loop.yaml"
+make_credentials "$WORK/cred" --agents 4 --leader 1
 P=$PARTITION
 try() {  # try IDENTITY: the probe's writer lines
   "$BIN/bpe-secure-probe" --domain "$DOMAIN" --partition "$P" --security-dir "$WORK/cred" \

@@ -4,12 +4,12 @@ command -v openssl >/dev/null || { echo "SKIP: openssl is not installed"; exit 7
 "$BIN/bpe-secure-probe" --check-plugins >"$WORK/plugins.out" 2>&1 ||
   { echo "SKIP: Cyclone DDS security plugins: $(cat "$WORK/plugins.out")"; exit 77; }
 
-# make_credentials DIR SCENARIO [ARGS...]: deploy/security/make-credentials.sh for the test's
-# partition and domain.
+# make_credentials DIR ARGS...: deploy/security/make-credentials.sh for the test's partition and
+# domain (ARGS: the process list, e.g. --agents 4 --leader 1, as bpe-launch passes it).
 make_credentials() {
-  local dir=$1 scen=$2; shift 2
+  local dir=$1; shift
   bash "$SRC/deploy/security/make-credentials.sh" --out "$dir" --partition "$PARTITION" \
-    --domain "$DOMAIN" --scenario "$scen" "$@" >"$WORK/credentials.out" 2>&1 ||
+    --domain "$DOMAIN" "$@" >"$WORK/credentials.out" 2>&1 ||
     { cat "$WORK/credentials.out"; fail "make-credentials.sh failed"; }
 }
 

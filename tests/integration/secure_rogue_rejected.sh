@@ -15,9 +15,9 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/secure_lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 OPTS=(--duration 3 --seed 7)
-make_credentials "$WORK/cred" "$SCEN"
+make_credentials "$WORK/cred" --agents 4 --leader 1
 # Another CA's credentials for the same run, and agent 2's permissions to do anything.
-make_credentials "$WORK/forged" "$SCEN"
+make_credentials "$WORK/forged" --agents 4 --leader 1
 python3 - "$WORK/forged/agent-2/permissions.xml" <<'PY'
 import re, sys
 p = sys.argv[1]
