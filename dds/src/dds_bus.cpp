@@ -213,15 +213,21 @@ class DdsBus::Impl {
     ++counters[index(kind)].written;
   }
 
-  /// DDS Security: the sample came from a writer of the partition of the id it claims
-  /// (security.hpp, OriginCheck). Always true without security.
+  /// DDS Security: the sample came from a writer of the partition of the id it claims, a
+  /// command from the participant of that agent's status (security.hpp, OriginCheck). Always
+  /// true without security.
   template <class M>
   bool from_own_partition(const ReaderSlot& slot, const dds_sample_info_t& info, const M& m) {
     if (!origin) return true;
     std::int32_t id = -1;
     if constexpr (requires { m.agent; }) id = m.agent;
     if (slot.kind == TopicKind::kStatus) id = m.header.sender;
-    return origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id);
+    dds_entity_t status_reader = 0;
+    for (const ReaderSlot& r : readers) {
+      if (r.kind == TopicKind::kStatus) status_reader = r.reader.get();
+    }
+    return origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id,
+                           status_reader);
   }
 
   template <class Msg>

@@ -4,8 +4,10 @@
 #include <dlfcn.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <stdexcept>
 
 namespace bpe::dds {
@@ -150,44 +152,83 @@ void close_secure_domain() {
   g_secure->handle = 0;
 }
 
+const OriginCheck::Writer* OriginCheck::writer(dds_entity_t reader,
+                                               dds_instance_handle_t publication) {
+  auto it = writers_.find(publication);
+  if (it != writers_.end()) return &it->second;
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (ep == nullptr) return nullptr;
+  Writer w;
+  w.participant = ep->participant_key;
+  std::uint32_t n = 0;
+  char** ps = nullptr;
+  if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &ps)) {
+    for (std::uint32_t k = 0; k < n; ++k) {
+      w.partitions.emplace_back(ps[k]);
+      dds_free(ps[k]);
+    }
+    dds_free(ps);
+  }
+  dds_builtintopic_free_endpoint(ep);
+  if (writers_.size() >= kMaxWriters) {
+    writers_.clear();
+    commands_ok_.clear();
+  }
+  return &writers_.emplace(publication, std::move(w)).first->second;
+}
+
+bool OriginCheck::command_from(dds_entity_t status_reader, const Writer& w, std::int32_t id) {
+  if (status_reader <= 0) return false;
+  const std::string expected = partition_ + ".status." + std::to_string(id);
+  std::array<dds_instance_handle_t, 256> handles{};
+  const dds_return_t n =
+      dds_get_matched_publications(status_reader, handles.data(), handles.size());
+  for (dds_return_t k = 0; k < std::min<dds_return_t>(n, handles.size()); ++k) {
+    const Writer* s = writer(status_reader, handles[static_cast<std::size_t>(k)]);
+    if (s != nullptr && s->partitions.size() == 1 && s->partitions[0] == expected &&
+        std::equal(std::begin(s->participant.v), std::end(s->participant.v),
+                   std::begin(w.participant.v))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
-                          std::int32_t id) {
+                          std::int32_t id, dds_entity_t status_reader) {
   const char* what = kind == TopicKind::kSensing    ? "sensing"
                      : kind == TopicKind::kEstimate ? "estimate"
                      : kind == TopicKind::kStatus   ? "status"
+                     : kind == TopicKind::kCommand  ? "command"
                                                     : nullptr;
   if (what == nullptr) return true;
-  auto it = writers_.find(publication);
-  if (it == writers_.end()) {
-    std::vector<std::string> parts;
-    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication)) {
-      std::uint32_t n = 0;
-      char** ps = nullptr;
-      if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &ps)) {
-        for (std::uint32_t k = 0; k < n; ++k) {
-          parts.emplace_back(ps[k]);
-          dds_free(ps[k]);
-        }
-        dds_free(ps);
+  const Writer* w = writer(reader, publication);
+  std::string expected;
+  if (kind == TopicKind::kCommand) {
+    expected = "a participant that writes " + partition_ + ".status." + std::to_string(id);
+    if (w != nullptr) {
+      const auto key = std::make_pair(publication, id);
+      if (commands_ok_.count(key) != 0) return true;
+      if (command_from(status_reader, *w, id)) {
+        commands_ok_.emplace(key, true);
+        return true;
       }
-      dds_builtintopic_free_endpoint(ep);
-      if (writers_.size() >= kMaxWriters) writers_.clear();
-      it = writers_.emplace(publication, std::move(parts)).first;
     }
+  } else {
+    expected = partition_ + "." + what + "." + std::to_string(id);
+    if (w != nullptr && w->partitions.size() == 1 && w->partitions[0] == expected) return true;
   }
-  const std::string expected = partition_ + "." + what + "." + std::to_string(id);
-  if (it != writers_.end() && it->second.size() == 1 && it->second[0] == expected) return true;
   if (refused_[static_cast<int>(kind)]++ == 0) {
     std::string got;
-    if (it == writers_.end()) {
+    if (w == nullptr) {
       got = "an unknown writer";
     } else {
-      for (const std::string& p : it->second) got += (got.empty() ? "" : ", ") + p;
+      for (const std::string& p : w->partitions) got += (got.empty() ? "" : ", ") + p;
       got = "a writer of partition(s) [" + got + "]";
     }
     spdlog::warn(
-        "DDS Security: refused a {} sample claiming id {} from {} (only {} may carry it; "
-        "further refusals of this topic counted, not logged)",
+        "DDS Security: refused a {} sample claiming id {} from {} (only {} may send it; further "
+        "refusals of this topic counted, not logged)",
         what, id, got, expected);
   }
   return false;

@@ -9,8 +9,9 @@
 //   ... --permissions-dir F   NAME's real certificate and key with the permissions CA,
 //                             governance and NAME/permissions.p7s of F (signed by another CA).
 // --impersonate ID (with an agent's real credentials): publishes, through writers of the agent's
-// own partitions P.estimate.<own> and P.status.<own> (which its permissions allow), estimates
-// and statuses that claim to be agent ID's: the receivers must refuse them (OriginCheck).
+// own partitions P.estimate.<own> and P.status.<own>, and commands in P (which its permissions
+// allow), estimates, statuses and commands that claim to be agent ID's: the receivers must
+// refuse them (OriginCheck).
 // --passive: reads what a monitor may read and publishes nothing (the tests' control: with the
 // monitor's credentials it must receive the run's samples).
 // --try-writers: creates one writer per topic and partition the run has and prints, per writer,
@@ -176,9 +177,11 @@ int main(int argc, char** argv) {
         topic = Entity(
             dds_create_topic(participant.get(), desc, bpe::dds::topic_name(k), tq.get(), nullptr),
             "topic");
-        const std::string part = partition +
-                                 (k == TopicKind::kEstimate ? ".estimate." : ".status.") +
-                                 std::to_string(own);
+        const std::string part = k == TopicKind::kCommand
+                                     ? partition
+                                     : partition +
+                                           (k == TopicKind::kEstimate ? ".estimate." : ".status.") +
+                                           std::to_string(own);
         bpe::dds::Qos pq;
         const char* names[] = {part.c_str()};
         dds_qset_partition(pq.get(), 1, names);
@@ -191,6 +194,9 @@ int main(int argc, char** argv) {
           writer_in(TopicKind::kEstimate, bpe::dds::Wire<bpe::EstimateMsg>::descriptor(), et, ep);
       Entity sw =
           writer_in(TopicKind::kStatus, bpe::dds::Wire<bpe::StatusMsg>::descriptor(), st, sp);
+      Entity ct, cp;
+      Entity cw =
+          writer_in(TopicKind::kCommand, bpe::dds::Wire<bpe::CommandMsg>::descriptor(), ct, cp);
       int matched = 0;
       const auto t_end = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
@@ -210,6 +216,13 @@ int main(int argc, char** argv) {
         st_msg.state = 2;
         const bpe::dds::Wire<bpe::StatusMsg> ws(st_msg);
         dds_write(sw.get(), ws.sample());
+        bpe::CommandMsg cmd;
+        cmd.header = {impersonate, kForged, seq};
+        cmd.agent = impersonate;
+        cmd.tick = static_cast<std::int64_t>(seq);
+        cmd.u = far;
+        const bpe::dds::Wire<bpe::CommandMsg> wc(cmd);
+        dds_write(cw.get(), wc.sample());
         dds_publication_matched_status_t ms{};
         dds_get_publication_matched_status(ew.get(), &ms);
         matched = std::max(matched, static_cast<int>(ms.current_count));
@@ -221,6 +234,9 @@ int main(int argc, char** argv) {
           impersonate, own, static_cast<unsigned long long>(seq), matched);
       ew.reset();
       sw.reset();
+      cw.reset();
+      cp.reset();
+      ct.reset();
       sp.reset();
       st.reset();
       ep.reset();

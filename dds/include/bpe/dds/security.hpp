@@ -71,28 +71,41 @@ void close_secure_domain();
 /// The receiving half of "each process writes only its own samples". The permissions let only
 /// agent i (and the central estimator) write in P.estimate.i, only the world in P.sensing.*, only
 /// sender s in P.status.s; but one reader reads several of those partitions, and a sample's
-/// content claims its own agent id. OriginCheck accepts a sample only if the writer it came
-/// from (the reader's matched publication, as discovery announced it) writes in exactly one
-/// partition, and that partition is the one of the id the sample claims: P.<topic>.<id>.
-/// Topics in P itself (command, truth, clock) are bound by their permissions alone.
+/// content claims its own agent id. OriginCheck accepts a sensing, estimate or status sample only
+/// if the writer it came from (the reader's matched publication, as discovery announced it)
+/// writes in exactly one partition, and that partition is the one of the id the sample claims:
+/// P.<topic>.<id>. Commands, which every agent writes in P: a command claiming agent j is
+/// accepted only from a participant that also has a writer in P.status.j (matched by the
+/// receiver's status reader), which only agent j's credentials allow. Truth and clock are bound
+/// by their permissions alone (only the world may write them).
 class OriginCheck {
  public:
   explicit OriginCheck(std::string run_partition) : partition_(std::move(run_partition)) {}
 
   /// A sample of `kind` taken by `reader` from writer `publication` claims id `id`.
+  /// `status_reader`: the receiver's status reader (0 if none; then no command is accepted).
   /// Logs the first refusal per topic (a warning naming the writer's partitions).
   bool accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
-               std::int32_t id);
+               std::int32_t id, dds_entity_t status_reader = 0);
 
   /// Samples refused so far, per TopicKind.
   const std::array<std::uint64_t, kTopicKinds>& refused() const { return refused_; }
 
  private:
-  /// Writers' partitions by publication handle, read once per writer; bounded (cleared when
-  /// full: a peer that makes writer after writer costs lookups, not memory).
+  struct Writer {
+    std::vector<std::string> partitions;
+    dds_guid_t participant{};
+  };
+  /// The writer `publication` matched by `reader` (read once per writer, then cached), or null.
+  const Writer* writer(dds_entity_t reader, dds_instance_handle_t publication);
+  bool command_from(dds_entity_t status_reader, const Writer& w, std::int32_t id);
+
+  /// Writers by publication handle; bounded (cleared when full: a peer that makes writer after
+  /// writer costs lookups, not memory).
   static constexpr std::size_t kMaxWriters = 4096;
   std::string partition_;
-  std::map<dds_instance_handle_t, std::vector<std::string>> writers_;
+  std::map<dds_instance_handle_t, Writer> writers_;
+  std::map<std::pair<dds_instance_handle_t, std::int32_t>, bool> commands_ok_;  ///< positives
   std::array<std::uint64_t, kTopicKinds> refused_{};
 };
 
