@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -14,6 +15,7 @@
 
 #include "bpe/dds/convert.hpp"
 #include "bpe/dds/error.hpp"
+#include "bpe/dds/security.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 
 namespace bpe::dds {
@@ -136,9 +138,11 @@ class DdsBus::Impl {
       const std::int64_t lag = NetworkEmulator(*options.scenario).max_sensing_lag();
       boundary->set_boundary(lag > 0 ? lag + 4 : 0);
     }
+    open_secure_domain(options.domain);  // with --secure only (security.hpp)
     participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(options.domain) +
                              ") — check CYCLONEDDS_URI and the interface it names");
+    if (security_enabled()) origin.emplace(options.partition);
     for (int k = 0; k < kTopicKinds; ++k) {
       const auto kind = static_cast<TopicKind>(k);
       Qos q = topic_qos(kind, options.profile);
@@ -177,6 +181,7 @@ class DdsBus::Impl {
     shared_publisher.reset();
     for (auto& t : topics) t.reset();
     participant.reset();
+    if (origin) close_secure_domain();
   }
 
   std::string agent_partition(TopicKind kind, const std::string& agent) const {
@@ -257,6 +262,23 @@ class DdsBus::Impl {
     ++counters[index(kind)].written;
   }
 
+  /// DDS Security: the sample came from a writer of the partition of the id it claims, a
+  /// command from the participant of that agent's status (security.hpp, OriginCheck). Always
+  /// true without security.
+  template <class M>
+  bool from_own_partition(const ReaderSlot& slot, const dds_sample_info_t& info, const M& m) {
+    if (!origin) return true;
+    std::int32_t id = -1;
+    if constexpr (requires { m.agent; }) id = m.agent;
+    if (slot.kind == TopicKind::kStatus) id = m.header.sender;
+    dds_entity_t status_reader = 0;
+    for (const ReaderSlot& r : readers) {
+      if (r.kind == TopicKind::kStatus) status_reader = r.reader.get();
+    }
+    return origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id,
+                           status_reader);
+  }
+
   template <class Msg>
   int take(ReaderSlot& slot, const std::function<void(const Msg&)>& handler) {
     using C = typename Wire<Msg>::C;
@@ -273,11 +295,16 @@ class DdsBus::Impl {
         const C& c = *static_cast<const C*>(samples[s]);
         if (infos[s].valid_data) {
           Msg m;
-          if (admit(slot.kind, c, m)) received.push_back(std::move(m));
+          // The origin (DDS Security) before the validator: an impostor's sample must not move
+          // the claimed sender's sequence bookkeeping.
+          if (from_own_partition(slot, infos[s], c) && admit(slot.kind, c, m)) {
+            received.push_back(std::move(m));
+          }
         } else if constexpr (std::is_same_v<Msg, StatusMsg>) {
           // Only the run's processes (a flood of forged ids leaves instances behind).
           if (infos[s].instance_state != DDS_IST_ALIVE &&
-              (!boundary || boundary->is_known(c.header.sender))) {
+              (!boundary || boundary->is_known(c.header.sender)) &&
+              from_own_partition(slot, infos[s], c)) {
             lost.push_back(c.header.sender);
             // Every writer gone (not a disposal, which anyone could send): the sender's next
             // incarnation may start at once.
@@ -465,6 +492,7 @@ class DdsBus::Impl {
   std::vector<Held<SensingMsg>> held_sensing;
   std::vector<Held<EstimateMsg>> held_estimate;
   std::unique_ptr<Validator> boundary;  ///< with options.scenario
+  std::optional<OriginCheck> origin;    ///< with DDS Security only
 };
 
 DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
