@@ -1,5 +1,11 @@
 # bpe::dds: the Cyclone DDS implementation of bpe::Bus (RAII wrappers, QoS, message conversion)
 # and what the distributed-runtime programs share (command line, network check, logging).
+# bpe::fingerprint: the run fingerprint (scenario only, no DDS: bpe-launch links it too).
+add_library(bpe_fingerprint STATIC src/fingerprint.cpp)
+add_library(bpe::fingerprint ALIAS bpe_fingerprint)
+target_include_directories(bpe_fingerprint PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bpe_fingerprint PUBLIC bpe::scenario PRIVATE bpe::warnings)
+
 add_library(bpe_dds STATIC
   src/error.cpp
   src/entity.cpp
@@ -8,10 +14,11 @@ add_library(bpe_dds STATIC
   src/dds_bus.cpp
   src/program.cpp
   src/vehicle.cpp
+  src/process.cpp
 )
 add_library(bpe::dds ALIAS bpe_dds)
 target_include_directories(bpe_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_dds
-  PUBLIC bpe::idl bpe::runtime bpe::scenario CycloneDDS::ddsc CLI11::CLI11 spdlog::spdlog
+  PUBLIC bpe::idl bpe::fingerprint bpe::runtime bpe::scenario CycloneDDS::ddsc CLI11::CLI11 spdlog::spdlog
   PRIVATE bpe::warnings)
 target_compile_features(bpe_dds PUBLIC cxx_std_20)

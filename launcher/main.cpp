@@ -29,6 +29,9 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "bpe/dds/fingerprint.hpp"
 #include "bpe/scenario/scenario.hpp"
 #include "fault_timeline.hpp"
 #include "netns.hpp"
@@ -116,6 +119,43 @@ fs::path find_program(const fs::path& bin_dir, const std::string& name) {
   return p;
 }
 
+/// What bpe-monitor's network.json says of the run ("verdict"), if it wrote one.
+struct MonitorVerdict {
+  bool found = false;
+  bool complete = true;
+  std::vector<std::string> incomplete;
+  std::string rejected = "?";
+  std::vector<std::string> refused;  ///< "agent 2 (fingerprint 0123...)"
+};
+
+MonitorVerdict read_verdict(const fs::path& network_json) {
+  MonitorVerdict v;
+  std::ifstream in(network_json);
+  if (!in) return v;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& d = j.at("verdict");
+    v.found = true;
+    v.complete = d.at("complete").get<bool>();
+    v.incomplete = d.at("incomplete").get<std::vector<std::string>>();
+    v.rejected = d.at("rejected_text").get<std::string>();
+    for (const nlohmann::json& r : d.at("refused")) {
+      const nlohmann::json& id = r.at("id");
+      if (id.is_number() && id.get<int>() < 1) {
+        v.refused.push_back("more");  // the monitor kept the first ones only
+        continue;
+      }
+      const std::string who = id.is_number() ? "agent " + std::to_string(id.get<int>())
+                                             : id.get<std::string>();
+      v.refused.push_back(who + " (fingerprint " + r.at("fingerprint").get<std::string>() + ")");
+    }
+  } catch (const std::exception& e) {
+    v.found = false;
+    v.incomplete = {network_json.string() + ": unreadable verdict (" + e.what() + ")"};
+  }
+  return v;
+}
+
 bool exited_ok(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
 
 /// The latest incarnation ended as it should: exit 0, or killed by the schedule (not restarted).
@@ -125,7 +165,12 @@ std::string describe(const Child& c) {
   std::string s;
   for (const std::string& h : c.history) s += h + "; ";
   if (c.killed_by_schedule) return s.substr(0, s.size() - 2) + " (not restarted)";
-  if (WIFEXITED(c.status)) return s + "exit code " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFEXITED(c.status)) {
+    const int code = WEXITSTATUS(c.status);
+    // bpe-agent / bpe-leader: the world runs with another run fingerprint.
+    return s + "exit code " + std::to_string(code) +
+           (code == 3 && c.agent >= 0 ? " (not part of the world's run: another fingerprint)" : "");
+  }
   if (WIFSIGNALED(c.status)) {
     const int sig = WTERMSIG(c.status);
     return s + "killed by signal " + std::to_string(sig) + " (" + strsignal(sig) + ")" +
@@ -240,6 +285,15 @@ int main(int argc, char** argv) {
     const bool realtime = mode == "realtime";
     const Substrate substrate = substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
     const Timeline timeline = fault_timeline(s.faults, n, dur, realtime, substrate);
+    // The run fingerprint every process computes (dds/src/program.cpp): the scenario with the
+    // same overrides, as the processes receive them, in the sampled time model.
+    bpe::Scenario resolved = s;
+    if (rate) resolved.rate_hz = std::stod(std::to_string(*rate));
+    if (noise) resolved.noise_on = *noise == "on";
+    if (seed) resolved.seed = *seed;
+    if (duration) resolved.duration = *duration;
+    resolved.time_model = bpe::TimeModel::kSampled;
+    const std::string fingerprint = bpe::dds::fingerprint_hex(bpe::dds::run_fingerprint(resolved, mode));
 
     // ---- The netns substrate needs root and iproute2 (and nftables for network faults).
     std::vector<NetFault> net_faults;
@@ -296,6 +350,8 @@ int main(int argc, char** argv) {
     const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
     const fs::path t0_file = out_dir / "logs" / "t0";
     fs::remove(t0_file);
+    const fs::path network_json = out_dir / "network.json";
+    fs::remove(network_json);  // the verdict read at the end is this run's
 
     // ---- Network: loopback unless told otherwise; on netns, the namespaces and their own
     // configuration.
@@ -373,6 +429,7 @@ int main(int argc, char** argv) {
     std::ostringstream head;
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
          << ", partition " << partition << ", substrate " << substrate_name
+         << ", run fingerprint " << fingerprint
          << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
       head << "\n  namespaces " << netns->plan().prefix << "-*: switch " << netns->plan().switch_ns()
@@ -620,7 +677,27 @@ int main(int argc, char** argv) {
 
     bool all_ok = true;
     for (const Child& c : children) all_ok = all_ok && ok(c);
-    lg.out(all_ok ? "bpe-launch: every process exited 0" : "bpe-launch: FAILED");
+    // The monitor's verdict: complete recording, no unscheduled loss, no failure reported.
+    const MonitorVerdict verdict = read_verdict(network_json);
+    std::vector<std::string> reasons = verdict.incomplete;
+    if (!verdict.found && reasons.empty()) reasons.push_back("the monitor wrote no verdict");
+    for (const Child& c : children) {
+      if (!ok(c)) reasons.push_back(c.name + ": " + describe(c));
+    }
+    const bool complete = all_ok && verdict.found && verdict.complete;
+    std::string summary = "rejected samples " + verdict.rejected;
+    if (!verdict.refused.empty()) {
+      std::string list;
+      for (const std::string& r : verdict.refused) list += (list.empty() ? "" : ", ") + r;
+      summary += "; refused processes of another run fingerprint: " + list;
+    }
+    if (complete) {
+      lg.out("bpe-launch: every process exited 0, run complete; " + summary);
+    } else {
+      std::string list;
+      for (const std::string& r : reasons) list += (list.empty() ? "" : "; ") + r;
+      lg.out("bpe-launch: FAILED, run incomplete: " + list + "; " + summary);
+    }
     for (const Child& c : children) {
       if (!ok(c) || !quiet || !c.history.empty() || c.killed_by_schedule) {
         lg.out("  " + c.name + ": " + describe(c) + "  (log " + c.log.string() + ")");
@@ -629,7 +706,7 @@ int main(int argc, char** argv) {
     }
     lg.out("outputs in " + out_dir.string());
     if (forwarded > 0) return 130;
-    return all_ok ? 0 : 1;
+    return complete ? 0 : 1;
   } catch (const bpe::ScenarioError& e) {
     lg.err(std::string("bpe-launch: ") + e.what());
     return 2;

@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/fingerprint.hpp"
+#include "bpe/dds/process.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/recorder.hpp"
@@ -37,19 +39,13 @@ constexpr std::chrono::milliseconds kBatchPeriod{5};
 /// A process without a heartbeat this long is lost (twice the status deadline).
 constexpr double kSilentTimeout = 4.0;  // s
 
-std::string name_of(std::int32_t id) {
-  if (id == bpe::kMonitorId) return "monitor";
-  if (id == bpe::kEstimatorId) return "estimator";
-  if (id == bpe::kWorldId) return "world";
-  return "agent " + std::to_string(id + 1);
-}
+using bpe::dds::process_name;
 
 int run(const bpe::dds::ProcessOptions& o) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
   const std::int64_t K = bpe::num_intervals(s);
   const double h = 1.0 / s.rate_hz;
-  const auto& stop = bpe::dds::install_stop_signals();
   const fs::path out = o.out.empty() ? fs::path("out") / s.name : fs::path(o.out);
   fs::create_directories(out);
 
@@ -66,35 +62,44 @@ int run(const bpe::dds::ProcessOptions& o) {
 
   bpe::Recorder recorder(s);
   bpe::Validator validator(s, bpe::kMonitorId);
-  std::map<std::int32_t, bpe::StatusMsg> last_status;
-  std::set<std::int32_t> lost;
+  // The processes of the run: the only ones whose status is kept.
+  std::vector<std::int32_t> agents;
+  for (int i = 0; i < s.n(); ++i) agents.push_back(i);
+  bpe::dds::ProcessCore::Options co;
+  co.self = bpe::kMonitorId;
+  co.fingerprint = bpe::dds::fingerprint_of(s, o);
+  co.heartbeat_period = kHeartbeatPeriod;
+  co.peers = agents;
+  co.peers.push_back(bpe::kWorldId);
+  if (s.observer == bpe::ObserverKind::kCentralized) co.peers.push_back(bpe::kEstimatorId);
+  co.expected_losses = bpe::dds::scheduled_down(s);
+  bpe::dds::ProcessCore core(co);
+  std::vector<std::int32_t> watched = agents;  // silent ones are lost
+  watched.push_back(bpe::kWorldId);
+  std::map<std::int32_t, bpe::StatusMsg> last_status;  // of the peers only (bounded)
   std::int64_t clock_tick = -1;
   bool started = false, finished = false;
   const std::uint32_t incarnation = bpe::dds::new_incarnation();
   std::uint64_t seq_status = 0;
 
-  auto note_reject = [&](const bpe::CheckResult& r, const char* topic, std::int32_t sender) {
-    if (r.verdict == bpe::Verdict::kReject && r.first_of_kind) {
-      spdlog::warn("rejected a {} sample from sender {}: {} (further ones are counted only)", topic,
-                   sender, bpe::to_string(r.kind));
-    }
-    return r.verdict == bpe::Verdict::kAccept;
-  };
+  auto note_reject = &bpe::dds::ProcessCore::note;
   bpe::BusHandlers handlers;
   handlers.on_truth = [&](const bpe::TruthMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     if (note_reject(validator.check(m), "truth", m.header.sender)) recorder.on_truth(m);
   };
   handlers.on_estimate = [&](const bpe::EstimateMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     if (note_reject(validator.check(m), "estimate", m.header.sender)) recorder.on_estimate(m);
   };
-  std::map<std::int32_t, double> last_seen;  // wall time of each sender's newest status
   handlers.on_status = [&](const bpe::StatusMsg& m) {
-    if (!note_reject(validator.check(m), "status", m.header.sender)) return;
+    if (!core.on_status(m, [&] { return validator.check(m); })) return;
+    if (core.peer(m.header.sender) == nullptr) return;  // not a process of the run
     last_status[m.header.sender] = m;
-    last_seen[m.header.sender] = bpe::dds::wall_seconds();
     recorder.on_status(m);
   };
   handlers.on_clock = [&](const bpe::ClockMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     if (!note_reject(validator.check(m), "clock", m.header.sender)) return;
     started = true;
     clock_tick = std::max(clock_tick, m.tick);
@@ -109,9 +114,14 @@ int run(const bpe::dds::ProcessOptions& o) {
     st.rejected = validator.rejected();
     const auto& by_kind = validator.by_kind();
     st.rejected_by_kind.assign(by_kind.begin(), by_kind.end());
-    return st;
+    return core.stamped(std::move(st));
   };
 
+  auto lost_now = [&] {
+    std::size_t k = 0;
+    for (const auto& [id, p] : core.peers()) k += p.lost ? 1 : 0;
+    return k;
+  };
   const bool tty = isatty(STDOUT_FILENO) != 0;
   auto live_line = [&](bool final_line) {
     if (o.quiet) return;
@@ -136,7 +146,7 @@ int run(const bpe::dds::ProcessOptions& o) {
                   static_cast<unsigned long long>(delivered),
                   static_cast<unsigned long long>(received),
                   static_cast<unsigned long long>(dropped),
-                  static_cast<unsigned long long>(rejected), lost.size());
+                  static_cast<unsigned long long>(rejected), lost_now());
     if (tty) {
       std::printf("\r%s\033[K%s", buf, final_line ? "\n" : "");
     } else {
@@ -145,14 +155,13 @@ int run(const bpe::dds::ProcessOptions& o) {
     std::fflush(stdout);
   };
 
-  bpe::dds::Periodic heartbeat(kHeartbeatPeriod);
   bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout + 10.0;
   double finish_wall = -1.0;
   double run_start_wall = -1.0;
   bool interrupted = false;
   for (;;) {
-    if (stop) {
+    if (core.stop_requested()) {
       interrupted = true;
       break;
     }
@@ -163,39 +172,26 @@ int run(const bpe::dds::ProcessOptions& o) {
     }
     // Lost: liveliness expired, or (a process that died before this monitor matched it) no
     // heartbeat for kSilentTimeout while the run goes on.
-    std::vector<std::int32_t> gone = bus.take_lost();
+    core.on_bus_lost(bus.take_lost());
     const double now_wall = bpe::dds::wall_seconds();
     if (started && !finished) {
       if (run_start_wall < 0) run_start_wall = now_wall;
-      for (int i = 0; i < s.n(); ++i) {
-        const auto seen = last_seen.find(i);
-        const double since = seen == last_seen.end() ? run_start_wall : seen->second;
-        if (now_wall - since > kSilentTimeout) gone.push_back(i);
-      }
+      core.check_silence(watched, now_wall, run_start_wall, kSilentTimeout);
     }
-    for (std::int32_t id : gone) {
-      const auto it = last_status.find(id);
-      const bool done = it != last_status.end() && it->second.state >= bpe::kStateDone;
-      if (!done && lost.insert(id).second) {
-        if (o.quiet) {
-          spdlog::error("{} lost (liveliness or heartbeat) at tick {}", name_of(id), clock_tick);
-        } else {
-          std::printf("%s", tty ? "\n" : "");
-          spdlog::error("{} lost (liveliness or heartbeat) at tick {}", name_of(id), clock_tick);
-        }
-      }
-    }
-    if (heartbeat.due()) bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
+    if (core.heartbeat_due()) bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
     if (started && line.due()) live_line(false);
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
       bus.publish(status(bpe::kStateFailed));
       return 2;
     }
-    if (finished) {
+    // Without the world nothing more is recorded: a lost world ends the recording too.
+    if (finished || (started && core.lost(bpe::kWorldId))) {
       if (finish_wall < 0) finish_wall = bpe::dds::wall_seconds();
       const bool complete = static_cast<std::int64_t>(recorder.rows().size()) >= K + 1;
       if (complete || bpe::dds::wall_seconds() - finish_wall > kDrainTimeout) break;
+    } else {
+      finish_wall = -1.0;  // the world is back
     }
   }
   // The processes' final statuses.
@@ -212,17 +208,71 @@ int run(const bpe::dds::ProcessOptions& o) {
     summary.faults =
         bpe::fault_window_metrics(s, recorder.rows(), &reference.rows, summary.events);
   }
+  // ---- Is the run complete? The recording covers the duration, no process was lost unless the
+  // fault schedule took it down, and none reported a failure.
+  bpe::monitor::RunVerdict verdict;
+  verdict.fingerprint = core.fingerprint();
+  const auto rows = static_cast<std::int64_t>(recorder.rows().size());
+  if (rows < K + 1) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the recording stops at t = %.3f s of %.3f s (%lld of %lld rows)",
+                  rows > 0 ? recorder.rows().back().t : 0.0, static_cast<double>(K) * h,
+                  static_cast<long long>(rows), static_cast<long long>(K + 1));
+    verdict.incomplete.push_back(buf);
+  }
+  for (std::int32_t id : core.unexpected_losses()) {
+    verdict.incomplete.push_back(process_name(id) + " was lost (no scheduled fault)");
+  }
+  for (const auto& [id, st] : last_status) {
+    if (st.state == bpe::kStateFailed) {
+      verdict.incomplete.push_back(process_name(id) + " reported a failure (see its log)");
+    }
+  }
+  verdict.refused.assign(core.refusals().begin(), core.refusals().end());
+  verdict.refused_count = core.refused_count();
+  verdict.rejected = validator.rejected();
+  verdict.rejected_by_kind.assign(validator.by_kind().begin(), validator.by_kind().end());
+  for (const auto& [id, st] : last_status) {
+    verdict.rejected += st.rejected;
+    for (std::size_t k = 0; k < st.rejected_by_kind.size() && k < verdict.rejected_by_kind.size();
+         ++k) {
+      verdict.rejected_by_kind[k] += st.rejected_by_kind[k];
+    }
+  }
+  std::set<std::int32_t> lost;
+  for (const auto& [id, p] : core.peers()) {
+    if (p.losses > 0) lost.insert(id);
+  }
   bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary);
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
-                                   o.mode == RunMode::kLockstep, summary);
-  bus.publish(status(interrupted ? bpe::kStateFailed : bpe::kStateDone));
+                                   o.mode == RunMode::kLockstep, summary, verdict);
+  const bool complete = verdict.incomplete.empty();
+  bus.publish(status(interrupted || !complete ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));
-  if (!o.quiet) {
-    std::printf("monitor: %zu rows (%llu completed late), %zu lost process(es); outputs in %s\n",
-                recorder.rows().size(), static_cast<unsigned long long>(summary.incomplete_rows),
-                lost.size(), out.string().c_str());
+  std::string refused;
+  for (const bpe::dds::Refusal& r : verdict.refused) {
+    refused += (refused.empty() ? "" : ", ") +
+               (r.sender < 0 ? std::string("more")
+                             : process_name(r.sender) + " (fingerprint " +
+                                   bpe::dds::fingerprint_hex(r.fingerprint) + ")");
   }
-  return interrupted ? 130 : 0;
+  if (!o.quiet) {
+    std::printf(
+        "monitor: %zu rows (%llu completed late), %zu lost process(es), rejected samples %s%s%s; "
+        "outputs in %s\n",
+        recorder.rows().size(), static_cast<unsigned long long>(summary.incomplete_rows),
+        lost.size(), bpe::monitor::rejected_text(verdict).c_str(),
+        refused.empty() ? "" : ", refused processes: ", refused.c_str(), out.string().c_str());
+    std::fflush(stdout);
+  }
+  if (interrupted) return 130;
+  if (!complete) {
+    std::string list;
+    for (const std::string& r : verdict.incomplete) list += (list.empty() ? "" : "; ") + r;
+    spdlog::error("run incomplete: {}", list);
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace

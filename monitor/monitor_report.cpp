@@ -2,11 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
+#include "bpe/dds/fingerprint.hpp"
 #include "bpe/report/report.hpp"
 
 namespace bpe::monitor {
@@ -71,6 +73,19 @@ nlohmann::json by_kind(const std::vector<std::uint64_t>& counts) {
 
 }  // namespace
 
+std::string rejected_text(const RunVerdict& v) {
+  std::string out = std::to_string(v.rejected);
+  std::string kinds;
+  for (std::size_t k = 0; k < v.rejected_by_kind.size() && k < static_cast<std::size_t>(kRejectKinds);
+       ++k) {
+    if (v.rejected_by_kind[k] == 0) continue;
+    if (!kinds.empty()) kinds += ", ";
+    kinds += std::string(to_string(static_cast<RejectKind>(k))) + " " +
+             std::to_string(v.rejected_by_kind[k]);
+  }
+  return kinds.empty() ? out : out + " (" + kinds + ")";
+}
+
 void write_outputs(const std::filesystem::path& out, const Scenario& s,
                    const dds::ProcessOptions& o, const std::vector<Row>& rows,
                    const RunSummary& summary) {
@@ -84,7 +99,7 @@ void write_outputs(const std::filesystem::path& out, const Scenario& s,
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
                         const std::set<std::int32_t>& lost, const Validator& monitor_validator,
-                        bool lockstep, const RunSummary& summary) {
+                        bool lockstep, const RunSummary& summary, const RunVerdict& verdict) {
   nlohmann::json j;
   j["mode"] = lockstep ? "lockstep" : "realtime";
   j["rate_hz"] = s.rate_hz;
@@ -181,6 +196,23 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
        received > 0 ? static_cast<double>(delivered) / static_cast<double>(received) : 0.0},
       {"rejected", rejected + monitor_validator.rejected()},
       {"overruns", overruns}};
+  // The verdict bpe-launch reads back (launcher/main.cpp).
+  nlohmann::json refused = nlohmann::json::array();
+  for (const dds::Refusal& r : verdict.refused) {
+    char inc[16];
+    std::snprintf(inc, sizeof inc, "%08x", r.incarnation);
+    refused.push_back({{"id", process_id(r.sender)},
+                       {"incarnation", inc},
+                       {"fingerprint", dds::fingerprint_hex(r.fingerprint)}});
+  }
+  j["verdict"] = {{"complete", verdict.incomplete.empty()},
+                  {"incomplete", verdict.incomplete},
+                  {"fingerprint", dds::fingerprint_hex(verdict.fingerprint)},
+                  {"refused", std::move(refused)},
+                  {"refused_statuses", verdict.refused_count},
+                  {"rejected", verdict.rejected},
+                  {"rejected_by_kind", by_kind(verdict.rejected_by_kind)},
+                  {"rejected_text", rejected_text(verdict)}};
   std::ofstream f(file);
   if (!f) throw std::runtime_error("cannot write " + file.string());
   f << j.dump(2) << "\n";

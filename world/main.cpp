@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/fingerprint.hpp"
+#include "bpe/dds/process.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/runtime/world_node.hpp"
 
@@ -31,20 +33,7 @@ constexpr double kEndOfTick = 0.9;
 /// Lockstep: one ClockMsg every this many ticks.
 constexpr std::int64_t kLockstepClockEvery = 50;
 
-struct Peers {
-  std::map<std::int32_t, std::int32_t> state;  ///< last StatusMsg state per sender
-  bool done(std::int32_t id) const {
-    const auto it = state.find(id);
-    return it != state.end() && it->second >= bpe::kStateDone;
-  }
-};
-
-std::string name_of(std::int32_t id) {
-  if (id == bpe::kMonitorId) return "monitor";
-  if (id == bpe::kEstimatorId) return "estimator";
-  if (id == bpe::kWorldId) return "world";
-  return "agent " + std::to_string(id + 1);
-}
+using bpe::dds::process_name;
 
 /// Real time: writes the wall-clock instant (CLOCK_REALTIME, seconds) of scenario t = 0 to
 /// `path`, whole or not at all (written beside it, then renamed), for bpe-launch's fault schedule.
@@ -70,7 +59,6 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   const std::int64_t K = bpe::num_intervals(s);
   const double h = 1.0 / s.rate_hz;
   const bool centralized = s.observer == bpe::ObserverKind::kCentralized;
-  const auto& stop = bpe::dds::install_stop_signals();
 
   bpe::dds::DdsBusOptions bo;
   bo.domain = o.domain;
@@ -87,10 +75,36 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   bpe::dds::DdsBus bus(bo);
 
   bpe::WorldNode world(s, bpe::dds::new_incarnation());
-  Peers peers;
+  // Every process of the run must be up (status heard) before tick 0.
+  std::set<std::int32_t> expected;
+  for (int i = 0; i < n; ++i) expected.insert(i);
+  expected.insert(bpe::kMonitorId);
+  if (centralized) expected.insert(bpe::kEstimatorId);
+  // Agents declared dead that no scheduled fault explains: the run is incomplete.
+  std::vector<std::string> unexpected_dead;
+  const std::set<std::int32_t> down_by_schedule = bpe::dds::scheduled_down(s);
+  auto declare_dead = [&](int i, const char* why) {
+    if (!world.live(i)) return;
+    world.set_live(i, false);
+    spdlog::error("agent {} declared dead: {}; no longer waited for", i + 1, why);
+    if (!down_by_schedule.count(i)) unexpected_dead.push_back(process_name(i) + " (" + why + ")");
+  };
+  bpe::dds::ProcessCore::Options co;
+  co.self = bpe::kWorldId;
+  co.fingerprint = bpe::dds::fingerprint_of(s, o);
+  co.heartbeat_period = kHeartbeatPeriod;
+  co.peers.assign(expected.begin(), expected.end());
+  co.expected_losses = down_by_schedule;
+  co.on_lost = [&](std::int32_t id) {
+    if (id >= 0 && id < n) declare_dead(id, "liveliness lost");
+  };
+  bpe::dds::ProcessCore core(co);
+  auto publish_status = [&](bpe::StatusMsg st) { bus.publish(core.stamped(std::move(st))); };
+
   std::vector<std::int64_t> last_cmd(static_cast<std::size_t>(n), -1);
   bpe::BusHandlers handlers;
   handlers.on_command = [&](const bpe::CommandMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     world.on_command(m);
     if (m.agent >= 0 && m.agent < n && m.header.sender == m.agent) {
       auto& t = last_cmd[static_cast<std::size_t>(m.agent)];
@@ -98,28 +112,27 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     }
   };
   handlers.on_status = [&](const bpe::StatusMsg& m) {
-    const bpe::CheckResult r = world.check(m);  // counted in the world's status
-    if (r.verdict == bpe::Verdict::kReject && r.first_of_kind) {
-      spdlog::warn("rejected a status sample from sender {}: {} (further ones are counted only)",
-                   m.header.sender, bpe::to_string(r.kind));
-    }
-    if (r.verdict == bpe::Verdict::kAccept) peers.state[m.header.sender] = m.state;
+    core.on_status(m, [&] { return world.check(m); });  // rejects counted in the world's status
   };
 
-  // ---- Start: every process of the run must be up (status heard) before tick 0.
-  std::set<std::int32_t> expected;
-  for (int i = 0; i < n; ++i) expected.insert(i);
-  expected.insert(bpe::kMonitorId);
-  if (centralized) expected.insert(bpe::kEstimatorId);
-  bpe::dds::Periodic heartbeat(kHeartbeatPeriod);
+  // ---- Start: every process of the run must be up before tick 0.
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout;
   for (;;) {
-    if (stop) return 130;
-    if (heartbeat.due()) bus.publish(world.status(bpe::kStateStarting));
+    if (core.stop_requested()) return 130;
+    if (core.heartbeat_due()) publish_status(world.status(bpe::kStateStarting));
     bus.poll(handlers, std::chrono::milliseconds(20));
     std::vector<std::string> missing;
     for (std::int32_t id : expected) {
-      if (!peers.state.count(id)) missing.push_back(name_of(id));
+      if (core.known(id)) continue;
+      std::string what = process_name(id);
+      for (const bpe::dds::Refusal& r : core.refusals()) {
+        if (r.sender == id) {
+          what += " (one refused: run fingerprint " + bpe::dds::fingerprint_hex(r.fingerprint) +
+                  ", this run's " + bpe::dds::fingerprint_hex(core.fingerprint()) + ")";
+          break;
+        }
+      }
+      missing.push_back(what);
     }
     if (missing.empty()) break;
     if (bpe::dds::wall_seconds() > start_deadline) {
@@ -127,25 +140,18 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
       spdlog::error(
           "not every process of the run showed up within {} s (missing: {}); check "
-          "--domain/--partition and CYCLONEDDS_URI of each",
+          "--domain/--partition and CYCLONEDDS_URI of each, and that all run the same scenario "
+          "and options",
           o.start_timeout, list);
-      bus.publish(world.status(bpe::kStateFailed));
+      publish_status(world.status(bpe::kStateFailed));
+      bus.flush(std::chrono::milliseconds(1000));
       return 2;
     }
   }
-  spdlog::info("{} agents, {} ticks at {} Hz, {} mode: starting", n, K + 1, s.rate_hz,
-               o.mode == RunMode::kLockstep ? "lockstep" : "real-time");
-
-  auto declare_dead = [&](int i, const char* why) {
-    if (!world.live(i)) return;
-    world.set_live(i, false);
-    spdlog::error("agent {} declared dead: {}; no longer waited for", i + 1, why);
-  };
-  auto handle_lost = [&] {
-    for (std::int32_t id : bus.take_lost()) {
-      if (id >= 0 && id < n && !peers.done(id)) declare_dead(id, "liveliness lost");
-    }
-  };
+  spdlog::info("{} agents, {} ticks at {} Hz, {} mode, run fingerprint {}: starting", n, K + 1,
+               s.rate_hz, o.mode == RunMode::kLockstep ? "lockstep" : "real-time",
+               bpe::dds::fingerprint_hex(core.fingerprint()));
+  auto handle_lost = [&] { core.on_bus_lost(bus.take_lost()); };
   // Lockstep needs the clock only to start, to show progress and to finish (the sensing of a
   // tick is what an agent waits for), so it goes out every kLockstepClockEvery ticks there.
   auto publish = [&](const bpe::WorldOutput& w) {
@@ -171,7 +177,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       // The last tick too waits for the agents, so that every estimate of tick K is out
       // before the finish clock.
       while (!world.ready(k)) {
-        if (stop) {
+        if (core.stop_requested()) {
           interrupted = true;
           break;
         }
@@ -184,10 +190,10 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
             }
           }
         }
-        if (heartbeat.due()) bus.publish(world.status(bpe::kStateRunning));
+        if (core.heartbeat_due()) publish_status(world.status(bpe::kStateRunning));
       }
       if (!interrupted && k < K) world.end_tick(k);
-      if (heartbeat.due()) bus.publish(world.status(bpe::kStateRunning));
+      if (core.heartbeat_due()) publish_status(world.status(bpe::kStateRunning));
     }
   } else {
     for (std::int64_t k = 0; k <= K && !interrupted; ++k) {
@@ -201,7 +207,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
           if (k > 0 && now >= t_k + h) ++overruns;
           break;
         }
-        if (stop) {
+        if (core.stop_requested()) {
           interrupted = true;
           break;
         }
@@ -214,24 +220,26 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       // tick k is held over its own interval as in lockstep.
       for (;;) {
         const double wait = t_k + kEndOfTick * h - (bpe::dds::wall_seconds() - t_start);
-        if (wait <= 0.0002 || stop) break;
+        if (wait <= 0.0002 || core.stop_requested()) break;
         std::this_thread::sleep_for(std::chrono::duration<double>(wait));
       }
       bus.poll(handlers, std::chrono::milliseconds(0));
       handle_lost();
       if (k < K) world.end_tick_realtime(k);
-      if (heartbeat.due()) {
+      if (core.heartbeat_due()) {
         bpe::StatusMsg st = world.status(bpe::kStateRunning);
         st.overruns = overruns;
-        bus.publish(st);
+        publish_status(std::move(st));
       }
     }
   }
   const double elapsed = bpe::dds::wall_seconds() - t_start;
   bus.publish(world.finish(K + 1));
-  bpe::StatusMsg st = world.status(interrupted ? bpe::kStateFailed : bpe::kStateDone);
+  const bool incomplete = !unexpected_dead.empty();
+  bpe::StatusMsg st =
+      world.status(interrupted || incomplete ? bpe::kStateFailed : bpe::kStateDone);
   st.overruns = overruns;
-  bus.publish(st);
+  publish_status(std::move(st));
   bus.flush(std::chrono::milliseconds(2000));
   int dead = 0;
   for (int i = 0; i < n; ++i) dead += world.live(i) ? 0 : 1;
@@ -241,7 +249,14 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       interrupted ? "interrupted" : "finished", K + 1, elapsed,
       static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead, world.rejected(),
       world.late_commands());
-  return interrupted ? 130 : 0;
+  if (interrupted) return 130;
+  if (incomplete) {
+    std::string list;
+    for (const std::string& d : unexpected_dead) list += (list.empty() ? "" : ", ") + d;
+    spdlog::error("run incomplete: declared dead without a scheduled fault: {}", list);
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace

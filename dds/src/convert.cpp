@@ -20,7 +20,7 @@ static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 120, "LinkStats changed
 static_assert(sizeof(WindowCount) == sizeof(bpe_idl_WindowCount) &&
                   offsetof(bpe_idl_WindowCount, delivered) == offsetof(WindowCount, delivered),
               "WindowCount changed");
-static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 120, "StatusMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 128, "StatusMsg changed");
 
 // The sequence views point into const vectors; Cyclone only reads them when writing
 // (_release = false: it never frees them).
@@ -128,6 +128,7 @@ Wire<StatusMsg>::Wire(const StatusMsg& m) {
   c_.delivered = m.delivered;
   c_.dropped = m.dropped;
   c_.rejected_by_kind = view(m.rejected_by_kind);
+  c_.fingerprint = m.fingerprint;
   links_.reserve(m.links.size());
   for (const LinkStats& l : m.links) {
     // The window counts have the IDL struct's layout (static_assert above): viewed in place.
@@ -210,6 +211,7 @@ void from_wire(const bpe_idl_StatusMsg& c, StatusMsg& m) {
   m.delivered = c.delivered;
   m.dropped = c.dropped;
   m.rejected_by_kind = copy(c.rejected_by_kind);
+  m.fingerprint = c.fingerprint;
   m.links.clear();
   m.links.reserve(c.links._length);
   for (std::uint32_t k = 0; k < c.links._length; ++k) {

@@ -1,5 +1,7 @@
 #include "bpe/dds/program.hpp"
 
+#include "bpe/dds/fingerprint.hpp"
+
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -70,6 +72,20 @@ Scenario load_scenario_with_overrides(const ProcessOptions& o) {
     }
   }
   return s;
+}
+
+std::uint64_t fingerprint_of(const Scenario& resolved, const ProcessOptions& o) {
+  return run_fingerprint(resolved, o.mode == RunMode::kLockstep ? "lockstep" : "realtime");
+}
+
+std::set<std::int32_t> scheduled_down(const Scenario& s) {
+  std::set<std::int32_t> ids;
+  for (const FaultSpec& f : s.faults) {
+    if (!f.process_fault() || f.agent < 0) continue;
+    ids.insert(f.agent);
+    if (f.agent == s.leader && s.observer == ObserverKind::kCentralized) ids.insert(kEstimatorId);
+  }
+  return ids;
 }
 
 std::vector<ClockFault> clock_faults_of(const Scenario& s, int agent) {

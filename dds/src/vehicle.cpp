@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "bpe/dds/dds_bus.hpp"
+#include "bpe/dds/fingerprint.hpp"
+#include "bpe/dds/process.hpp"
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
 #include "bpe/runtime/network_emulator.hpp"
@@ -51,7 +53,6 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   const bool hosts_estimator = leader_process && s.observer == ObserverKind::kCentralized;
   const std::int64_t K = num_intervals(s);
   const double h = 1.0 / s.rate_hz;
-  const auto& stop = install_stop_signals();
 
   // ---- The bus: this agent's sensing, its neighbours' estimates (and its own, which the
   // estimator sends in centralized scenarios); the estimator reads everything.
@@ -78,8 +79,11 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     for (int j : s.graph.neighbors(id)) waited_for.insert(j);
   }
   waited_for.erase(id);
+  // The world's status too: its fingerprint says whether this process is part of its run.
+  std::vector<std::int32_t> watched(waited_for.begin(), waited_for.end());
+  watched.push_back(kWorldId);
   bo.read_clock = true;
-  bo.read_status = AgentSet::of(std::vector<int>(waited_for.begin(), waited_for.end()));
+  bo.read_status = AgentSet::of(std::vector<int>(watched.begin(), watched.end()));
   bo.write_status = {id};
   if (hosts_estimator) bo.write_status.push_back(kEstimatorId);
   bo.write_estimate = hosts_estimator ? AgentSet::of(all) : AgentSet::of({id});
@@ -89,15 +93,27 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   }
   DdsBus bus(bo);
 
+  ProcessCore::Options co;
+  co.self = id;
+  co.fingerprint = fingerprint_of(s, o);
+  co.heartbeat_period = kHeartbeatPeriod;
+  co.peers = watched;
+  co.expected_losses = scheduled_down(s);
+  co.on_lost = [&](std::int32_t p) {
+    if (waited_for.count(p)) spdlog::warn("running on without {}", process_name(p));
+  };
+  ProcessCore core(co);
+
   const std::uint32_t incarnation = new_incarnation();
   AgentNode agent(s, id, incarnation);
   std::optional<CentralEstimator> estimator;
   if (hosts_estimator) estimator.emplace(s, incarnation);
 
-  std::map<std::int32_t, std::int32_t> peer_state;
   std::map<std::int32_t, std::int64_t> newest_estimate;  // newest tick heard from each peer
   for (std::int32_t p : waited_for) newest_estimate[p] = -1;
-  std::set<std::int32_t> lost;
+  // The world's status carried another run fingerprint: this process is not part of its run.
+  bool foreign_world = false;
+  bool world_lost = false;  // lockstep: the world was lost for --dead-timeout
   std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
   double sensing_wall = 0.0;       // when it came
   bool finished = false;
@@ -117,6 +133,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   }
   BusHandlers handlers;
   handlers.on_sensing = [&](const SensingMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     agent.on_sensing(m);
     if (estimator) estimator->on_sensing(m);
     if (m.agent == id && m.header.sender == kWorldId && m.tick > sensing_tick) {
@@ -125,6 +142,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     }
   };
   handlers.on_estimate = [&](const EstimateMsg& m) {
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
     agent.on_estimate(m);
     if (estimator) estimator->on_estimate(m);
     const bool own = m.header.sender == m.agent || m.header.sender == kEstimatorId;
@@ -136,44 +154,34 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // Clock and status samples are validated here (the nodes validate the other topics); the
   // rejects are counted in this process's status.
   bpe::Validator validator(s, id);
-  auto accepted = [&](const CheckResult& r, const char* topic, std::int32_t sender) {
-    if (r.verdict == Verdict::kReject && r.first_of_kind) {
-      spdlog::warn("rejected a {} sample from sender {}: {} (further ones are counted only)", topic,
-                   sender, to_string(r.kind));
-    }
-    return r.verdict == Verdict::kAccept;
-  };
   handlers.on_clock = [&](const ClockMsg& m) {
-    if (!accepted(validator.check(m), "clock", m.header.sender)) return;
+    if (core.refused(m.header.sender, m.header.incarnation)) return;
+    if (!ProcessCore::note(validator.check(m), "clock", m.header.sender)) return;
     clock.observe(m.t);
     if (m.state == kClockFinished) finished = true;
   };
   handlers.on_status = [&](const StatusMsg& m) {
-    if (accepted(validator.check(m), "status", m.header.sender)) {
-      peer_state[m.header.sender] = m.state;
+    if (!core.on_status(m, [&] { return validator.check(m); }) && m.header.sender == kWorldId &&
+        m.fingerprint != core.fingerprint()) {
+      foreign_world = true;
     }
   };
 
   std::uint64_t overruns = 0;
-  Periodic heartbeat(kHeartbeatPeriod);
   auto publish_status = [&](std::int32_t state) {
     StatusMsg st = agent.status(state);
     st.overruns = overruns;
     st.rejected += validator.rejected();
     for (int q = 0; q < kRejectKinds; ++q) st.rejected_by_kind[q] += validator.by_kind()[q];
-    bus.publish(st);
-    if (estimator) bus.publish(estimator->status(state));
+    bus.publish(core.stamped(std::move(st)));
+    if (estimator) bus.publish(core.stamped(estimator->status(state)));
   };
-  auto handle_lost = [&] {
-    for (std::int32_t p : bus.take_lost()) {
-      const auto it = peer_state.find(p);
-      const bool done = it != peer_state.end() && it->second >= kStateDone;
-      if (waited_for.count(p) && !done && lost.insert(p).second) {
-        spdlog::error(
-            "{} lost (liveliness); running on without it",
-            p == kEstimatorId ? std::string("estimator") : "agent " + std::to_string(p + 1));
-      }
-    }
+  auto handle_lost = [&] { core.on_bus_lost(bus.take_lost()); };
+  // Ticks run once the world's status has confirmed the fingerprint.
+  auto in_run = [&] { return core.known(kWorldId); };
+  auto any_lost = [&] {
+    return std::any_of(waited_for.begin(), waited_for.end(),
+                       [&](std::int32_t p) { return core.lost(p); });
   };
   auto publish_agent = [&](const AgentOutput& out) {
     bus.publish(out.estimate);
@@ -227,14 +235,26 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     double stall_since = wall_seconds();
     // A vehicle crashed for good by the schedule stays in the run (reading) until it ends.
     const bool crashed_for_good = schedule.down(id, K);
-    while ((ka <= K || ke <= K || crashed_for_good) && !finished) {
-      if (stop) {
+    double world_lost_since = -1.0;
+    while ((ka <= K || ke <= K || crashed_for_good) && !finished && !foreign_world) {
+      if (core.stop_requested()) {
         interrupted = true;
         break;
       }
       bus.poll(handlers, kPoll);
       handle_lost();
-      if (heartbeat.due()) publish_status(clock.started() ? kStateRunning : kStateStarting);
+      if (core.heartbeat_due()) publish_status(clock.started() ? kStateRunning : kStateStarting);
+      // Without the world no tick comes: after --dead-timeout without it, stop.
+      if (core.lost(kWorldId)) {
+        if (world_lost_since < 0) world_lost_since = wall_seconds();
+        if (wall_seconds() - world_lost_since > o.dead_timeout) {
+          world_lost = true;
+          break;
+        }
+      } else {
+        world_lost_since = -1.0;
+      }
+      if (!in_run()) continue;
       bool progress = true;
       while (progress) {
         progress = false;
@@ -264,14 +284,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       const bool has_sensing = sensing_tick >= k_next;
       bool live_in = true;
       for (std::int32_t p : waited_for) {
-        if (lost.count(p) == 0 && newest_estimate[p] < k_next - 1) live_in = false;
+        if (!core.lost(p) && newest_estimate[p] < k_next - 1) live_in = false;
       }
       const double waited = wall_seconds() - sensing_wall;
       // The tick's sensing is in but the node is not ready: what it still waits for is a
       // neighbour's estimate, so wake for those too until the tick has run.
       bus.wake_on_everything(has_sensing && ka <= K && ka <= sensing_tick);
       if (has_sensing &&
-          ((!lost.empty() && (live_in || waited > kDegradedGrace)) || waited > o.dead_timeout)) {
+          ((any_lost() && (live_in || waited > kDegradedGrace)) || waited > o.dead_timeout)) {
         if (ke <= K && ke <= sensing_tick) {
           publish_estimates(estimator->step_realtime(ke, static_cast<double>(ke) * h));
           ++ke;
@@ -286,14 +306,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     // Real time: wait for the world's start, then tick at t_k + h/2.
     std::int64_t last = -1;
     int clock_faults_active = 0;
-    while (!finished) {
-      if (stop) {
+    while (!finished && !foreign_world) {
+      if (core.stop_requested()) {
         interrupted = true;
         break;
       }
-      if (!clock.started()) {
+      if (!clock.started() || !in_run()) {
         bus.poll(handlers, std::chrono::milliseconds(20));
-        if (heartbeat.due()) publish_status(kStateStarting);
+        if (core.heartbeat_due()) publish_status(kStateStarting);
         continue;
       }
       if (!clock_faults.empty()) {
@@ -324,7 +344,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         if (kk >= K) break;
       }
       handle_lost();
-      if (heartbeat.due()) publish_status(kStateRunning);
+      if (core.heartbeat_due()) publish_status(kStateRunning);
       // Sleep to the next tick, then take what came meanwhile (the readers keep it): one
       // wake-up per tick, whatever the traffic.
       const double next = (static_cast<double>(last + 1) + 0.5) * h;
@@ -342,8 +362,22 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
           clock.now(), clock.now() - clock.true_now());
     }
   }
-  publish_status(interrupted ? kStateFailed : kStateDone);
+  if (foreign_world) {
+    publish_status(kStateFailed);
+    bus.flush(std::chrono::milliseconds(2000));
+    spdlog::error(
+        "not part of the world's run: it runs with another fingerprint (see above; this "
+        "process: {}); start every process of a run with the same scenario and options",
+        fingerprint_hex(core.fingerprint()));
+    return 3;
+  }
+  publish_status(interrupted || world_lost ? kStateFailed : kStateDone);
   bus.flush(std::chrono::milliseconds(2000));
+  if (world_lost) {
+    spdlog::error("the world was lost at tick {} of {}; stopped after --dead-timeout ({} s)",
+                  std::min(ka, K + 1), K + 1, o.dead_timeout);
+    return 1;
+  }
   spdlog::info("{} at tick {} of {}, {} overrun, {} rejected", interrupted ? "interrupted" : "done",
                std::min(ka, K + 1), K + 1, overruns, agent.rejected());
   return interrupted ? 130 : 0;

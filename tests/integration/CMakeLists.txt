@@ -38,6 +38,11 @@ set_tests_properties(distributed.realtime_fault_schedule distributed.netns_parti
                      PROPERTIES RUN_SERIAL TRUE)
 set_tests_properties(distributed.netns_partition PROPERTIES SKIP_RETURN_CODE 77)
 
+# Run fingerprint: a process of another run is refused (domain 45). Exit codes of incomplete
+# runs (domain 46).
+bpe_add_script_test(distributed.fingerprint_mismatch_refused fingerprint_refused.sh 45 150)
+bpe_add_script_test(distributed.incomplete_run_exit_codes incomplete_run.sh 46 150)
+
 # The compose file of deploy/ is well-formed (no Docker engine is needed to check it).
 find_program(BPE_DOCKER_COMPOSE docker-compose)
 if(BPE_DOCKER_COMPOSE)

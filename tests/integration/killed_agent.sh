@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # An agent killed with SIGKILL in the middle of a run is reported by the launcher (exit status)
-# and by the monitor (liveliness lost); the other processes keep running and exit 0. First in
+# and by the monitor (liveliness lost); the other vehicles keep running and exit 0, the world and
+# the monitor exit 1 (the run is incomplete: an agent was lost, no fault scheduled it). First in
 # real time, where the agent is then restarted by hand (a new incarnation): it joins the run under
 # way, the others accept its samples, and its estimate converges again; then in lockstep (the
 # world declares the agent dead and stops waiting for it, its neighbours predict it).
@@ -37,9 +38,14 @@ grep -q "agent-3 (pid $pid) FAILED: killed by signal 9" "$WORK/launch.out" ||
   fail "launcher did not report agent 3 killed"
 grep -q "agent 3 lost" "$WORK/out/logs/monitor.log" "$WORK/launch.out" ||
   fail "monitor did not report agent 3 lost"
-for p in world monitor leader agent-2 agent-4; do
+for p in leader agent-2 agent-4; do
   grep -q "  $p: exit code 0" "$WORK/launch.out" || fail "$p did not exit 0"
 done
+for p in world monitor; do
+  grep -q "  $p: exit code 1" "$WORK/launch.out" || fail "$p did not exit 1 (incomplete run)"
+done
+grep -q "run incomplete: .*agent 3 was lost" "$WORK/out/logs/monitor.log" ||
+  fail "the monitor does not name agent 3's loss as the reason"
 python3 - "$WORK/out/network.json" <<'PY' || fail "network.json does not list agent 3 as lost"
 import json, sys
 j = json.load(open(sys.argv[1]))
@@ -71,8 +77,11 @@ grep -q "agent 3 declared dead" "$WORK/out2/logs/world.log" || fail "lockstep: w
 grep -q "finished after" "$WORK/out2/logs/world.log" || fail "lockstep: the world did not finish"
 grep -q "agent-3 (pid $pid) FAILED: killed by signal 9" "$WORK/launch2.out" ||
   fail "lockstep: launcher did not report agent 3 killed"
-for p in world monitor leader agent-2 agent-4; do
+for p in leader agent-2 agent-4; do
   grep -q "  $p: exit code 0" "$WORK/launch2.out" || fail "lockstep: $p did not exit 0"
+done
+for p in world monitor; do
+  grep -q "  $p: exit code 1" "$WORK/launch2.out" || fail "lockstep: $p did not exit 1"
 done
 grep -h "declared dead\|finished after" "$WORK/out2/logs/world.log"
 echo OK

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,6 +55,15 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
 /// show their windows).
 /// @throws ScenarioError (bad file) or std::invalid_argument (bad override).
 Scenario load_scenario_with_overrides(const ProcessOptions& o);
+
+/// The run fingerprint of a process (fingerprint.hpp): of `resolved` (the scenario after the
+/// overrides, with the time model the process runs) and o.mode.
+std::uint64_t fingerprint_of(const Scenario& resolved, const ProcessOptions& o);
+
+/// The status ids that the scenario's fault schedule takes down (crash and pause faults of an
+/// agent; in a centralized scenario the estimator with the leader's process): their loss is
+/// expected.
+std::set<std::int32_t> scheduled_down(const Scenario& s);
 
 /// Refuses to start on the default (all interfaces, multicast) network: CYCLONEDDS_URI must be
 /// set unless --allow-default-network. @throws std::runtime_error with what to do.

@@ -146,6 +146,9 @@ struct StatusMsg {
   /// Rejections per kind, indexed by bpe::RejectKind (validation.hpp); kRejectKinds entries.
   std::vector<std::uint64_t> rejected_by_kind;
   std::vector<LinkStats> links;  ///< incoming links, ascending sender
+  /// Run fingerprint of the sender (bpe/dds/fingerprint.hpp), 0 if it announces none (the
+  /// in-process simulator's nodes); a process refuses the statuses of another fingerprint.
+  std::uint64_t fingerprint = 0;
 };
 
 }  // namespace bpe
