@@ -6,6 +6,7 @@
 // timeout and reports each exit code. Exit status 0 only if every process exited 0 (a process
 // killed by the schedule counts as its schedule says, its restarted incarnation must exit 0).
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -65,7 +66,19 @@ struct Child {
   bool killed_by_schedule = false;  ///< the latest incarnation was crashed by the schedule
   int incarnations = 0;
   std::vector<std::string> history;  ///< "crashed by schedule at 3.00 s (restarted at 5.00 s)"
+  // Resources of its incarnations so far (wait4).
+  double cpu_user = 0.0, cpu_sys = 0.0;  ///< s
+  long wakeups = 0;                      ///< voluntary context switches (waits that blocked)
+  long preempted = 0;                    ///< involuntary context switches
 };
+
+/// "cpu 0.41 + 0.30 s (user + system), 12345 wake-ups, 67 preempted"
+std::string resources(const Child& c) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "cpu %.2f + %.2f s (user + system), %ld wake-ups, %ld preempted",
+                c.cpu_user, c.cpu_sys, c.wakeups, c.preempted);
+  return buf;
+}
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -591,8 +604,13 @@ int main(int argc, char** argv) {
       for (Child& c : children) {
         if (!c.running) continue;
         int st = 0;
-        const pid_t r = waitpid(c.pid, &st, WNOHANG);
+        rusage ru{};
+        const pid_t r = wait4(c.pid, &st, WNOHANG, &ru);
         if (r == c.pid) {
+          c.cpu_user += static_cast<double>(ru.ru_utime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec);
+          c.cpu_sys += static_cast<double>(ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_stime.tv_usec);
+          c.wakeups += ru.ru_nvcsw;
+          c.preempted += ru.ru_nivcsw;
           c.running = false;
           c.paused = false;
           c.status = st;
@@ -702,6 +720,7 @@ int main(int argc, char** argv) {
       if (!ok(c) || !quiet || !c.history.empty() || c.killed_by_schedule) {
         lg.out("  " + c.name + ": " + describe(c) + "  (log " + c.log.string() + ")");
       }
+      lg.file("    " + c.name + " " + resources(c));  // for bench/distributed.sh
       if (!ok(c) && !c.stopped_by_us) tail_log(c, 5);
     }
     lg.out("outputs in " + out_dir.string());

@@ -3,7 +3,10 @@
   bpe: every process of a run on one machine, over the loopback interface only.
   No multicast: discovery is unicast to 127.0.0.1, probing the ports of participant indices
   0..MaxAutoParticipantIndex, so the index limit must exceed the number of processes of a run
-  (world + monitor + one per agent, plus ddsperf or a test program).
+  (world + monitor + one per agent, plus ddsperf or a test program). 119 is the ceiling of the
+  default port mapping: participant i of domain d listens on 7400 + 250 d + 10 + 2 i (and + 1),
+  which must stay below 7400 + 250 (d + 1), the next domain's first port; so a run on one
+  machine has at most 118 agents (120 participants less the world and the monitor).
   Used by default by bpe-launch, the integration tests and bench/distributed.sh.
 -->
 <CycloneDDS xmlns="https://cdds.io/config"
@@ -18,7 +21,7 @@
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
+      <MaxAutoParticipantIndex>119</MaxAutoParticipantIndex>
       <Peers>
         <Peer address="127.0.0.1" />
       </Peers>
