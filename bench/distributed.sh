@@ -59,19 +59,43 @@ echo "# bpe distributed benchmarks, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores,
 echo
 echo "## Lockstep (100 Hz scenario, ticks per second of wall clock)"
 echo
-echo "| agents | ticks | wall s | ticks/s |"
-echo "|---:|---:|---:|---:|"
+echo "Per tick and process (whole run, start and shutdown included): CPU user and system us,"
+echo "wake-ups (voluntary context switches, from bpe-launch's wait4); UDP datagrams sent per tick"
+echo "on the whole machine (/proc/net/snmp, so other work adds to it)."
+echo
+echo "| agents | ticks | wall s | ticks/s | world us u+s, wake | monitor | each agent (mean) | datagrams/tick |"
+echo "|---:|---:|---:|---:|---:|---:|---:|---:|"
+udp_out() { awk '/^Udp:/ { if (h) { print $5; exit } h = 1 }' /proc/net/snmp; }
 for n in ${BENCH_LOCKSTEP_AGENTS:-4 8 16 32}; do
   ticks=$((n <= 8 ? 4000 : (n <= 16 ? 2000 : 1000)))
   ring "$n" 100 "$(python3 -c "print($ticks / 100)")" "$WORK/ring$n.yaml"
+  udp0=$(udp_out)
   "$BIN/bpe-launch" "$WORK/ring$n.yaml" --mode lockstep --domain "$DOMAIN" \
     --partition "bench_ls_$n" --out "$WORK/ls$n" --timeout 600 >"$WORK/ls$n.out" 2>&1 || true
+  udp1=$(udp_out)
   line=$(grep -h "finished after" "$WORK/ls$n/logs/world.log" || true)
-  if [ -z "$line" ]; then echo "| $n | failed | | |"; continue; fi
-  python3 - "$n" "$line" <<'PY'
+  if [ -z "$line" ]; then echo "| $n | failed | | | | | | |"; continue; fi
+  python3 - "$n" "$line" "$WORK/ls$n/logs/launcher.log" "$((udp1 - udp0))" <<'PY'
 import re, sys
+n = int(sys.argv[1])
 m = re.search(r"after (\d+) ticks in ([\d.]+) s \((\d+) ticks/s\)", sys.argv[2])
-print(f"| {sys.argv[1]} | {m.group(1)} | {float(m.group(2)):.2f} | {m.group(3)} |")
+ticks = int(m.group(1))
+use = {}
+for l in open(sys.argv[3]):
+    r = re.match(r"\s+(\S+) cpu ([\d.]+) \+ ([\d.]+) s .*?, (\d+) wake-ups", l)
+    if r:
+        use[r.group(1)] = (float(r.group(2)), float(r.group(3)), int(r.group(4)))
+def cell(names):
+    names = [x for x in names if x in use]
+    if not names:
+        return "?"
+    u = sum(use[x][0] for x in names) / len(names) / ticks * 1e6
+    s = sum(use[x][1] for x in names) / len(names) / ticks * 1e6
+    w = sum(use[x][2] for x in names) / len(names) / ticks
+    return f"{u:.0f}+{s:.0f}, {w:.1f}"
+agents = ["leader"] + [f"agent-{i}" for i in range(2, n + 1)]
+print(f"| {n} | {ticks} | {float(m.group(2)):.2f} | {m.group(3)} | {cell(['world'])} | "
+      f"{cell(['monitor'])} | {cell(agents)} | {int(sys.argv[4]) / ticks:.1f} |")
 PY
 done
 echo

@@ -23,14 +23,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "bpe/dds/fingerprint.hpp"
 #include "bpe/scenario/scenario.hpp"
@@ -61,8 +60,8 @@ struct Child {
   bool running = false;
   int status = 0;  ///< waitpid status of the latest incarnation once exited
   bool stopped_by_us = false;
-  bool paused = false;           ///< SIGSTOP sent by the schedule, no SIGCONT yet
-  double paused_from = 0.0;      ///< scenario time the pause was due
+  bool paused = false;              ///< SIGSTOP sent by the schedule, no SIGCONT yet
+  double paused_from = 0.0;         ///< scenario time the pause was due
   bool killed_by_schedule = false;  ///< the latest incarnation was crashed by the schedule
   int incarnations = 0;
   std::vector<std::string> history;  ///< "crashed by schedule at 3.00 s (restarted at 5.00 s)"
@@ -158,8 +157,8 @@ MonitorVerdict read_verdict(const fs::path& network_json) {
         v.refused.push_back("more");  // the monitor kept the first ones only
         continue;
       }
-      const std::string who = id.is_number() ? "agent " + std::to_string(id.get<int>())
-                                             : id.get<std::string>();
+      const std::string who =
+          id.is_number() ? "agent " + std::to_string(id.get<int>()) : id.get<std::string>();
       v.refused.push_back(who + " (fingerprint " + r.at("fingerprint").get<std::string>() + ")");
     }
   } catch (const std::exception& e) {
@@ -296,7 +295,8 @@ int main(int argc, char** argv) {
     const double dur = duration.value_or(s.duration);
     const double h = 1.0 / rate.value_or(s.rate_hz);
     const bool realtime = mode == "realtime";
-    const Substrate substrate = substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
+    const Substrate substrate =
+        substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
     const Timeline timeline = fault_timeline(s.faults, n, dur, realtime, substrate);
     // The run fingerprint every process computes (dds/src/program.cpp): the scenario with the
     // same overrides, as the processes receive them, in the sampled time model.
@@ -306,7 +306,8 @@ int main(int argc, char** argv) {
     if (seed) resolved.seed = *seed;
     if (duration) resolved.duration = *duration;
     resolved.time_model = bpe::TimeModel::kSampled;
-    const std::string fingerprint = bpe::dds::fingerprint_hex(bpe::dds::run_fingerprint(resolved, mode));
+    const std::string fingerprint =
+        bpe::dds::fingerprint_hex(bpe::dds::run_fingerprint(resolved, mode));
 
     // ---- The netns substrate needs root and iproute2 (and nftables for network faults).
     std::vector<NetFault> net_faults;
@@ -314,18 +315,20 @@ int main(int argc, char** argv) {
     std::string ip, nft;
     if (substrate == Substrate::kNetns) {
       if (!config.empty()) {
-        throw UsageError("--config cannot be used with --substrate netns: the launcher writes the "
-                         "Cyclone configuration of its namespaces");
+        throw UsageError(
+            "--config cannot be used with --substrate netns: the launcher writes the "
+            "Cyclone configuration of its namespaces");
       }
       if (geteuid() != 0) {
-        throw UsageError("--substrate netns needs root (network namespaces, veth pairs, nftables); "
-                         "run as root or without --substrate netns");
+        throw UsageError(
+            "--substrate netns needs root (network namespaces, veth pairs, nftables); "
+            "run as root or without --substrate netns");
       }
       ip = find_in_path("ip");
       if (ip.empty() || !run_command({ip, "netns", "list"}).ok()) {
-        throw UsageError("--substrate netns needs `ip netns` (iproute2): " +
-                         (ip.empty() ? std::string("ip is not installed")
-                                     : "`ip netns list` fails here"));
+        throw UsageError(
+            "--substrate netns needs `ip netns` (iproute2): " +
+            (ip.empty() ? std::string("ip is not installed") : "`ip netns list` fails here"));
       }
       if (n > NetnsPlan::kMaxVehicles) {
         throw UsageError("--substrate netns: at most " + std::to_string(NetnsPlan::kMaxVehicles) +
@@ -346,8 +349,9 @@ int main(int argc, char** argv) {
       }
       nft = find_in_path("nft");
       if (!net_faults.empty() && nft.empty()) {
-        throw UsageError("--substrate netns: the schedule's network faults need nftables (nft is "
-                         "not installed)");
+        throw UsageError(
+            "--substrate netns: the schedule's network faults need nftables (nft is "
+            "not installed)");
       }
     }
 
@@ -441,12 +445,11 @@ int main(int argc, char** argv) {
 
     std::ostringstream head;
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
-         << ", partition " << partition << ", substrate " << substrate_name
-         << ", run fingerprint " << fingerprint
-         << "\n  CYCLONEDDS_URI=file://" << cfg.string();
+         << ", partition " << partition << ", substrate " << substrate_name << ", run fingerprint "
+         << fingerprint << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
-      head << "\n  namespaces " << netns->plan().prefix << "-*: switch " << netns->plan().switch_ns()
-           << ", world and monitor " << NetnsPlan::ground_address();
+      head << "\n  namespaces " << netns->plan().prefix << "-*: switch "
+           << netns->plan().switch_ns() << ", world and monitor " << NetnsPlan::ground_address();
       for (int i = 0; i < n; ++i) {
         head << (i % 6 == 0 ? "\n   " : ",") << " agent " << i + 1 << " "
              << NetnsPlan::vehicle_address(i);
@@ -607,8 +610,10 @@ int main(int argc, char** argv) {
         rusage ru{};
         const pid_t r = wait4(c.pid, &st, WNOHANG, &ru);
         if (r == c.pid) {
-          c.cpu_user += static_cast<double>(ru.ru_utime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec);
-          c.cpu_sys += static_cast<double>(ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_stime.tv_usec);
+          c.cpu_user += static_cast<double>(ru.ru_utime.tv_sec) +
+                        1e-6 * static_cast<double>(ru.ru_utime.tv_usec);
+          c.cpu_sys += static_cast<double>(ru.ru_stime.tv_sec) +
+                       1e-6 * static_cast<double>(ru.ru_stime.tv_usec);
           c.wakeups += ru.ru_nvcsw;
           c.preempted += ru.ru_nivcsw;
           c.running = false;
@@ -616,11 +621,10 @@ int main(int argc, char** argv) {
           c.status = st;
           if (c.name == "world") world_exit = now_s();
           if (c.killed_by_schedule) {
-            lg.out("  " + c.name + " (pid " + std::to_string(c.pid) +
-                   ") gone as scheduled: " +
-                   (WIFSIGNALED(st) ? std::string("killed by signal ") +
-                                          std::to_string(WTERMSIG(st))
-                                    : "exit code " + std::to_string(WEXITSTATUS(st))));
+            lg.out("  " + c.name + " (pid " + std::to_string(c.pid) + ") gone as scheduled: " +
+                   (WIFSIGNALED(st)
+                        ? std::string("killed by signal ") + std::to_string(WTERMSIG(st))
+                        : "exit code " + std::to_string(WEXITSTATUS(st))));
           } else if (!exited_ok(c) && !c.stopped_by_us) {
             lg.err("bpe-launch: " + c.name + " (pid " + std::to_string(c.pid) +
                    ") FAILED: " + describe(c) + " after " +

@@ -178,7 +178,8 @@ int run(const bpe::dds::ProcessOptions& o) {
       if (run_start_wall < 0) run_start_wall = now_wall;
       core.check_silence(watched, now_wall, run_start_wall, kSilentTimeout);
     }
-    if (core.heartbeat_due()) bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
+    if (core.heartbeat_due())
+      bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
     if (started && line.due()) live_line(false);
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
@@ -205,8 +206,7 @@ int run(const bpe::dds::ProcessOptions& o) {
     bpe::Scenario ref = bpe::without_faults(s);
     ref.time_model = bpe::TimeModel::kSampled;
     const bpe::SimResult reference = bpe::simulate(ref);
-    summary.faults =
-        bpe::fault_window_metrics(s, recorder.rows(), &reference.rows, summary.events);
+    summary.faults = bpe::fault_window_metrics(s, recorder.rows(), &reference.rows, summary.events);
   }
   // ---- Is the run complete? The recording covers the duration, no process was lost unless the
   // fault schedule took it down, and none reported a failure.
@@ -215,7 +215,8 @@ int run(const bpe::dds::ProcessOptions& o) {
   const auto rows = static_cast<std::int64_t>(recorder.rows().size());
   if (rows < K + 1) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "the recording stops at t = %.3f s of %.3f s (%lld of %lld rows)",
+    std::snprintf(buf, sizeof buf,
+                  "the recording stops at t = %.3f s of %.3f s (%lld of %lld rows)",
                   rows > 0 ? recorder.rows().back().t : 0.0, static_cast<double>(K) * h,
                   static_cast<long long>(rows), static_cast<long long>(K + 1));
     verdict.incomplete.push_back(buf);

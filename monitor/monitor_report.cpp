@@ -76,8 +76,8 @@ nlohmann::json by_kind(const std::vector<std::uint64_t>& counts) {
 std::string rejected_text(const RunVerdict& v) {
   std::string out = std::to_string(v.rejected);
   std::string kinds;
-  for (std::size_t k = 0; k < v.rejected_by_kind.size() && k < static_cast<std::size_t>(kRejectKinds);
-       ++k) {
+  for (std::size_t k = 0;
+       k < v.rejected_by_kind.size() && k < static_cast<std::size_t>(kRejectKinds); ++k) {
     if (v.rejected_by_kind[k] == 0) continue;
     if (!kinds.empty()) kinds += ", ";
     kinds += std::string(to_string(static_cast<RejectKind>(k))) + " " +

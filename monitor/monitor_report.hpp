@@ -26,7 +26,7 @@ struct RunVerdict {
   std::vector<std::string> incomplete;  ///< reasons; empty: complete
   std::vector<dds::Refusal> refused;    ///< statuses refused for their fingerprint
   std::uint64_t refused_count = 0;
-  std::uint64_t rejected = 0;             ///< samples rejected by every process, the monitor too
+  std::uint64_t rejected = 0;  ///< samples rejected by every process, the monitor too
   std::vector<std::uint64_t> rejected_by_kind;  ///< the same by RejectKind
 };
 

@@ -3,7 +3,6 @@
 // is lost, or that does not answer within --dead-timeout, is declared dead and no longer waited
 // for. Real time: ticks on the wall clock, each agent's newest command held.
 #include <spdlog/spdlog.h>
-
 #include <time.h>
 
 #include <chrono>
@@ -236,8 +235,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   const double elapsed = bpe::dds::wall_seconds() - t_start;
   bus.publish(world.finish(K + 1));
   const bool incomplete = !unexpected_dead.empty();
-  bpe::StatusMsg st =
-      world.status(interrupted || incomplete ? bpe::kStateFailed : bpe::kStateDone);
+  bpe::StatusMsg st = world.status(interrupted || incomplete ? bpe::kStateFailed : bpe::kStateDone);
   st.overruns = overruns;
   publish_status(std::move(st));
   bus.flush(std::chrono::milliseconds(2000));

@@ -45,8 +45,9 @@ bool ProcessCore::on_status(const StatusMsg& m, const std::function<CheckResult(
     ++refused_count_;
     if (!refused(id, m.header.incarnation) && refusals_.size() <= kMaxRefusals) {
       if (refusals_.size() == kMaxRefusals) {
-        spdlog::error("refused {} statuses of other run fingerprints; further ones are counted only",
-                      kMaxRefusals);
+        spdlog::error(
+            "refused {} statuses of other run fingerprints; further ones are counted only",
+            kMaxRefusals);
         refusals_.push_back({-1, 0, 0});  // the marker: the table is full
         return false;
       }
@@ -91,7 +92,29 @@ void ProcessCore::lose(std::int32_t id, const char* how) {
 }
 
 void ProcessCore::on_bus_lost(const std::vector<std::int32_t>& ids) {
-  for (std::int32_t id : ids) lose(id, "liveliness");
+  const double now = wall_seconds();
+  for (std::int32_t id : ids) {
+    // The bus names the sender, not the writer: when a refused process of the same id leaves,
+    // the loss may be its own. Then the peer is lost only if it stays silent.
+    const bool ambiguous = std::any_of(refusals_.begin(), refusals_.end(),
+                                       [&](const Refusal& r) { return r.sender == id; });
+    if (ambiguous && known(id)) {
+      suspects_.emplace(id, now);
+    } else {
+      lose(id, "liveliness");
+    }
+  }
+  for (auto it = suspects_.begin(); it != suspects_.end();) {
+    const PeerInfo* p = peer(it->first);
+    if (p == nullptr || p->last_seen > it->second) {
+      it = suspects_.erase(it);  // heard again: it was the other one
+    } else if (now - it->second > kSuspectWindow) {
+      lose(it->first, "liveliness, then silence");
+      it = suspects_.erase(it);
+    } else {
+      ++it;
+    }
+  }
 }
 
 void ProcessCore::check_silence(const std::vector<std::int32_t>& ids, double now, double since,

@@ -1,7 +1,5 @@
 #include "bpe/dds/program.hpp"
 
-#include "bpe/dds/fingerprint.hpp"
-
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -13,6 +11,8 @@
 #include <map>
 #include <random>
 #include <stdexcept>
+
+#include "bpe/dds/fingerprint.hpp"
 
 namespace bpe::dds {
 namespace {

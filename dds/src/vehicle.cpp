@@ -34,6 +34,8 @@ constexpr double kMinSleep = 0.0002;  // s
 /// Real time: the longest sleep between two looks at the bus and the stop flag (a clock fault
 /// that sets the run clock back makes the next tick far away).
 constexpr double kMaxSleep = 0.1;  // s
+/// A vehicle that meets a world of another run fingerprint stays this long before it leaves.
+constexpr double kForeignLinger = 3.0;  // s
 
 }  // namespace
 
@@ -113,7 +115,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   for (std::int32_t p : waited_for) newest_estimate[p] = -1;
   // The world's status carried another run fingerprint: this process is not part of its run.
   bool foreign_world = false;
-  bool world_lost = false;  // lockstep: the world was lost for --dead-timeout
+  bool world_lost = false;         // lockstep: the world was lost for --dead-timeout
   std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
   double sensing_wall = 0.0;       // when it came
   bool finished = false;
@@ -363,6 +365,13 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     }
   }
   if (foreign_world) {
+    // Stay a little, heartbeating, so that every process of that run (the monitor too, which
+    // reports it) has matched this one and refused it, then leave.
+    const double until = wall_seconds() + kForeignLinger;
+    while (wall_seconds() < until && !core.stop_requested()) {
+      if (core.heartbeat_due()) publish_status(kStateFailed);
+      bus.poll(handlers, std::chrono::milliseconds(50));
+    }
     publish_status(kStateFailed);
     bus.flush(std::chrono::milliseconds(2000));
     spdlog::error(

@@ -40,3 +40,5 @@ bpe_add_test(NAME test_launcher_faults
   SOURCES ${_rt_dir}/test_launcher_faults.cpp LIBS bpe_launch_lib LABELS unit launcher)
 bpe_add_test(NAME test_run_clock
   SOURCES ${_rt_dir}/test_run_clock.cpp LIBS bpe::dds LABELS unit runtime)
+bpe_add_test(NAME test_process_core
+  SOURCES ${_rt_dir}/test_process_core.cpp LIBS bpe::dds LABELS unit runtime)

@@ -43,9 +43,9 @@ struct Refusal {
 class ProcessCore {
  public:
   struct Options {
-    std::int32_t self = -1;        ///< this process's status id (kWorldId, an agent, ...)
-    std::uint64_t fingerprint = 0; ///< this run's (run_fingerprint)
-    double heartbeat_period = 1.0; ///< s
+    std::int32_t self = -1;         ///< this process's status id (kWorldId, an agent, ...)
+    std::uint64_t fingerprint = 0;  ///< this run's (run_fingerprint)
+    double heartbeat_period = 1.0;  ///< s
     /// The peers kept in the table: statuses of any other sender are not recorded (the table
     /// stays bounded whatever arrives).
     std::vector<std::int32_t> peers;
@@ -77,7 +77,9 @@ class ProcessCore {
   bool on_status(const StatusMsg& m, const std::function<CheckResult()>& validate);
 
   /// Liveliness losses reported by the bus (DdsBus::take_lost): a peer that is known, not done
-  /// and not yet lost is lost.
+  /// and not yet lost is lost. When a process of another fingerprint used the same id, the loss
+  /// may be that process's: the peer is then lost only if no status of it comes within
+  /// kSuspectWindow. Call it every loop (with an empty list too) to judge those.
   void on_bus_lost(const std::vector<std::int32_t>& ids);
   /// Peers among `ids` silent for `timeout` s at wall time `now` are lost; one never heard of
   /// counts from `since`.
@@ -104,6 +106,8 @@ class ProcessCore {
   std::uint64_t refused_count() const { return refused_count_; }
 
   static constexpr std::size_t kMaxRefusals = 64;
+  /// s: more than two heartbeats of any process.
+  static constexpr double kSuspectWindow = 2.5;
 
  private:
   void lose(std::int32_t id, const char* how);
@@ -114,6 +118,7 @@ class ProcessCore {
   std::set<std::int32_t> watched_;
   std::map<std::int32_t, PeerInfo> table_;  ///< only ids of watched_
   std::deque<Refusal> refusals_;
+  std::map<std::int32_t, double> suspects_;  ///< ambiguous losses: since when (wall s)
   std::uint64_t refused_count_ = 0;
 };
 
