@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -195,8 +196,15 @@ int run(const bpe::dds::ProcessOptions& o) {
       finish_wall = -1.0;  // the world is back
     }
   }
-  // The processes' final statuses.
-  for (int k = 0; k < 20; ++k) bus.poll(handlers, std::chrono::milliseconds(5));
+  // The processes' final statuses: until every peer's is in (or 100 ms).
+  for (int k = 0; k < 20; ++k) {
+    const bool all_final = std::all_of(co.peers.begin(), co.peers.end(), [&](std::int32_t id) {
+      const bpe::dds::PeerInfo* p = core.peer(id);
+      return p == nullptr || p->done() || p->lost;
+    });
+    if (all_final) break;
+    bus.poll(handlers, std::chrono::milliseconds(5));
+  }
   live_line(true);
 
   bpe::RunSummary summary = recorder.finish();
@@ -244,9 +252,11 @@ int run(const bpe::dds::ProcessOptions& o) {
   for (const auto& [id, p] : core.peers()) {
     if (p.losses > 0) lost.insert(id);
   }
+  const double t_outputs = bpe::dds::wall_seconds();
   bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary);
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
                                    o.mode == RunMode::kLockstep, summary, verdict);
+  spdlog::info("outputs written in {:.3f} s", bpe::dds::wall_seconds() - t_outputs);
   const bool complete = verdict.incomplete.empty();
   bus.publish(status(interrupted || !complete ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));

@@ -52,7 +52,9 @@ double realtime_seconds() {
 }
 
 int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
+  const double t_main = bpe::dds::wall_seconds();
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
+  const double t_loaded = bpe::dds::wall_seconds();
   s.time_model = bpe::TimeModel::kSampled;
   const int n = s.n();
   const std::int64_t K = bpe::num_intervals(s);
@@ -72,6 +74,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   bo.write_sensing = bpe::dds::AgentSet::of(all);
   bo.write_truth = bo.write_clock = true;
   bpe::dds::DdsBus bus(bo);
+  const double t_bus = bpe::dds::wall_seconds();
 
   bpe::WorldNode world(s, bpe::dds::new_incarnation());
   // Every process of the run must be up (status heard) before tick 0.
@@ -147,9 +150,12 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       return 2;
     }
   }
-  spdlog::info("{} agents, {} ticks at {} Hz, {} mode, run fingerprint {}: starting", n, K + 1,
-               s.rate_hz, o.mode == RunMode::kLockstep ? "lockstep" : "real-time",
-               bpe::dds::fingerprint_hex(core.fingerprint()));
+  spdlog::info(
+      "{} agents, {} ticks at {} Hz, {} mode, run fingerprint {}: starting (every process up "
+      "{:.3f} s after this one's start: scenario loaded in {:.3f} s, participant in {:.3f} s)",
+      n, K + 1, s.rate_hz, o.mode == RunMode::kLockstep ? "lockstep" : "real-time",
+      bpe::dds::fingerprint_hex(core.fingerprint()), bpe::dds::wall_seconds() - t_main,
+      t_loaded - t_main, t_bus - t_loaded);
   auto handle_lost = [&] { core.on_bus_lost(bus.take_lost()); };
   // Lockstep needs the clock only to start, to show progress and to finish (the sensing of a
   // tick is what an agent waits for), so it goes out every kLockstepClockEvery ticks there.
