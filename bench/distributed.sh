@@ -2,7 +2,9 @@
 # Benchmarks of the distributed runtime on this machine (documented in
 # docs/benchmarks-distributed.md; measures, decides nothing):
 #   1. lockstep ticks per second for 4, 8, 16 and 32 agent processes (ring scenarios generated
-#      on the fly), as reported by bpe-world (ticks / wall time from tick 0 to the last);
+#      on the fly), as reported by bpe-world (ticks / wall time from tick 0 to the last), with
+#      each process's CPU and wake-ups per tick (bpe-launch's wait4 figures in launcher.log) and
+#      the machine's UDP datagrams per tick (/proc/net/snmp);
 #   2. real time at 50 Hz: the share of ticks overrun for growing numbers of agent processes,
 #      and the largest number with under 1% overrun;
 #   3. ddsperf ping-pong round trip over the same loopback configuration, as the floor.

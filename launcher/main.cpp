@@ -703,8 +703,18 @@ int main(int argc, char** argv) {
     const MonitorVerdict verdict = read_verdict(network_json);
     std::vector<std::string> reasons = verdict.incomplete;
     if (!verdict.found && reasons.empty()) reasons.push_back("the monitor wrote no verdict");
+    int stopped = 0;
     for (const Child& c : children) {
-      if (!ok(c)) reasons.push_back(c.name + ": " + describe(c));
+      if (ok(c)) continue;
+      if (c.stopped_by_us && WIFSIGNALED(c.status)) {
+        ++stopped;  // said once below, not per process
+      } else {
+        reasons.push_back(c.name + ": " + describe(c));
+      }
+    }
+    if (stopped > 0) {
+      reasons.push_back(std::to_string(stopped) + " process(es) stopped by bpe-launch (" +
+                        (forwarded > 0 ? "signal" : "timeout") + ")");
     }
     const bool complete = all_ok && verdict.found && verdict.complete;
     std::string summary = "rejected samples " + verdict.rejected;
