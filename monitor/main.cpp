@@ -59,6 +59,8 @@ int run(const bpe::dds::ProcessOptions& o) {
   bo.read_status = bpe::dds::AgentSet::every();
   bo.write_status = {bpe::kMonitorId};
   bo.read_estimate = bpe::dds::AgentSet::every();
+  // Lockstep: the processes send what only the monitor reads in batches (DdsBus batch_records).
+  bo.read_estimate_records = o.mode == RunMode::kLockstep;
   bpe::dds::DdsBus bus(bo);
 
   bpe::Recorder recorder(s);

@@ -31,6 +31,8 @@ constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
 constexpr double kEndOfTick = 0.9;
 /// Lockstep: one ClockMsg every this many ticks.
 constexpr std::int64_t kLockstepClockEvery = 50;
+/// Lockstep: the truth samples leave in one batch every this many ticks (DdsBus batch_records).
+constexpr std::int64_t kRecordBatch = 16;
 
 using bpe::dds::process_name;
 
@@ -73,6 +75,8 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
   bo.write_sensing = bpe::dds::AgentSet::of(all);
   bo.write_truth = bo.write_clock = true;
+  // Lockstep: the truth (the monitor's alone) leaves in batches of kRecordBatch ticks.
+  bo.batch_records = o.mode == RunMode::kLockstep;
   bpe::dds::DdsBus bus(bo);
   const double t_bus = bpe::dds::wall_seconds();
 
@@ -178,6 +182,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   if (o.mode == RunMode::kLockstep) {
     for (std::int64_t k = 0; k <= K && !interrupted; ++k) {
       publish(world.begin_tick(k));
+      if (k % kRecordBatch == kRecordBatch - 1) bus.flush_records();
       const double wait_start = bpe::dds::wall_seconds();
       // The last tick too waits for the agents, so that every estimate of tick K is out
       // before the finish clock.
@@ -239,6 +244,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     }
   }
   const double elapsed = bpe::dds::wall_seconds() - t_start;
+  bus.flush_records();
   bus.publish(world.finish(K + 1));
   const bool incomplete = !unexpected_dead.empty();
   bpe::StatusMsg st = world.status(interrupted || incomplete ? bpe::kStateFailed : bpe::kStateDone);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -105,6 +106,7 @@ class DdsBus::Impl {
       throw std::invalid_argument("DDS partition '" + options.partition +
                                   "' must be non-empty and have no '*' or '?'");
     }
+    if (options.batch_records) enable_write_batch();
     participant = Entity(dds_create_participant(options.domain, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(options.domain) +
                              ") — check CYCLONEDDS_URI and the interface it names");
@@ -137,10 +139,24 @@ class DdsBus::Impl {
     for (std::int32_t id : options.write_status) writer(TopicKind::kStatus, id);
   }
 
+  /// Internal/WriteBatch for every participant of the process: writes wait in their writer's
+  /// message until dds_write_flush (write() flushes every writer but the record ones).
+  static void enable_write_batch() {
+    static const char* kBatch =
+        "<CycloneDDS><Domain Id=\"any\"><Internal><WriteBatch>true</WriteBatch></Internal>"
+        "</Domain></CycloneDDS>";
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    std::string v = uri != nullptr ? uri : "";
+    if (v.find("<WriteBatch>") != std::string::npos) return;
+    v += v.empty() ? kBatch : std::string(",") + kBatch;
+    setenv("CYCLONEDDS_URI", v.c_str(), 1);
+  }
+
   ~Impl() {
     // Children before the participant (the participant's deletion would take them anyway).
     readers.clear();
     for (auto& m : writers) m.clear();
+    record_writers.clear();
     wake_waitset.reset();
     waitset.reset();
     shared_publisher.reset();
@@ -157,6 +173,13 @@ class DdsBus::Impl {
     std::vector<std::string> parts;
     if (!per_agent(kind)) {
       parts.push_back(options.partition);
+    } else if (kind == TopicKind::kEstimate && options.read_estimate_records) {
+      // The monitor of a batched run: the record copies (same samples, batched datagrams).
+      if (set.all) {
+        parts.push_back(options.partition + ".record.*");
+      } else {
+        for (int i : set.ids) parts.push_back(options.partition + ".record." + std::to_string(i));
+      }
     } else if (set.all) {
       parts.push_back(agent_partition(kind, "*"));
     } else {
@@ -200,12 +223,39 @@ class DdsBus::Impl {
     return map.emplace(key, std::move(slot)).first->second.writer.get();
   }
 
+  /// The record writer of agent `agent` (batch_records), created on first use.
+  dds_entity_t record_writer(int agent) {
+    auto it = record_writers.find(agent);
+    if (it != record_writers.end()) return it->second.writer.get();
+    WriterSlot slot;
+    const std::string part = options.partition + ".record." + std::to_string(agent);
+    slot.publisher = make_group(true, participant.get(), {part}, "publisher(" + part + ")");
+    Qos q = writer_qos(TopicKind::kEstimate, options.profile);
+    slot.writer =
+        Entity(dds_create_writer(slot.publisher.get(), topics[index(TopicKind::kEstimate)].get(),
+                                 q.get(), nullptr),
+               "dds_create_writer(bpe_estimate record)");
+    return record_writers.emplace(agent, std::move(slot)).first->second.writer.get();
+  }
+
   template <class Msg>
   void write(TopicKind kind, int agent, const Msg& m) {
     const Wire<Msg> wire(m);
-    check(dds_write(writer(kind, agent), wire.sample()),
-          std::string("dds_write(") + topic_name(kind) + ")");
+    const dds_entity_t w = writer(kind, agent);
+    check(dds_write(w, wire.sample()), std::string("dds_write(") + topic_name(kind) + ")");
     ++counters[index(kind)].written;
+    if (!options.batch_records) return;
+    if constexpr (std::is_same_v<Msg, EstimateMsg>) {
+      check(dds_write(record_writer(agent), wire.sample()), "dds_write(bpe_estimate record)");
+    }
+    // With WriteBatch on, a write waits for its flush: all but the records leave now.
+    if (kind != TopicKind::kTruth) dds_write_flush(w);
+  }
+
+  void flush_records() {
+    if (!options.batch_records) return;
+    for (auto& [agent, slot] : record_writers) dds_write_flush(slot.writer.get());
+    for (auto& [key, slot] : writers[index(TopicKind::kTruth)]) dds_write_flush(slot.writer.get());
   }
 
   template <class Msg>
@@ -365,6 +415,7 @@ class DdsBus::Impl {
   bool wake_all = false;
   std::vector<ReaderSlot> readers;
   std::array<std::map<int, WriterSlot>, kTopicKinds> writers;
+  std::map<int, WriterSlot> record_writers;  ///< batch_records: estimate copies for the monitor
   std::array<TopicCounters, kTopicKinds> counters{};
   std::vector<std::int32_t> lost;
   std::vector<Held<SensingMsg>> held_sensing;
@@ -389,7 +440,10 @@ void DdsBus::wake_on_everything(bool on) { impl_->wake_all = on; }
 
 std::vector<std::int32_t> DdsBus::take_lost() { return std::exchange(impl_->lost, {}); }
 
+void DdsBus::flush_records() { impl_->flush_records(); }
+
 bool DdsBus::flush(std::chrono::milliseconds timeout) {
+  impl_->flush_records();
   bool all = true;
   for (auto& map : impl_->writers) {
     for (auto& [key, slot] : map) {
@@ -399,6 +453,14 @@ bool DdsBus::flush(std::chrono::milliseconds timeout) {
       } else {
         check(rc, "dds_wait_for_acks");
       }
+    }
+  }
+  for (auto& [key, slot] : impl_->record_writers) {
+    const dds_return_t rc = dds_wait_for_acks(slot.writer.get(), DDS_MSECS(timeout.count()));
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      all = false;
+    } else {
+      check(rc, "dds_wait_for_acks");
     }
   }
   return all;

@@ -36,6 +36,8 @@ constexpr double kMinSleep = 0.0002;  // s
 constexpr double kMaxSleep = 0.1;  // s
 /// A vehicle that meets a world of another run fingerprint stays this long before it leaves.
 constexpr double kForeignLinger = 3.0;  // s
+/// Lockstep: the monitor's copies of the estimates leave every this many ticks.
+constexpr std::int64_t kRecordBatch = 16;
 
 }  // namespace
 
@@ -90,6 +92,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   if (hosts_estimator) bo.write_status.push_back(kEstimatorId);
   bo.write_estimate = hosts_estimator ? AgentSet::of(all) : AgentSet::of({id});
   bo.write_command = true;
+  // Lockstep: the estimates' copies for the monitor leave in batches of kRecordBatch ticks.
+  bo.batch_records = o.mode == RunMode::kLockstep;
   if (o.mode == RunMode::kLockstep && !hosts_estimator) {
     bo.wake_on = {TopicKind::kSensing, TopicKind::kClock, TopicKind::kStatus};
   }
@@ -238,6 +242,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     // A vehicle crashed for good by the schedule stays in the run (reading) until it ends.
     const bool crashed_for_good = schedule.down(id, K);
     double world_lost_since = -1.0;
+    std::int64_t flushed = 0;  // ticks whose records have been flushed
     while ((ka <= K || ke <= K || crashed_for_good) && !finished && !foreign_world) {
       if (core.stop_requested()) {
         interrupted = true;
@@ -269,6 +274,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
           publish_agent(agent.step(ka++));
           progress = true;
         }
+      }
+      if (std::min(ka, ke) - flushed >= kRecordBatch) {
+        bus.flush_records();
+        flushed = std::min(ka, ke);
       }
       if (ka <= K && clock.started()) {
         if (stall_tick != ka) {

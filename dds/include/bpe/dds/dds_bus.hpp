@@ -52,6 +52,14 @@ struct DdsBusOptions {
   /// Status writers by header.sender (created at first publish otherwise).
   std::vector<std::int32_t> write_status;
 
+  /// Lockstep: what only the monitor reads (a copy of every estimate in "P.record.<agent>", and
+  /// the truth) is written in batches, which leave at flush_records() (every few ticks) or when a
+  /// datagram is full, instead of one datagram per sample; every other sample leaves at once.
+  /// Turns on Cyclone's Internal/WriteBatch for this process (appended to CYCLONEDDS_URI).
+  bool batch_records = false;
+  /// The monitor of such a run: reads the estimates from the "P.record.*" partitions.
+  bool read_estimate_records = false;
+
   /// Topics whose arrival ends the wait of poll() (empty: every topic read). A lockstep agent
   /// needs to wake only for its sensing: the neighbour estimates it uses were sent before it.
   std::vector<TopicKind> wake_on;
@@ -73,6 +81,9 @@ class DdsBus final : public Bus {
   ~DdsBus() override;
   DdsBus(const DdsBus&) = delete;
   DdsBus& operator=(const DdsBus&) = delete;
+
+  /// Sends the batched record samples now (batch_records; otherwise does nothing).
+  void flush_records();
 
   /// @throws DdsError if the sample cannot be written (e.g. a reliable writer blocked longer than
   ///         its max_blocking_time).
