@@ -34,7 +34,8 @@ constexpr double kMinSleep = 0.0002;  // s
 /// Real time: the longest sleep between two looks at the bus and the stop flag (a clock fault
 /// that sets the run clock back makes the next tick far away).
 constexpr double kMaxSleep = 0.1;  // s
-/// A vehicle that meets a world of another run fingerprint stays this long before it leaves.
+/// A vehicle that meets a world of another run fingerprint (and none of its own) waits this long
+/// for one of its own before it leaves (exit 3); meanwhile the other run's processes refuse it.
 constexpr double kForeignLinger = 3.0;  // s
 /// Lockstep: the monitor's copies of the estimates leave every this many ticks.
 constexpr std::int64_t kRecordBatch = 16;
@@ -117,8 +118,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
 
   std::map<std::int32_t, std::int64_t> newest_estimate;  // newest tick heard from each peer
   for (std::int32_t p : waited_for) newest_estimate[p] = -1;
-  // The world's status carried another run fingerprint: this process is not part of its run.
-  bool foreign_world = false;
+  // A world status of another run fingerprint came before any of this run's: if no world of this
+  // run shows up within kForeignLinger, this process is not part of the run (a forged one alone
+  // cannot make it leave a run whose world it has heard).
+  double foreign_since = -1.0;
+  auto foreign_world = [&] {
+    return foreign_since >= 0.0 && !core.known(kWorldId) &&
+           wall_seconds() - foreign_since > kForeignLinger;
+  };
   bool world_lost = false;         // lockstep: the world was lost for --dead-timeout
   std::int64_t sensing_tick = -1;  // newest tick whose SensingMsg for this agent is in
   double sensing_wall = 0.0;       // when it came
@@ -168,8 +175,8 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   };
   handlers.on_status = [&](const StatusMsg& m) {
     if (!core.on_status(m, [&] { return validator.check(m); }) && m.header.sender == kWorldId &&
-        m.fingerprint != core.fingerprint()) {
-      foreign_world = true;
+        m.fingerprint != core.fingerprint() && foreign_since < 0.0 && !core.known(kWorldId)) {
+      foreign_since = wall_seconds();
     }
   };
 
@@ -243,7 +250,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     const bool crashed_for_good = schedule.down(id, K);
     double world_lost_since = -1.0;
     std::int64_t flushed = 0;  // ticks whose records have been flushed
-    while ((ka <= K || ke <= K || crashed_for_good) && !finished && !foreign_world) {
+    while ((ka <= K || ke <= K || crashed_for_good) && !finished && !foreign_world()) {
       if (core.stop_requested()) {
         interrupted = true;
         break;
@@ -317,7 +324,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     // Real time: wait for the world's start, then tick at t_k + h/2.
     std::int64_t last = -1;
     int clock_faults_active = 0;
-    while (!finished && !foreign_world) {
+    while (!finished && !foreign_world()) {
       if (core.stop_requested()) {
         interrupted = true;
         break;
@@ -373,14 +380,9 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
           clock.now(), clock.now() - clock.true_now());
     }
   }
-  if (foreign_world) {
-    // Stay a little, heartbeating, so that every process of that run (the monitor too, which
-    // reports it) has matched this one and refused it, then leave.
-    const double until = wall_seconds() + kForeignLinger;
-    while (wall_seconds() < until && !core.stop_requested()) {
-      if (core.heartbeat_due()) publish_status(kStateFailed);
-      bus.poll(handlers, std::chrono::milliseconds(50));
-    }
+  if (foreign_world()) {
+    // Meanwhile it went on heartbeating, so every process of that run (the monitor too, which
+    // reports it) has matched and refused it.
     publish_status(kStateFailed);
     bus.flush(std::chrono::milliseconds(2000));
     spdlog::error(
