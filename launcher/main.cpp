@@ -6,6 +6,7 @@
 // timeout and reports each exit code. Exit status 0 only if every process exited 0 (a process
 // killed by the schedule counts as its schedule says, its restarted incarnation must exit 0).
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -22,6 +23,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -29,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "bpe/dds/fingerprint.hpp"
 #include "bpe/scenario/scenario.hpp"
 #include "fault_timeline.hpp"
 #include "netns.hpp"
@@ -57,12 +60,24 @@ struct Child {
   bool running = false;
   int status = 0;  ///< waitpid status of the latest incarnation once exited
   bool stopped_by_us = false;
-  bool paused = false;           ///< SIGSTOP sent by the schedule, no SIGCONT yet
-  double paused_from = 0.0;      ///< scenario time the pause was due
+  bool paused = false;              ///< SIGSTOP sent by the schedule, no SIGCONT yet
+  double paused_from = 0.0;         ///< scenario time the pause was due
   bool killed_by_schedule = false;  ///< the latest incarnation was crashed by the schedule
   int incarnations = 0;
   std::vector<std::string> history;  ///< "crashed by schedule at 3.00 s (restarted at 5.00 s)"
+  // Resources of its incarnations so far (wait4).
+  double cpu_user = 0.0, cpu_sys = 0.0;  ///< s
+  long wakeups = 0;                      ///< voluntary context switches (waits that blocked)
+  long preempted = 0;                    ///< involuntary context switches
 };
+
+/// "cpu 0.41 + 0.30 s (user + system), 12345 wake-ups, 67 preempted"
+std::string resources(const Child& c) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "cpu %.2f + %.2f s (user + system), %ld wake-ups, %ld preempted",
+                c.cpu_user, c.cpu_sys, c.wakeups, c.preempted);
+  return buf;
+}
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -148,6 +163,43 @@ fs::path find_program(const fs::path& bin_dir, const std::string& name) {
   return p;
 }
 
+/// What bpe-monitor's network.json says of the run ("verdict"), if it wrote one.
+struct MonitorVerdict {
+  bool found = false;
+  bool complete = true;
+  std::vector<std::string> incomplete;
+  std::string rejected = "?";
+  std::vector<std::string> refused;  ///< "agent 2 (fingerprint 0123...)"
+};
+
+MonitorVerdict read_verdict(const fs::path& network_json) {
+  MonitorVerdict v;
+  std::ifstream in(network_json);
+  if (!in) return v;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& d = j.at("verdict");
+    v.found = true;
+    v.complete = d.at("complete").get<bool>();
+    v.incomplete = d.at("incomplete").get<std::vector<std::string>>();
+    v.rejected = d.at("rejected_text").get<std::string>();
+    for (const nlohmann::json& r : d.at("refused")) {
+      const nlohmann::json& id = r.at("id");
+      if (id.is_number() && id.get<int>() < 1) {
+        v.refused.push_back("more");  // the monitor kept the first ones only
+        continue;
+      }
+      const std::string who =
+          id.is_number() ? "agent " + std::to_string(id.get<int>()) : id.get<std::string>();
+      v.refused.push_back(who + " (fingerprint " + r.at("fingerprint").get<std::string>() + ")");
+    }
+  } catch (const std::exception& e) {
+    v.found = false;
+    v.incomplete = {network_json.string() + ": unreadable verdict (" + e.what() + ")"};
+  }
+  return v;
+}
+
 bool exited_ok(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
 
 /// The latest incarnation ended as it should: exit 0, or killed by the schedule (not restarted).
@@ -157,7 +209,12 @@ std::string describe(const Child& c) {
   std::string s;
   for (const std::string& h : c.history) s += h + "; ";
   if (c.killed_by_schedule) return s.substr(0, s.size() - 2) + " (not restarted)";
-  if (WIFEXITED(c.status)) return s + "exit code " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFEXITED(c.status)) {
+    const int code = WEXITSTATUS(c.status);
+    // bpe-agent / bpe-leader: the world runs with another run fingerprint.
+    return s + "exit code " + std::to_string(code) +
+           (code == 3 && c.agent >= 0 ? " (not part of the world's run: another fingerprint)" : "");
+  }
   if (WIFSIGNALED(c.status)) {
     const int sig = WTERMSIG(c.status);
     return s + "killed by signal " + std::to_string(sig) + " (" + strsignal(sig) + ")" +
@@ -278,8 +335,19 @@ int main(int argc, char** argv) {
     const double dur = duration.value_or(s.duration);
     const double h = 1.0 / rate.value_or(s.rate_hz);
     const bool realtime = mode == "realtime";
-    const Substrate substrate = substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
+    const Substrate substrate =
+        substrate_name == "netns" ? Substrate::kNetns : Substrate::kEmulated;
     const Timeline timeline = fault_timeline(s.faults, n, dur, realtime, substrate);
+    // The run fingerprint every process computes (dds/src/program.cpp): the scenario with the
+    // same overrides, as the processes receive them, in the sampled time model.
+    bpe::Scenario resolved = s;
+    if (rate) resolved.rate_hz = std::stod(std::to_string(*rate));
+    if (noise) resolved.noise_on = *noise == "on";
+    if (seed) resolved.seed = *seed;
+    if (duration) resolved.duration = *duration;
+    resolved.time_model = bpe::TimeModel::kSampled;
+    const std::string fingerprint =
+        bpe::dds::fingerprint_hex(bpe::dds::run_fingerprint(resolved, mode));
 
     // ---- The netns substrate needs root and iproute2 (and nftables for network faults).
     std::vector<NetFault> net_faults;
@@ -287,18 +355,20 @@ int main(int argc, char** argv) {
     std::string ip, nft;
     if (substrate == Substrate::kNetns) {
       if (!config.empty()) {
-        throw UsageError("--config cannot be used with --substrate netns: the launcher writes the "
-                         "Cyclone configuration of its namespaces");
+        throw UsageError(
+            "--config cannot be used with --substrate netns: the launcher writes the "
+            "Cyclone configuration of its namespaces");
       }
       if (geteuid() != 0) {
-        throw UsageError("--substrate netns needs root (network namespaces, veth pairs, nftables); "
-                         "run as root or without --substrate netns");
+        throw UsageError(
+            "--substrate netns needs root (network namespaces, veth pairs, nftables); "
+            "run as root or without --substrate netns");
       }
       ip = find_in_path("ip");
       if (ip.empty() || !run_command({ip, "netns", "list"}).ok()) {
-        throw UsageError("--substrate netns needs `ip netns` (iproute2): " +
-                         (ip.empty() ? std::string("ip is not installed")
-                                     : "`ip netns list` fails here"));
+        throw UsageError(
+            "--substrate netns needs `ip netns` (iproute2): " +
+            (ip.empty() ? std::string("ip is not installed") : "`ip netns list` fails here"));
       }
       if (n > NetnsPlan::kMaxVehicles) {
         throw UsageError("--substrate netns: at most " + std::to_string(NetnsPlan::kMaxVehicles) +
@@ -319,8 +389,9 @@ int main(int argc, char** argv) {
       }
       nft = find_in_path("nft");
       if (!net_faults.empty() && nft.empty()) {
-        throw UsageError("--substrate netns: the schedule's network faults need nftables (nft is "
-                         "not installed)");
+        throw UsageError(
+            "--substrate netns: the schedule's network faults need nftables (nft is "
+            "not installed)");
       }
     }
 
@@ -362,6 +433,8 @@ int main(int argc, char** argv) {
     const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
     const fs::path t0_file = out_dir / "logs" / "t0";
     fs::remove(t0_file);
+    const fs::path network_json = out_dir / "network.json";
+    fs::remove(network_json);  // the verdict read at the end is this run's
 
     fs::path sec_dir;
     if (secure) {
@@ -461,12 +534,13 @@ int main(int argc, char** argv) {
 
     std::ostringstream head;
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
-         << ", partition " << partition << ", substrate " << substrate_name
+         << ", partition " << partition << ", substrate " << substrate_name << ", run fingerprint "
+         << fingerprint
          << (secure ? ", DDS Security (credentials " + sec_dir.string() + ")" : "")
          << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
-      head << "\n  namespaces " << netns->plan().prefix << "-*: switch " << netns->plan().switch_ns()
-           << ", world and monitor " << NetnsPlan::ground_address();
+      head << "\n  namespaces " << netns->plan().prefix << "-*: switch "
+           << netns->plan().switch_ns() << ", world and monitor " << NetnsPlan::ground_address();
       for (int i = 0; i < n; ++i) {
         head << (i % 6 == 0 ? "\n   " : ",") << " agent " << i + 1 << " "
              << NetnsPlan::vehicle_address(i);
@@ -631,18 +705,24 @@ int main(int argc, char** argv) {
       for (Child& c : children) {
         if (!c.running) continue;
         int st = 0;
-        const pid_t r = waitpid(c.pid, &st, WNOHANG);
+        rusage ru{};
+        const pid_t r = wait4(c.pid, &st, WNOHANG, &ru);
         if (r == c.pid) {
+          c.cpu_user += static_cast<double>(ru.ru_utime.tv_sec) +
+                        1e-6 * static_cast<double>(ru.ru_utime.tv_usec);
+          c.cpu_sys += static_cast<double>(ru.ru_stime.tv_sec) +
+                       1e-6 * static_cast<double>(ru.ru_stime.tv_usec);
+          c.wakeups += ru.ru_nvcsw;
+          c.preempted += ru.ru_nivcsw;
           c.running = false;
           c.paused = false;
           c.status = st;
           if (c.name == "world") world_exit = now_s();
           if (c.killed_by_schedule) {
-            lg.out("  " + c.name + " (pid " + std::to_string(c.pid) +
-                   ") gone as scheduled: " +
-                   (WIFSIGNALED(st) ? std::string("killed by signal ") +
-                                          std::to_string(WTERMSIG(st))
-                                    : "exit code " + std::to_string(WEXITSTATUS(st))));
+            lg.out("  " + c.name + " (pid " + std::to_string(c.pid) + ") gone as scheduled: " +
+                   (WIFSIGNALED(st)
+                        ? std::string("killed by signal ") + std::to_string(WTERMSIG(st))
+                        : "exit code " + std::to_string(WEXITSTATUS(st))));
           } else if (!exited_ok(c) && !c.stopped_by_us) {
             lg.err("bpe-launch: " + c.name + " (pid " + std::to_string(c.pid) +
                    ") FAILED: " + describe(c) + " after " +
@@ -717,16 +797,47 @@ int main(int argc, char** argv) {
 
     bool all_ok = true;
     for (const Child& c : children) all_ok = all_ok && ok(c);
-    lg.out(all_ok ? "bpe-launch: every process exited 0" : "bpe-launch: FAILED");
+    // The monitor's verdict: complete recording, no unscheduled loss, no failure reported.
+    const MonitorVerdict verdict = read_verdict(network_json);
+    std::vector<std::string> reasons = verdict.incomplete;
+    if (!verdict.found && reasons.empty()) reasons.push_back("the monitor wrote no verdict");
+    int stopped = 0;
+    for (const Child& c : children) {
+      if (ok(c)) continue;
+      if (c.stopped_by_us && WIFSIGNALED(c.status)) {
+        ++stopped;  // said once below, not per process
+      } else {
+        reasons.push_back(c.name + ": " + describe(c));
+      }
+    }
+    if (stopped > 0) {
+      reasons.push_back(std::to_string(stopped) + " process(es) stopped by bpe-launch (" +
+                        (forwarded > 0 ? "signal" : "timeout") + ")");
+    }
+    const bool complete = all_ok && verdict.found && verdict.complete;
+    std::string summary = "rejected samples " + verdict.rejected;
+    if (!verdict.refused.empty()) {
+      std::string list;
+      for (const std::string& r : verdict.refused) list += (list.empty() ? "" : ", ") + r;
+      summary += "; refused processes of another run fingerprint: " + list;
+    }
+    if (complete) {
+      lg.out("bpe-launch: every process exited 0, run complete; " + summary);
+    } else {
+      std::string list;
+      for (const std::string& r : reasons) list += (list.empty() ? "" : "; ") + r;
+      lg.out("bpe-launch: FAILED, run incomplete: " + list + "; " + summary);
+    }
     for (const Child& c : children) {
       if (!ok(c) || !quiet || !c.history.empty() || c.killed_by_schedule) {
         lg.out("  " + c.name + ": " + describe(c) + "  (log " + c.log.string() + ")");
       }
+      lg.file("    " + c.name + " " + resources(c));  // for bench/distributed.sh
       if (!ok(c) && !c.stopped_by_us) tail_log(c, 5);
     }
     lg.out("outputs in " + out_dir.string());
     if (forwarded > 0) return 130;
-    return all_ok ? 0 : 1;
+    return complete ? 0 : 1;
   } catch (const bpe::ScenarioError& e) {
     lg.err(std::string("bpe-launch: ") + e.what());
     return 2;

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,6 +58,22 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
 /// `load` says what the load computes (a vehicle process skips the formation's bpe_level).
 /// @throws ScenarioError (bad file) or std::invalid_argument (bad override).
 Scenario load_scenario_with_overrides(const ProcessOptions& o, const LoadOptions& load = {});
+
+/// The run fingerprint of a process (fingerprint.hpp): of `resolved` (the scenario after the
+/// overrides, with the time model the process runs) and o.mode.
+std::uint64_t fingerprint_of(const Scenario& resolved, const ProcessOptions& o);
+
+/// The status ids that the scenario's fault schedule takes down (crash and pause faults of an
+/// agent; in a centralized scenario the estimator with the leader's process): their loss is
+/// expected.
+std::set<std::int32_t> scheduled_down(const Scenario& s);
+
+/// Lockstep without DDS Security: what only the monitor reads (estimate copies, truth) travels
+/// batched in the "P.record.<i>" partitions (DdsBusOptions::batch_records, read_estimate_records).
+/// With --secure it does not: the permissions (deploy/security) name no record partitions.
+inline bool batched_records(const ProcessOptions& o) {
+  return o.mode == RunMode::kLockstep && !o.secure;
+}
 
 /// Refuses to start on the default (all interfaces, multicast) network: CYCLONEDDS_URI must be
 /// set unless --allow-default-network. @throws std::runtime_error with what to do.
