@@ -31,7 +31,7 @@ bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
 bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
 # Every attack class of a rogue participant at once (forged and absurd clocks, INT64_MAX ticks,
 # absurd times, seq jumps, replays under fresh incarnations, a status flood with memory measured).
-bpe_add_script_test(distributed.rogue_attacks_rejected rogue_attacks.sh 41 180)
+bpe_add_script_test(distributed.rogue_attacks_rejected rogue_attacks.sh 41 240)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
 bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 240)

@@ -10,9 +10,10 @@
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
 //   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
 //              and the genuine one
-//   flood      once, --flood-at seconds after the start: --flood-ids statuses with distinct
+//   flood      once, --flood-at seconds after the start (or once --flood-file exists):
+//              --flood-ids statuses with distinct
 //              sender ids (one writer); prints "flood done" when written
-//   oversize   estimates with 100000-entry vectors and 1000 edges, written with the unbounded
+//   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
 //              type of rogue.idl under bpe.idl's type name (the bounded type refuses to write
 //              them); prints "oversize written" with the count
 #include <spdlog/spdlog.h>
@@ -20,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
@@ -117,8 +119,8 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
                          "writer (oversize)");
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
-  std::vector<double> big(100000, 0.5);
-  std::vector<rogue_idl_EdgeEstimate> edges(1000);
+  std::vector<double> big(1000, 0.5);  // past kMaxDim (3) and kMaxDegree (255), a few kB
+  std::vector<rogue_idl_EdgeEstimate> edges(300);
   for (auto& e : edges) {
     e.pbar = {3, 3, big.data(), false};
     e.vbar = {3, 3, big.data(), false};
@@ -141,7 +143,7 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     dds_get_publication_matched_status(writers[static_cast<std::size_t>(i)].get(), &st);
     matched = std::max(matched, static_cast<int>(st.current_count));
   }
-  spdlog::info("oversize written: {} estimates of 100000-entry vectors ({} readers matched)",
+  spdlog::info("oversize written: {} estimates of 1000-entry vectors ({} readers matched)",
                written, matched);
 }
 
@@ -165,6 +167,8 @@ int main(int argc, char** argv) {
   app.add_option("--attacks", attacks, "comma-separated: basic, finish, clock, command, time, "
                                        "seqjump, replay, flood; oversize (alone)");
   app.add_option("--flood-at", flood_at, "seconds after the start of the status flood");
+  std::string flood_file;
+  app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
   app.add_option("--flood-ids", flood_ids, "distinct sender ids of the status flood");
   app.add_option("--mode", mode, "QoS profile of the run: lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -211,7 +215,9 @@ int main(int argc, char** argv) {
     hd.on_command = [&](const bpe::CommandMsg& m) {
       if (m.header.sender >= 0 && m.header.sender < n) commands[m.header.sender] = m;
     };
+    std::set<std::uint64_t> forged;  // clock seqs this rogue sent (they come back to it)
     hd.on_clock = [&](const bpe::ClockMsg& m) {
+      if (forged.count(m.header.seq) > 0) return;
       if (m.header.sender == bpe::kWorldId && (!have_clock || m.header.seq > clock.header.seq)) {
         clock = m;
         have_clock = true;
@@ -223,9 +229,18 @@ int main(int argc, char** argv) {
     bool flooded = false;
     const std::uint32_t fresh = 0x5eed0000U;
     while (std::chrono::steady_clock::now() < t_end) {
-      bus.poll(hd, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
+      // One burst per period (poll returns early when samples come in).
+      const auto next = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<long>(period * 1000.0));
+      while (std::chrono::steady_clock::now() < next) {
+        bus.poll(hd, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
+      }
+      if (forged.size() > 100000) forged.clear();
+      if (have_clock) forged.insert(clock.header.seq + 1);
       const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (has("flood") && !flooded && since >= flood_at) {
+      const bool flood_now = flood_file.empty() ? since >= flood_at
+                                                 : std::filesystem::exists(flood_file);
+      if (has("flood") && !flooded && flood_now) {
         flood(domain, partition, bo.profile, flood_ids);
         flooded = true;
       }

@@ -1,42 +1,47 @@
 #!/usr/bin/env bash
-# A rogue participant in a lockstep run of the paper's closed loop (10 s at 100 Hz) runs every
-# attack class at once (tests/integration/rogue.cpp): a forged finished clock, absurd clocks
+# A rogue participant in a lockstep run of the paper's closed loop (60 s at 100 Hz: 6000 ticks,
+# a few seconds of wall time, so that the world lives through the flood) runs every attack class
+# at once (tests/integration/rogue.cpp): a forged finished clock, absurd clocks
 # (t = 1e300, NaN, tick INT64_MAX, unknown state), commands at tick INT64_MAX, estimates with
 # t = 1e200, seq jumps of 2^62 and 2^40 under stolen incarnations, replays under a fresh
 # incarnation and alternating incarnations, and a flood of 1e5 statuses with distinct sender
 # ids, with the world's and the monitor's resident memory (VmRSS) measured before and after.
 # Shows: the run finishes (every process exits 0), its final err_p is within 1.5x of a clean
 # run's (bpe-sim's sampled model, which lockstep reproduces byte for byte), and the boundary
-# counted the rejects of every class (network.json). A second rogue writes oversize estimates
-# (100000-entry vectors, 1000 edges) with an unbounded copy of the type (rogue.idl): the bounded
+# counted the rejects of every class (network.json). A second rogue writes 40 oversize estimates
+# (1000-entry vectors, 300 edges) with an unbounded copy of the type (rogue.idl): the bounded
 # IDL makes Cyclone drop them on receipt, before bpe sees them (the C-level check `fits` is
 # exercised by tests/fuzz); the run is unaffected.
 DOMAIN=${1:-41}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
-OPTS=(--duration 10 --seed 3)
+OPTS=(--duration 60 --seed 3)
 "$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/clean" \
   >"$WORK/sim.out" 2>&1 || { cat "$WORK/sim.out"; fail "bpe-sim failed"; }
 clean=$(final_metric "$WORK/clean/timeseries.csv" err_p)
 
 start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
-  --rate 100 --last-tick 1000 --duration 60 --mode lockstep --flood-at 4 \
+  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --flood-file "$WORK/flood" \
   --attacks basic,finish,clock,command,time,seqjump,replay,flood
 start_bg oversize "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --mode lockstep --flood-at 3 --attacks oversize
 start_bg launch "$BIN/bpe-launch" "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
-  --partition "$PARTITION" --out "$WORK/out" --quiet --timeout 120
+  --partition "$PARTITION" --out "$WORK/out" --quiet --timeout 150
 
 # VmRSS (kB) of the run's process PROGRAM (found by this run's partition).
 rss() {
   local pid
-  pid=$(ps -eo pid=,args= | awk -v p="$1" -v part="$PARTITION" \
+  pid=$(ps -ww -eo pid=,args= | awk -v p="$1" -v part="$PARTITION" \
     'index($0, p) && index($0, "--partition " part) && !index($0, "awk") {print $1; exit}')
   [ -n "$pid" ] && awk '/^VmRSS/ {print $2}' "/proc/$pid/status" 2>/dev/null
 }
-# Before the flood (4 s after the rogue started), then once it is written.
-for _ in $(seq 35); do sleep 0.1; done
+# Once the world and the monitor run: before the flood, then once it is written.
+for _ in $(seq 300); do
+  [ -n "$(rss bpe-world)" ] && [ -n "$(rss bpe-monitor)" ] && break
+  sleep 0.1
+done
 world0=$(rss bpe-world); mon0=$(rss bpe-monitor)
+touch "$WORK/flood"
 for _ in $(seq 300); do
   grep -q "flood done" "$WORK/rogue.out" && break
   sleep 0.1
@@ -47,11 +52,11 @@ world1=$(rss bpe-world); mon1=$(rss bpe-monitor)
 echo "VmRSS world ${world0:-?} -> ${world1:-?} kB, monitor ${mon0:-?} -> ${mon1:-?} kB over the flood"
 grep "flood done" "$WORK/rogue.out"
 
-wait_bg launch 140
+wait_bg launch 170
 grep "oversize written" "$WORK/oversize.out" || { cat "$WORK/oversize.out"; fail "no oversize sample written"; }
 [ "$BG_RC" -eq 0 ] || { tail -30 "$WORK/launch.out"; fail "bpe-launch exited $BG_RC"; }
 rows=$(($(wc -l <"$WORK/out/timeseries.csv") - 1))
-[ "$rows" -eq 1001 ] || fail "the recording has $rows rows, not 1001 (ticks 0..1000)"
+[ "$rows" -eq 6001 ] || fail "the recording has $rows rows, not 6001 (ticks 0..6000)"
 last=$(final_metric "$WORK/out/timeseries.csv" err_p)
 echo "final err_p: $last under attack, $clean clean"
 less_than "$last" "$(python3 -c "print(1.5 * $clean)")" || fail "err_p $last > 1.5 x clean $clean"

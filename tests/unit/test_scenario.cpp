@@ -1143,9 +1143,6 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
       << "to_yaml writes the resolved list";
 }
 
-}  // namespace
-}  // namespace bpe
-
 TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
   // kMaxAgents + 1 agents on a path graph: refused before anything else is read about them.
   std::string text = "name: big\ndimension: 2\nagents:\n";
@@ -1168,3 +1165,21 @@ TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
         << e.what();
   }
 }
+
+TEST(ScenarioFile, MoreFaultsThanSupportedIsAnError) {
+  std::string text = kBase + "faults:\n";
+  for (int q = 0; q <= kMaxFaults; ++q) {
+    text += "  - {kind: sensing_outage, from: 1, until: 2, agents: [2]}\n";
+  }
+  try {
+    parse_scenario(text, "faults.yaml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), line_in(text, "faults:"));
+    EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxFaults)), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace bpe
