@@ -10,6 +10,7 @@
 // finite, the validators' tables fixed in size, and the resident memory bounded.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <bit>
@@ -22,7 +23,6 @@
 #include <optional>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "bpe/dds/convert.hpp"
@@ -212,8 +212,8 @@ void mutate(Mutator& f, SensingMsg& m) {
         break;
       default:
         if (!m.bearings.empty()) {
-          BearingSample& b = m.bearings[static_cast<std::size_t>(f.pick(
-              static_cast<int>(m.bearings.size())))];
+          BearingSample& b =
+              m.bearings[static_cast<std::size_t>(f.pick(static_cast<int>(m.bearings.size())))];
           switch (f.pick(4)) {
             case 0:
               b.neighbor = f.id(b.neighbor);
@@ -260,8 +260,8 @@ void mutate(Mutator& f, EstimateMsg& m) {
         break;
       default:
         if (!m.edges.empty()) {
-          EdgeEstimate& e = m.edges[static_cast<std::size_t>(f.pick(
-              static_cast<int>(m.edges.size())))];
+          EdgeEstimate& e =
+              m.edges[static_cast<std::size_t>(f.pick(static_cast<int>(m.edges.size())))];
           if (f.coin()) {
             e.edge = f.id(e.edge);
           } else {
@@ -357,8 +357,8 @@ void mutate(Mutator& f, StatusMsg& m) {
         break;
       default:
         if (!m.links.empty()) {
-          LinkStats& l = m.links[static_cast<std::size_t>(f.pick(
-              static_cast<int>(m.links.size())))];
+          LinkStats& l =
+              m.links[static_cast<std::size_t>(f.pick(static_cast<int>(m.links.size())))];
           l.sender = f.id(l.sender);
           l.latency_p99 = f.value(l.latency_p99);
           l.windows.resize(static_cast<std::size_t>(f.pick(80)));
@@ -468,14 +468,14 @@ void fuzz_run(const std::string& name) {
   };
 
   for (std::int64_t k = 0; k <= K; ++k) {
-    if (k == K / 10) rss_start = rss_kb();  // after the first allocations of every table
+    if (k == K / 10) rss_start = rss_kb();          // after the first allocations of every table
     const double now = static_cast<double>(k) * h;  // the receivers' wall clock
     for (auto& b : agent_b) b->validator().set_now(now);
     world_b.validator().set_now(now);
     monitor_b.validator().set_now(now);
     const WorldOutput w = world.begin_tick(k);
     const WorldOutput vw = victim_world.begin_tick(k);  // the victim world's own view
-    world_b.validator().advance(k);  // what the victim world publishes
+    world_b.validator().advance(k);                     // what the victim world publishes
     for (int i = 0; i < n; ++i) {
       agents[static_cast<std::size_t>(i)].on_sensing(w.sensing[static_cast<std::size_t>(i)]);
     }
@@ -569,9 +569,10 @@ void fuzz_run(const std::string& name) {
   EXPECT_GT(rejected, static_cast<std::uint64_t>(kPerTopic));
   EXPECT_GT(agent_b[0]->oversize() + world_b.oversize() + monitor_b.oversize(), 0u);
   const long growth = rss_kb() - rss_start;
-  std::printf("%s: %d mutated samples per topic, %llu rejected at the boundaries, resident "
-              "memory %+ld kB over the last 90%% of the run\n",
-              name.c_str(), fed[0], static_cast<unsigned long long>(rejected), growth);
+  std::printf(
+      "%s: %d mutated samples per topic, %llu rejected at the boundaries, resident "
+      "memory %+ld kB over the last 90%% of the run\n",
+      name.c_str(), fed[0], static_cast<unsigned long long>(rejected), growth);
   // Memory bounded: the tables do not grow with what is received (64 MB is ample for the
   // allocator's own slack; an unbounded table of 1e5 entries per topic would exceed it).
   EXPECT_LT(growth, 64 * 1024);

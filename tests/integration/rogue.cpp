@@ -16,6 +16,8 @@
 //   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
 //              type of rogue.idl under bpe.idl's type name (the bounded type refuses to write
 //              them); prints "oversize written" with the count
+#include "rogue.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -34,7 +36,6 @@
 #include "bpe/dds/entity.hpp"
 #include "bpe/dds/error.hpp"
 #include "bpe/dds/program.hpp"
-#include "rogue.h"
 
 namespace {
 
@@ -143,8 +144,8 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     dds_get_publication_matched_status(writers[static_cast<std::size_t>(i)].get(), &st);
     matched = std::max(matched, static_cast<int>(st.current_count));
   }
-  spdlog::info("oversize written: {} estimates of 1000-entry vectors ({} readers matched)",
-               written, matched);
+  spdlog::info("oversize written: {} estimates of 1000-entry vectors ({} readers matched)", written,
+               matched);
 }
 
 }  // namespace
@@ -164,8 +165,9 @@ int main(int argc, char** argv) {
   app.add_option("--last-tick", last_tick, "K, the run's last tick (the finish clock is K+1)");
   app.add_option("--duration", duration, "seconds to keep publishing");
   app.add_option("--period", period, "seconds between bursts");
-  app.add_option("--attacks", attacks, "comma-separated: basic, finish, clock, command, time, "
-                                       "seqjump, replay, flood; oversize (alone)");
+  app.add_option("--attacks", attacks,
+                 "comma-separated: basic, finish, clock, command, time, "
+                 "seqjump, replay, flood; oversize (alone)");
   app.add_option("--flood-at", flood_at, "seconds after the start of the status flood");
   std::string flood_file;
   app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
@@ -201,9 +203,9 @@ int main(int argc, char** argv) {
     const std::int64_t int64_max = std::numeric_limits<std::int64_t>::max();
     const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
-    std::vector<bpe::EstimateMsg> genuine;     // this burst's
-    std::deque<bpe::EstimateMsg> old;          // kept for replays
-    std::map<int, bpe::CommandMsg> commands;   // newest genuine per agent
+    std::vector<bpe::EstimateMsg> genuine;    // this burst's
+    std::deque<bpe::EstimateMsg> old;         // kept for replays
+    std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
     bpe::ClockMsg clock;
     bpe::BusHandlers hd;
@@ -237,9 +239,10 @@ int main(int argc, char** argv) {
       }
       if (forged.size() > 100000) forged.clear();
       if (have_clock) forged.insert(clock.header.seq + 1);
-      const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const bool flood_now = flood_file.empty() ? since >= flood_at
-                                                 : std::filesystem::exists(flood_file);
+      const double since =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool flood_now =
+          flood_file.empty() ? since >= flood_at : std::filesystem::exists(flood_file);
       if (has("flood") && !flooded && flood_now) {
         flood(domain, partition, bo.profile, flood_ids);
         flooded = true;

@@ -77,7 +77,7 @@ TEST_F(BoundaryTest, ReplayUnderAFreshIncarnationIsRefused) {
   v_.set_now(0.1);  // the genuine sender is alive
   EXPECT_EQ(rejected_as(estimate(0, 2, 0, 5)), RejectKind::kIncarnation);   // a replay
   EXPECT_EQ(rejected_as(estimate(0, 2, 0, 11)), RejectKind::kIncarnation);  // new-looking
-  EXPECT_EQ(v_.check(estimate(0, 1, 11, 11)).verdict, Verdict::kAccept);   // genuine goes on
+  EXPECT_EQ(v_.check(estimate(0, 1, 11, 11)).verdict, Verdict::kAccept);    // genuine goes on
   v_.set_now(1.0);  // silent for more than kSilenceSeconds: a restart may take over
   EXPECT_EQ(rejected_as(estimate(0, 3, 0, 5)), RejectKind::kIncarnation);  // but not old ticks
   v_.advance(12);
@@ -120,16 +120,14 @@ TEST_F(BoundaryTest, SeqJumpUnderAStolenIncarnationLeavesTheGenuineSamplesIn) {
   // by the receiver's tick 10 (one estimate a tick, the lookahead, half the window).
   EXPECT_EQ(rejected_as(estimate(0, 1, std::uint64_t{1} << 62, 10)), RejectKind::kSequenceJump);
   EXPECT_EQ(rejected_as(estimate(0, 1, 10 + v_.max_seq_jump(), 10)), RejectKind::kSequenceJump);
-  EXPECT_EQ(rejected_as(estimate(0, 1, 10 + Validator::kSeqWindow, 10)),
-            RejectKind::kSequenceJump);
+  EXPECT_EQ(rejected_as(estimate(0, 1, 10 + Validator::kSeqWindow, 10)), RejectKind::kSequenceJump);
   // A jump within the ceiling (1 + 63 + 64 = 128 at tick 10) passes, one past it does not; the
   // genuine seq 11.. that follow are still inside the anti-replay window.
   EXPECT_EQ(v_.check(estimate(0, 1, 110, 10)).verdict, Verdict::kAccept);
   EXPECT_EQ(rejected_as(estimate(0, 1, 200, 10)), RejectKind::kSequenceJump);
   for (std::int64_t k = 11; k <= 40; ++k) {
     v_.advance(k);
-    EXPECT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict,
-              Verdict::kAccept)
+    EXPECT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict, Verdict::kAccept)
         << k;
   }
 }
