@@ -1143,7 +1143,7 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
       << "to_yaml writes the resolved list";
 }
 
-TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
+TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsList) {
   // kMaxAgents + 1 agents on a path graph: refused before anything else is read about them.
   std::string text = "name: big\ndimension: 2\nagents:\n";
   const int n = kMaxAgents + 1;
@@ -1159,7 +1159,7 @@ TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
     parse_scenario(text, "big.yaml");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(e.line(), line_in(text, "agents:"));
+    EXPECT_EQ(e.line(), line_in(text, "agents:") + 1);  // the list, from its first entry
     EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxAgents) + " are supported"),
               std::string::npos)
         << e.what();
@@ -1175,7 +1175,7 @@ TEST(ScenarioFile, MoreFaultsThanSupportedIsAnError) {
     parse_scenario(text, "faults.yaml");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(e.line(), line_in(text, "faults:"));
+    EXPECT_EQ(e.line(), line_in(text, "faults:") + 1);  // the list, from its first entry
     EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxFaults)), std::string::npos)
         << e.what();
   }
