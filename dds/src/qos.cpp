@@ -1,7 +1,5 @@
 #include "bpe/dds/qos.hpp"
 
-#include "bpe/scenario/scenario.hpp"
-
 namespace bpe::dds {
 namespace {
 
@@ -10,10 +8,10 @@ constexpr dds_duration_t ns(std::chrono::nanoseconds d) { return d.count(); }
 /// A lockstep writer may block this long when a reader's history is full before write fails.
 constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
 
-/// Instances a reader keeps: one per agent (keyed topics) or per process (statuses), with room
-/// for the world, monitor, estimator and launcher. A flood of samples under other keys (a status
-/// flood of 1e5 forged sender ids) is refused by Cyclone instead of growing the reader.
-constexpr int kMaxInstances = kMaxAgents + 8;
+/// Instances are not limited: with Cyclone 0.10.2 a reader at its max_instances stalls the
+/// delivery of every writer (a flood of 1e5 status ids stopped a lockstep run), so a flood of
+/// forged keys costs reader memory instead (tests/integration/rogue_attacks.sh measures it).
+constexpr int kMaxInstances = DDS_LENGTH_UNLIMITED;
 
 }  // namespace
 
@@ -78,11 +76,8 @@ Qos reader_qos(TopicKind kind, QosProfile profile) {
     // loses nothing, up to the resource limits: past them the reader refuses (does not
     // acknowledge) further samples, and the reliable writer repeats them once it has taken some.
     dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
-    dds_qset_resource_limits(q.get(), kLockstepReaderSamples, kMaxInstances,
+    dds_qset_resource_limits(q.get(), DDS_LENGTH_UNLIMITED, kMaxInstances,
                              kLockstepReaderPerInstance);
-  } else {
-    const int depth = kind == TopicKind::kStatus ? 1 : kRealtimeDepth;
-    dds_qset_resource_limits(q.get(), kMaxInstances * depth, kMaxInstances, depth);
   }
   return q;
 }

@@ -22,10 +22,9 @@ const char* topic_name(TopicKind kind);
 inline constexpr int kLockstepWriterDepth = 256;
 /// History depth per instance in real time (writers and readers).
 inline constexpr int kRealtimeDepth = 8;
-/// Lockstep readers (KEEP_ALL): samples kept untaken, per instance and in all (resource limits;
-/// the monitor, which the world does not wait for, may lag that far).
+/// Lockstep readers (KEEP_ALL): samples kept untaken per instance (resource limit; the monitor,
+/// which the world does not wait for, may lag that far).
 inline constexpr int kLockstepReaderPerInstance = 16384;
-inline constexpr int kLockstepReaderSamples = 65536;
 /// How often every process publishes its StatusMsg (at least).
 inline constexpr std::chrono::milliseconds kStatusPeriod{200};
 /// Liveliness lease of the status writers (automatic): a process silent this long is lost.
