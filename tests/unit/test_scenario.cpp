@@ -1166,10 +1166,7 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
       << "to_yaml writes the resolved list";
 }
 
-}  // namespace
-}  // namespace bpe
-
-TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
+TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsList) {
   // kMaxAgents + 1 agents on a path graph: refused before anything else is read about them.
   std::string text = "name: big\ndimension: 2\nagents:\n";
   const int n = kMaxAgents + 1;
@@ -1185,9 +1182,27 @@ TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsLine) {
     parse_scenario(text, "big.yaml");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(e.line(), line_in(text, "agents:"));
+    EXPECT_EQ(e.line(), line_in(text, "agents:") + 1);  // the list, from its first entry
     EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxAgents) + " are supported"),
               std::string::npos)
         << e.what();
   }
 }
+
+TEST(ScenarioFile, MoreFaultsThanSupportedIsAnError) {
+  std::string text = kBase + "faults:\n";
+  for (int q = 0; q <= kMaxFaults; ++q) {
+    text += "  - {kind: sensing_outage, from: 1, until: 2, agents: [2]}\n";
+  }
+  try {
+    parse_scenario(text, "faults.yaml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), line_in(text, "faults:") + 1);  // the list, from its first entry
+    EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxFaults)), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace bpe
