@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "bpe/dds/fingerprint.hpp"
+#include "bpe/scenario/command_line.hpp"
 #include "bpe/scenario/scenario.hpp"
 #include "fault_timeline.hpp"
 #include "netns.hpp"
@@ -279,6 +280,7 @@ std::optional<double> read_time_origin(const fs::path& p) {
 
 int main(int argc, char** argv) {
   CLI::App app{"bpe-launch: run a scenario as one process per vehicle over Cyclone DDS"};
+  bpe::cli::add_version(app, "bpe-launch");
   std::string scenario_path, out, mode = "lockstep", config, partition, bin_dir,
                                   substrate_name = "emulated";
   std::optional<double> rate, duration, timeout, dead_timeout;
@@ -297,11 +299,13 @@ int main(int argc, char** argv) {
                  "partition applied by nftables in the switch)")
       ->check(CLI::IsMember({"emulated", "netns"}));
   app.add_option("--out", out, "output directory (default out/<scenario name>)");
-  app.add_option("--rate", rate, "sample rate in Hz (overrides the scenario)");
+  app.add_option("--rate", rate, "sample rate in Hz (overrides the scenario)")
+      ->check(bpe::cli::positive());
   app.add_option("--noise", noise, "on | off (overrides the scenario)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--seed", seed, "random seed (overrides the scenario)");
-  app.add_option("--duration", duration, "seconds (overrides the scenario)");
+  app.add_option("--duration", duration, "seconds (overrides the scenario)")
+      ->check(bpe::cli::positive());
   app.add_flag("--quiet", quiet, "only the result");
   app.add_option("--domain", domain, "DDS domain id (default: picked per run)")
       ->check(CLI::Range(0, 230));
@@ -535,8 +539,7 @@ int main(int argc, char** argv) {
     std::ostringstream head;
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
          << ", partition " << partition << ", substrate " << substrate_name << ", run fingerprint "
-         << fingerprint
-         << (secure ? ", DDS Security (credentials " + sec_dir.string() + ")" : "")
+         << fingerprint << (secure ? ", DDS Security (credentials " + sec_dir.string() + ")" : "")
          << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
       head << "\n  namespaces " << netns->plan().prefix << "-*: switch "

@@ -9,3 +9,7 @@ add_library(bpe::scenario ALIAS bpe_scenario)
 target_include_directories(bpe_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_scenario PUBLIC bpe::core PRIVATE yaml-cpp bpe::warnings)
 target_compile_features(bpe_scenario PUBLIC cxx_std_20)
+
+# bpe/scenario/version.hpp: the project's version, for --version (command_line.hpp).
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/bpe/scenario/version.hpp @ONLY)
+target_include_directories(bpe_scenario PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)

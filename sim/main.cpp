@@ -12,10 +12,12 @@
 #include "bpe/report/report.hpp"
 #include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/simulator.hpp"
+#include "bpe/scenario/command_line.hpp"
 #include "bpe/scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"bpe-sim: in-process simulation of a bearing-only formation scenario"};
+  bpe::cli::add_version(app, "bpe-sim");
   std::string path, out_dir, time_model, noise;
   std::optional<double> rate, duration;
   std::optional<std::uint64_t> seed;
@@ -26,10 +28,10 @@ int main(int argc, char** argv) {
   app.add_option("--time-model", time_model, "continuous or sampled (default: the scenario's)")
       ->check(CLI::IsMember({"continuous", "sampled"}));
   app.add_option("--rate", rate, "sample rate in Hz (continuous: output rate and step cap)")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   app.add_option("--noise", noise, "bearing noise on or off")->check(CLI::IsMember({"on", "off"}));
   app.add_option("--seed", seed, "seed of every random draw");
-  app.add_option("--duration", duration, "simulated seconds")->check(CLI::PositiveNumber);
+  app.add_option("--duration", duration, "simulated seconds")->check(bpe::cli::positive());
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_option("--agent-columns", agent_columns,
                  "per-agent columns of timeseries.csv: auto (up to 64 agents; above, agents.csv "

@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "bpe/scenario/command_line.hpp"
 #include "bpe/suite/expect.hpp"
 #include "bpe/suite/outputs.hpp"
 #include "bpe/suite/runner.hpp"
@@ -100,9 +101,10 @@ void select_cases(bpe::suite::SuiteSpec& suite, const std::vector<std::string>& 
     }
     if (!found) {
       std::string names;
-      for (const bpe::suite::CaseSpec& c : suite.cases) names += (names.empty() ? "" : ", ") + c.name;
-      throw bpe::suite::SuiteError(suite.path, 0, "--case " + name + ": no such case (the cases: " +
-                                                      names + ")");
+      for (const bpe::suite::CaseSpec& c : suite.cases)
+        names += (names.empty() ? "" : ", ") + c.name;
+      throw bpe::suite::SuiteError(suite.path, 0,
+                                   "--case " + name + ": no such case (the cases: " + names + ")");
     }
   }
   // In the suite's order, whatever the order of the options.
@@ -129,8 +131,10 @@ void write_text(const fs::path& path, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bpe-suite: every case of a suite on every scenario and seed, judged against the "
-               "case's expectations"};
+  CLI::App app{
+      "bpe-suite: every case of a suite on every scenario and seed, judged against the "
+      "case's expectations"};
+  bpe::cli::add_version(app, "bpe-suite");
   std::string path, out_dir, mode_word, gnuplot = "gnuplot";
   std::optional<int> jobs;
   std::vector<std::string> only;
@@ -140,7 +144,7 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", jobs,
                  "runs at a time (default: the number of cores; realtime: 1, since real-time "
                  "runs beside each other overrun their ticks)")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   app.add_option("--mode", mode_word, "sim, lockstep or realtime (default: the suite's, else sim)")
       ->check(CLI::IsMember({"sim", "lockstep", "realtime"}));
   app.add_option("--case", only, "run only this case (repeatable; default: every case)");
@@ -191,7 +195,8 @@ int main(int argc, char** argv) {
   std::size_t to_run = 0;
   for (const auto& r : runs) to_run += r.skipped ? 0 : 1;
   if (!quiet) {
-    std::fprintf(stderr, "bpe-suite: %s, %zu cases x %zu scenarios x %zu seeds = %zu runs (%zu "
+    std::fprintf(stderr,
+                 "bpe-suite: %s, %zu cases x %zu scenarios x %zu seeds = %zu runs (%zu "
                  "skipped in %s), %d at a time, into %s\n",
                  suite.name.c_str(), suite.cases.size(), bases.size(), suite.seeds.size(),
                  runs.size(), runs.size() - to_run, bpe::suite::to_string(mode), opt.jobs,
@@ -205,10 +210,10 @@ int main(int argc, char** argv) {
   std::vector<bpe::suite::RunRecord> records;
   try {
     fs::create_directories(opt.out_dir);
-    records = bpe::suite::run_suite(
-        bases, runs, opt, [&](std::size_t k, const bpe::suite::RunRecord& rec) {
-          progress.finished(runs[k].dir, rec.verdict);
-        });
+    records = bpe::suite::run_suite(bases, runs, opt,
+                                    [&](std::size_t k, const bpe::suite::RunRecord& rec) {
+                                      progress.finished(runs[k].dir, rec.verdict);
+                                    });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bpe-suite: %s\n", e.what());
     return 2;
@@ -239,9 +244,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s: %s\n", runs[k].dir.c_str(), rec.error.c_str());
     }
   }
-  std::printf("%s: %d pass, %d fail, %d error, %d expected-fail, %d unexpected-pass, %d skipped "
-              "in %.1f s\nreports in %s (report.md, report.html, report.json)\n",
-              suite.name.c_str(), t.pass, t.fail, t.error, t.expected_fail, t.unexpected_pass,
-              t.skipped, report.seconds, out.c_str());
+  std::printf(
+      "%s: %d pass, %d fail, %d error, %d expected-fail, %d unexpected-pass, %d skipped "
+      "in %.1f s\nreports in %s (report.md, report.html, report.json)\n",
+      suite.name.c_str(), t.pass, t.fail, t.error, t.expected_fail, t.unexpected_pass, t.skipped,
+      report.seconds, out.c_str());
   return bpe::suite::exit_code(t);
 }

@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <random>
 #include <stdexcept>
 
 #include "bpe/dds/fingerprint.hpp"
 #include "bpe/dds/security.hpp"
+#include "bpe/scenario/command_line.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -32,12 +34,12 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
   app.add_option("--mode", o.mode, "lockstep | realtime")
       ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
   app.add_option("--rate", o.rate, "sample rate in Hz (overrides the scenario)")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   app.add_option("--noise", o.noise, "bearing noise on | off (overrides the scenario)")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--seed", o.seed, "random seed (overrides the scenario)");
   app.add_option("--duration", o.duration, "seconds (overrides the scenario)")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230));
   app.add_option("--partition", o.partition, "DDS partition of the run");
   if (with_out) app.add_option("--out", o.out, "output directory");
@@ -46,10 +48,10 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
                "run without CYCLONEDDS_URI (Cyclone's default: every interface, multicast)");
   app.add_option("--dead-timeout", o.dead_timeout,
                  "lockstep: seconds without an answer before an agent is declared dead")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   app.add_option("--start-timeout", o.start_timeout,
                  "seconds to wait for every process of the run at start")
-      ->check(CLI::PositiveNumber);
+      ->check(bpe::cli::positive());
   const std::map<std::string, Substrate> substrates{{"emulated", Substrate::kEmulated},
                                                     {"netns", Substrate::kNetns}};
   app.add_option("--substrate", o.substrate,
@@ -156,6 +158,7 @@ void enable_process_security(const ProcessOptions& o, const std::string& log_nam
 
 int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
                 const std::function<std::string()>& log_name, const std::function<int()>& run) {
+  cli::add_version(app, argc > 0 ? std::filesystem::path(argv[0]).filename().string() : "bpe");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -79,3 +79,8 @@ add_custom_target(bpe_integration_programs DEPENDS ${_bpe_it_programs} test_dds_
 # bpe-suite on suites/smoke.yaml in sim mode (in process, no DDS): exit codes and reports.
 add_test(NAME suite_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/suite_smoke.sh)
 set_tests_properties(suite_smoke PROPERTIES LABELS suite TIMEOUT 120 ENVIRONMENT "${_bpe_it_env}")
+
+# The programs' --version and the checks of the options that override scenario values (no DDS).
+add_test(NAME cli.version_and_option_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line.sh)
+set_tests_properties(cli.version_and_option_checks PROPERTIES LABELS cli TIMEOUT 60
+                     ENVIRONMENT "${_bpe_it_env}")
