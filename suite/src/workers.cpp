@@ -62,7 +62,10 @@ class Reader {
   }
   std::vector<double> f64s() {
     const std::uint64_t n = u64();
-    need(n * sizeof(double));
+    // Checked before the product, which a corrupt count would overflow.
+    if (n > (in_.size() - pos_) / sizeof(double)) {
+      throw std::runtime_error("truncated record from a worker");
+    }
     std::vector<double> v(n);
     raw(v.data(), n * sizeof(double));
     return v;
@@ -70,10 +73,11 @@ class Reader {
 
  private:
   void need(std::uint64_t n) const {
-    if (pos_ + n > in_.size()) throw std::runtime_error("truncated record from a worker");
+    if (n > in_.size() - pos_) throw std::runtime_error("truncated record from a worker");
   }
   void raw(void* p, std::size_t n) {
     need(n);
+    if (n == 0) return;  // p may be null (an empty vector's data)
     std::memcpy(p, in_.data() + pos_, n);
     pos_ += n;
   }
@@ -122,8 +126,8 @@ constexpr std::uint64_t kStop = ~std::uint64_t{0};
 struct Worker {
   pid_t pid = -1;
   int to_child = -1, from_child = -1;
-  long running = -1;   ///< run index, -1: idle
-  std::string inbox;   ///< bytes of the record being received
+  long running = -1;  ///< run index, -1: idle
+  std::string inbox;  ///< bytes of the record being received
 };
 
 /// The worker's loop: a run index in, its record out, until told to stop.
@@ -157,7 +161,8 @@ Worker spawn(const std::vector<Worker>& others, const std::function<RunRecord(st
   if (pipe(down) != 0 || pipe(up) != 0) throw std::runtime_error("cannot create a pipe");
   std::fflush(nullptr);  // or the child would write this process's buffered output again
   const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot fork a worker: ") + std::strerror(errno));
+  if (pid < 0)
+    throw std::runtime_error(std::string("cannot fork a worker: ") + std::strerror(errno));
   if (pid == 0) {
     // The other workers' pipe ends must not stay open here, or their deaths would go unseen.
     for (const Worker& o : others) {
@@ -256,8 +261,8 @@ RunRecord from_wire(const std::string& text) {
     m.fault = static_cast<int>(static_cast<std::int64_t>(in.u64()));
     m.kind = in.str();
     m.label = in.str();
-    for (double* x : {&m.from, &m.until, &m.rms_err_p, &m.peak_err_p, &m.err_p_end,
-                      &m.reconverge_s, &m.detect_s, &m.back_t}) {
+    for (double* x : {&m.from, &m.until, &m.rms_err_p, &m.peak_err_p, &m.err_p_end, &m.reconverge_s,
+                      &m.detect_s, &m.back_t}) {
       *x = in.f64();
     }
     r.windows.push_back(std::move(m));

@@ -114,10 +114,12 @@ class Mutator {
         return -1 - pick(1000);
       case 3:
         return K_ + 1;
-      case 4:
-        return k + 1 + pick(200);
+      case 4:  // k may be any earlier mutation: wrap around as the bits would
+        return std::bit_cast<std::int64_t>(std::bit_cast<std::uint64_t>(k) + 1 +
+                                           static_cast<std::uint64_t>(pick(200)));
       case 5:
-        return k - 1 - pick(200);
+        return std::bit_cast<std::int64_t>(std::bit_cast<std::uint64_t>(k) - 1 -
+                                           static_cast<std::uint64_t>(pick(200)));
       case 6:
         return std::bit_cast<std::int64_t>(std::bit_cast<std::uint64_t>(k) ^
                                            (std::uint64_t{1} << pick(64)));
