@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "bpe/runtime/network_emulator.hpp"
+
 namespace bpe {
 
 namespace {
@@ -122,6 +124,16 @@ void Validator::set_boundary(std::int64_t history) {
   boundary_ = true;
   future_ = static_cast<std::int64_t>(std::ceil(kLookaheadSeconds / h_ - 1e-9)) + 2;
   past_ = std::max<std::int64_t>(history, 0) + future_;
+  // Scheduled restarts: a start the receiver can tell apart from a replay, even while the
+  // restarted process's previous incarnation is neither lost nor silent (a restart emulated
+  // inside a lockstep process keeps its participant).
+  const NetworkEmulator net(*scenario_);
+  restarts_.assign(life_.size(), {});
+  restarts_used_.assign(life_.size() * kTopics, 0);
+  for (int i = 0; i < n_; ++i) restarts_[slot(i)] = net.restarts(i);
+  if (scenario_->observer == ObserverKind::kCentralized && known(kEstimatorId)) {
+    restarts_[slot(kEstimatorId)] = net.restarts(scenario_->leader);
+  }
 }
 
 void Validator::note_lost(std::int32_t sender) {
@@ -206,12 +218,25 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
     // Statuses are heartbeats (1 s): silent means past their deadline (2 s).
     const double silence = topic == kStatus ? kStatusSilenceSeconds : kSilenceSeconds;
     const unsigned bit = 1U << static_cast<unsigned>(topic);
-    const bool gone = (life.lost & bit) != 0 || now_ - s.last_time > silence;
+    bool gone = (life.lost & bit) != 0 || now_ - s.last_time > silence;
+    // Or a scheduled restart not used yet on this topic, due by the sample's tick (statuses carry
+    // none: by the receiver's own tick and lookahead). Each restart lets one new incarnation in.
+    std::size_t* used = nullptr;
+    if (!gone && !restarts_.empty()) {
+      const auto& rs = restarts_[slot(sender)];
+      std::size_t& u = restarts_used_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
+      const std::int64_t at = tick >= 0 ? tick : own_ + future_;
+      if (u < rs.size() && rs[u] <= at) {
+        gone = true;
+        used = &u;
+      }
+    }
     const bool older = tick >= 0 && s.last_tick >= 0 && tick < s.last_tick;
     if (retired || !gone || older) {
       kind = RejectKind::kIncarnation;
       return false;
     }
+    if (used != nullptr) ++*used;
     const auto end = life.retired.begin() + life.count;
     if (std::find(life.retired.begin(), end, s.incarnation) == end) {  // once for every topic
       if (life.count == kRetired) {

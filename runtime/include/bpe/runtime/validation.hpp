@@ -181,9 +181,7 @@ class Validator {
   const std::array<std::uint64_t, kRejectKinds>& by_kind() const { return by_kind_; }
   /// Entries of the tables keyed by sender (rejection counters and sequence state): fixed by the
   /// scenario at construction, whatever is received.
-  std::size_t table_size() const {
-    return by_sender_.size() + last_seq_.size() + life_.size();
-  }
+  std::size_t table_size() const { return by_sender_.size() + last_seq_.size() + life_.size(); }
 
  private:
   CheckResult reject(RejectKind kind, std::int32_t sender);
@@ -225,7 +223,7 @@ class Validator {
     std::uint64_t seq = 0;  ///< the newest accepted
     // Boundary mode:
     std::array<std::uint64_t, kSeqWindow / 64> bits{};  ///< bit q: seq - q seen
-    std::uint64_t base_seq = 0;  ///< seq when base_own was taken
+    std::uint64_t base_seq = 0;                         ///< seq when base_own was taken
     std::int64_t base_own = -1;  ///< the receiver's own tick then (-1: not known yet)
     std::int64_t last_tick = -1;
     double last_time = 0.0;
@@ -239,6 +237,10 @@ class Validator {
     unsigned lost = 0;
   };
   std::vector<Life> life_;
+  /// Boundary: per slot, the ticks at which the fault schedule restarts that sender (a crash with
+  /// `restart`), and per slot and topic how many of them a new incarnation has used.
+  std::vector<std::vector<std::int64_t>> restarts_;
+  std::vector<std::size_t> restarts_used_;
   bool boundary_ = false;
   std::int64_t own_ = -1;
   std::int64_t past_ = 0, future_ = 0;
