@@ -334,7 +334,8 @@ int main(int argc, char** argv) {
   std::vector<Child> children;
   LaunchLog lg;
   try {
-    const bpe::Scenario s = bpe::load_scenario(scenario_path);
+    const bpe::Scenario s =
+        bpe::load_scenario(scenario_path, bpe::LoadOptions{.max_agents = bpe::kMaxAgents});
     const int n = s.n();
     const double dur = duration.value_or(s.duration);
     const double h = 1.0 / rate.value_or(s.rate_hz);

@@ -57,6 +57,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   bo.name = "monitor";
   bo.scenario = &s;  // every sample validated at the bus boundary
   bo.self = bpe::kMonitorId;
+  bo.keep_whole_run = true;  // the recorder keeps every tick: no estimate is too old for it
   bo.read_truth = bo.read_clock = true;
   bo.read_status = bpe::dds::AgentSet::every();
   bo.write_status = {bpe::kMonitorId};
@@ -79,6 +80,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   if (s.observer == bpe::ObserverKind::kCentralized) co.peers.push_back(bpe::kEstimatorId);
   co.expected_losses = bpe::dds::scheduled_down(s);
   bpe::dds::ProcessCore core(co);
+  core.guard(bus);  // a process of another run is refused by name at the bus boundary
   std::vector<std::int32_t> watched = agents;  // silent ones are lost
   watched.push_back(bpe::kWorldId);
   std::map<std::int32_t, bpe::StatusMsg> last_status;  // of the peers only (bounded)

@@ -107,6 +107,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     if (id >= 0 && id < n) declare_dead(id, "liveliness lost");
   };
   bpe::dds::ProcessCore core(co);
+  core.guard(bus);  // a process of another run is refused by name at the bus boundary
   auto publish_status = [&](bpe::StatusMsg st) { bus.publish(core.stamped(std::move(st))); };
 
   std::vector<std::int64_t> last_cmd(static_cast<std::size_t>(n), -1);

@@ -18,6 +18,7 @@
 #include "bpe/dds/error.hpp"
 #include "bpe/dds/security.hpp"
 #include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/simulator.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -137,7 +138,9 @@ class DdsBus::Impl {
       boundary = std::make_unique<Validator>(*options.scenario, kAnyReceiver);
       // The past window reaches back as far as the nodes' replay histories (edge_history.hpp).
       const std::int64_t lag = NetworkEmulator(*options.scenario).max_sensing_lag();
-      boundary->set_boundary(lag > 0 ? lag + 4 : 0);
+      boundary->set_boundary(options.keep_whole_run ? num_intervals(*options.scenario) + 1
+                             : lag > 0              ? lag + 4
+                                                    : 0);
     }
     open_secure_domain(options.domain);  // with --secure only (security.hpp)
     if (options.batch_records) enable_write_batch();
@@ -388,19 +391,32 @@ class DdsBus::Impl {
     return handler ? static_cast<int>(received.size()) : 0;
   }
 
-  /// The boundary: the sample `c` within its IDL bounds, converted into `m` and valid (a
-  /// Validator in boundary mode); false (counted, logged once per kind) otherwise.
+  /// Run membership (set_membership): a status of this run's fingerprint, any other sample not
+  /// of a refused (sender, incarnation).
+  template <class Msg>
+  bool member(const Msg& m) const {
+    if constexpr (std::is_same_v<Msg, StatusMsg>) {
+      return !status_gate || status_gate(m);
+    } else {
+      return !refused || !refused(m.header.sender, m.header.incarnation);
+    }
+  }
+
+  /// The boundary: the sample `c` within its IDL bounds, converted into `m`, of the run
+  /// (member) and valid (a Validator in boundary mode); false (counted, logged once per kind)
+  /// otherwise.
   template <class C, class Msg>
   bool admit(TopicKind kind, const C& c, Msg& m) {
     if (!boundary) {
       from_wire(c, m);
-      return true;
+      return member(m);
     }
     CheckResult r;
     if (!fits(c)) {
       r = boundary->refuse(RejectKind::kWrongLength, c.header.sender);
     } else {
       from_wire(c, m);
+      if (!member(m)) return false;
       r = boundary->check(m);
       if (r.verdict == Verdict::kAccept) {
         // The world's truth tells a process that publishes no ticks of its own (the monitor)
@@ -543,7 +559,9 @@ class DdsBus::Impl {
   std::vector<Held<SensingMsg>> held_sensing;
   std::vector<Held<EstimateMsg>> held_estimate;
   std::unique_ptr<Validator> boundary;  ///< with options.scenario
-  std::optional<OriginCheck> origin;    ///< with DDS Security only
+  DdsBus::StatusGate status_gate;       ///< set_membership
+  DdsBus::RefusedGate refused;
+  std::optional<OriginCheck> origin;  ///< with DDS Security only
 };
 
 DdsBus::DdsBus(DdsBusOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
@@ -596,5 +614,10 @@ int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, 
 const TopicCounters& DdsBus::counters(TopicKind kind) const { return impl_->counters[index(kind)]; }
 const DdsBusOptions& DdsBus::options() const { return impl_->options; }
 const Validator* DdsBus::boundary() const { return impl_->boundary.get(); }
+
+void DdsBus::set_membership(StatusGate status_gate, RefusedGate refused) {
+  impl_->status_gate = std::move(status_gate);
+  impl_->refused = std::move(refused);
+}
 
 }  // namespace bpe::dds

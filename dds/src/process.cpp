@@ -38,29 +38,44 @@ bool ProcessCore::note(const CheckResult& r, const char* topic, std::int32_t sen
   return r.verdict == Verdict::kAccept;
 }
 
-bool ProcessCore::on_status(const StatusMsg& m, const std::function<CheckResult()>& validate) {
+bool ProcessCore::admit_fingerprint(const StatusMsg& m) {
+  if (m.fingerprint == options_.fingerprint) return true;
   const std::int32_t id = m.header.sender;
-  if (m.fingerprint != options_.fingerprint) {
-    // Judged before the content: a process of another run may well send a valid status.
-    ++refused_count_;
-    if (!refused(id, m.header.incarnation) && refusals_.size() <= kMaxRefusals) {
-      if (refusals_.size() == kMaxRefusals) {
-        spdlog::error(
-            "refused {} statuses of other run fingerprints; further ones are counted only",
-            kMaxRefusals);
-        refusals_.push_back({-1, 0, 0});  // the marker: the table is full
-        return false;
-      }
-      refusals_.push_back({id, m.header.incarnation, m.fingerprint});
-      spdlog::error(
-          "refused {} (sender {}, incarnation {:08x}): its run fingerprint {} is not this run's "
-          "{} (another scenario, seed, rate, duration, noise, mode or time model); its samples "
-          "are ignored",
-          process_name(id), id, m.header.incarnation, fingerprint_hex(m.fingerprint),
-          fingerprint_hex(options_.fingerprint));
+  // Judged before the content: a process of another run may well send a valid status.
+  ++refused_count_;
+  if (!refused(id, m.header.incarnation) && refusals_.size() <= kMaxRefusals) {
+    if (refusals_.size() == kMaxRefusals) {
+      spdlog::error("refused {} statuses of other run fingerprints; further ones are counted only",
+                    kMaxRefusals);
+      refusals_.push_back({-1, 0, 0});  // the marker: the table is full
+      return false;
     }
-    return false;
+    refusals_.push_back({id, m.header.incarnation, m.fingerprint});
+    spdlog::error(
+        "refused {} (sender {}, incarnation {:08x}): its run fingerprint {} is not this run's "
+        "{} (another scenario, seed, rate, duration, noise, mode or time model); its samples "
+        "are ignored",
+        process_name(id), id, m.header.incarnation, fingerprint_hex(m.fingerprint),
+        fingerprint_hex(options_.fingerprint));
   }
+  return false;
+}
+
+void ProcessCore::guard(DdsBus& bus, std::function<void(const StatusMsg&)> on_foreign) {
+  bus.set_membership(
+      [this, on_foreign = std::move(on_foreign)](const StatusMsg& m) {
+        if (admit_fingerprint(m)) return true;
+        if (on_foreign) on_foreign(m);
+        return false;
+      },
+      [this](std::int32_t sender, std::uint32_t incarnation) {
+        return refused(sender, incarnation);
+      });
+}
+
+bool ProcessCore::on_status(const StatusMsg& m, const std::function<CheckResult()>& validate) {
+  if (!admit_fingerprint(m)) return false;
+  const std::int32_t id = m.header.sender;
   if (!note(validate(), "status", id)) return false;
   if (!watched_.count(id)) return true;  // valid, but not a peer this process keeps
   PeerInfo& p = table_[id];

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -64,7 +65,8 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
                  "credentials of deploy/security/make-credentials.sh (with --secure)");
 }
 
-Scenario load_scenario_with_overrides(const ProcessOptions& o, const LoadOptions& load) {
+Scenario load_scenario_with_overrides(const ProcessOptions& o, LoadOptions load) {
+  load.max_agents = std::min(load.max_agents, kMaxAgents);  // the DDS topics' bounds
   Scenario s = load_scenario(o.scenario, load);
   if (o.rate) s.rate_hz = *o.rate;
   if (o.noise) s.noise_on = (*o.noise == "on");

@@ -176,11 +176,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     clock.observe(m.t);
     if (m.state == kClockFinished) finished = true;
   };
-  handlers.on_status = [&](const StatusMsg& m) {
-    if (!core.on_status(m, [&] { return validator.check(m); }) && m.header.sender == kWorldId &&
-        m.fingerprint != core.fingerprint() && foreign_since < 0.0 && !core.known(kWorldId)) {
+  // A process of another run is refused by name at the bus boundary.
+  core.guard(bus, [&](const StatusMsg& m) {
+    if (m.header.sender == kWorldId && foreign_since < 0.0 && !core.known(kWorldId)) {
       foreign_since = wall_seconds();
     }
+  });
+  handlers.on_status = [&](const StatusMsg& m) {
+    core.on_status(m, [&] { return validator.check(m); });
   };
 
   std::uint64_t overruns = 0;

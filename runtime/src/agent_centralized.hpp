@@ -17,8 +17,9 @@ class CentralizedAgent final : public AgentCommon<D> {
   using typename Base::VecDd;
 
  public:
-  CentralizedAgent(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start)
-      : Base(s, id, incarnation, start) {
+  CentralizedAgent(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start,
+                   double scale)
+      : Base(s, id, incarnation, start, scale) {
     const int leader = s.leader;
     this->inboxes_.emplace_back(
         kEstimatorId,

@@ -55,7 +55,9 @@ class AgentCommon : public AgentNode::Impl {
   using VecDd = VecD<D>;
   using MatDd = MatD<D>;
 
-  AgentCommon(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start)
+  /// `scale`: scenario_scale(s), for the validator.
+  AgentCommon(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start,
+              double scale)
       : s_(s),
         id_(id),
         n_(s.n()),
@@ -64,7 +66,7 @@ class AgentCommon : public AgentNode::Impl {
         inc_(incarnation),
         controlled_(s.motion == MotionKind::kControlled),
         emu_(s),
-        val_(s, id),
+        val_(s, id, scale),
         world_link_(kWorldId),
         sensing_(s.d),
         u_prev_(VecDd::Zero(s.d)),

@@ -40,8 +40,9 @@ class DecentralizedAgent final : public AgentCommon<D> {
   using Edge_ = EdgeObserver<D>;
 
  public:
-  DecentralizedAgent(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start)
-      : Base(s, id, incarnation, start), mode_(s.delay_compensation) {
+  DecentralizedAgent(const Scenario& s, int id, std::uint32_t incarnation, std::int64_t start,
+                     double scale)
+      : Base(s, id, incarnation, start, scale), mode_(s.delay_compensation) {
     const AgentSpec& a = s.agents[id];
     const int d = this->d_;
     const std::int64_t sensing_lag = this->emu_.max_sensing_lag();

@@ -16,23 +16,24 @@ namespace {
 
 template <int D>
 std::unique_ptr<AgentNode::Impl> make(const Scenario& s, int id, std::uint32_t incarnation,
-                                      std::int64_t start) {
+                                      std::int64_t start, double scale) {
   if (s.observer == ObserverKind::kCentralized) {
-    return std::make_unique<detail::CentralizedAgent<D>>(s, id, incarnation, start);
+    return std::make_unique<detail::CentralizedAgent<D>>(s, id, incarnation, start, scale);
   }
-  return std::make_unique<detail::DecentralizedAgent<D>>(s, id, incarnation, start);
+  return std::make_unique<detail::DecentralizedAgent<D>>(s, id, incarnation, start, scale);
 }
 
 }  // namespace
 
 AgentNode::AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation,
-                     std::int64_t start_tick) {
+                     std::int64_t start_tick, std::optional<double> validation_scale) {
+  const double scale = validation_scale ? *validation_scale : scenario_scale(scenario);
   if (scenario.d == 2) {
-    impl_ = make<2>(scenario, id, incarnation, start_tick);
+    impl_ = make<2>(scenario, id, incarnation, start_tick, scale);
   } else if (scenario.d == 3) {
-    impl_ = make<3>(scenario, id, incarnation, start_tick);
+    impl_ = make<3>(scenario, id, incarnation, start_tick, scale);
   } else {
-    impl_ = make<Eigen::Dynamic>(scenario, id, incarnation, start_tick);
+    impl_ = make<Eigen::Dynamic>(scenario, id, incarnation, start_tick, scale);
   }
 }
 AgentNode::~AgentNode() = default;

@@ -10,6 +10,7 @@
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
 #include "bpe/runtime/in_memory_bus.hpp"
+#include "bpe/runtime/validation.hpp"
 #include "bpe/runtime/world_node.hpp"
 
 namespace bpe {
@@ -39,10 +40,13 @@ struct Nodes {
   std::vector<AgentNode> agents;
   std::optional<CentralEstimator> estimator;
   Recorder recorder;
+  /// scenario_scale(s), once for every agent's validator (O(n) each).
+  double validation_scale;
 
-  Nodes(const Scenario& s, std::int64_t K) : world(s), recorder(s) {
+  Nodes(const Scenario& s, std::int64_t K)
+      : world(s), recorder(s), validation_scale(scenario_scale(s)) {
     agents.reserve(static_cast<std::size_t>(s.n()));
-    for (int i = 0; i < s.n(); ++i) agents.emplace_back(s, i);
+    for (int i = 0; i < s.n(); ++i) agents.emplace_back(s, i, 0, 0, validation_scale);
     if (s.observer == ObserverKind::kCentralized) estimator.emplace(s);
     recorder.reserve(static_cast<std::size_t>(K + 1));
   }
@@ -182,7 +186,8 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
       }
     }
     for (int i = 0; i < n; ++i) {
-      if (restarts_at(i, k)) agents[i] = AgentNode(s, i, ++incarnation[i], k);
+      if (restarts_at(i, k))
+        agents[i] = AgentNode(s, i, ++incarnation[i], k, nodes.validation_scale);
       agent_ep[i]->poll(agent_h[i], no_wait);
       if (schedule.down(i, k)) continue;
       if (!agents[i].ready(k))

@@ -24,13 +24,15 @@ enum Topic : int {
 constexpr std::int32_t kProcessIds[] = {kWorldId, kMonitorId, kEstimatorId, kLauncherId};
 constexpr int kProcesses = 4;
 
-static_assert(kMaxAgents <= kWorldId && kMaxAgents <= kMonitorId && kMaxAgents <= kEstimatorId &&
-                  kMaxAgents <= kLauncherId,
-              "agent ids 0..kMaxAgents-1 must not collide with the processes' ids");
+static_assert(kMaxAgents <= kMaxAgentsInProcess && kMaxAgentsInProcess <= kWorldId &&
+                  kMaxAgentsInProcess <= kMonitorId && kMaxAgentsInProcess <= kEstimatorId &&
+                  kMaxAgentsInProcess <= kLauncherId,
+              "agent ids 0..kMaxAgentsInProcess-1 must not collide with the processes' ids");
 
 double max_abs(const Vec& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
 
-/// The scale of the scenario (Validator::magnitude_limit).
+}  // namespace
+
 double scenario_scale(const Scenario& s) {
   double scale = 1.0;
   for (const AgentSpec& a : s.agents) {
@@ -51,6 +53,8 @@ double scenario_scale(const Scenario& s) {
   }
   return scale;
 }
+
+namespace {
 
 bool finite(const std::vector<double>& v) {
   for (double x : v) {
@@ -104,6 +108,9 @@ const char* to_string(RejectKind kind) {
 }
 
 Validator::Validator(const Scenario& scenario, std::int32_t self)
+    : Validator(scenario, self, scenario_scale(scenario)) {}
+
+Validator::Validator(const Scenario& scenario, std::int32_t self, double scale)
     : scenario_(&scenario),
       self_(self),
       n_(scenario.n()),
@@ -114,7 +121,7 @@ Validator::Validator(const Scenario& scenario, std::int32_t self)
       by_sender_(static_cast<std::size_t>(scenario.n() + kProcesses + 1), 0),
       last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)),
       life_(static_cast<std::size_t>(scenario.n() + kProcesses)) {
-  const double limit = kMagnitudeFactor * scenario_scale(scenario);
+  const double limit = kMagnitudeFactor * scale;
   max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
   max_seq_jump_ = std::max(kMinSeqJump,
                            static_cast<std::uint64_t>(n_ + 1) * static_cast<std::uint64_t>(K_ + 2));

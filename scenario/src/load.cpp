@@ -556,9 +556,13 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   const YAML::Node& agents = r.sequence(agents_e);
   const int n = static_cast<int>(agents.size());
   if (n < 2) r.fail(agents_e, "agents must list at least 2 agents, got " + std::to_string(n));
-  if (n > kMaxAgents) {
+  if (n > options.max_agents) {
     r.fail(agents_e, "agents lists " + std::to_string(n) + " agents; at most " +
-                         std::to_string(kMaxAgents) + " are supported");
+                         std::to_string(options.max_agents) + " are supported" +
+                         (options.max_agents < kMaxAgentsInProcess
+                              ? " in a run over DDS (the topics' bounds); bpe-sim runs up to " +
+                                    std::to_string(kMaxAgentsInProcess) + " in one process"
+                              : ""));
   }
   s.agents.resize(n);
   std::vector<int> id_line(n, 0);

@@ -22,28 +22,20 @@ grep -q "refused world .*is not this run's" "$WORK/stray.out" ||
   { cat "$WORK/stray.out"; fail "the stray agent did not refuse the world's fingerprint"; }
 grep "refused world" "$WORK/stray.out" | grep -q "fingerprint $fp " ||
   fail "the stray's refusal does not name the run's fingerprint $fp"
-grep -q "refused agent 2 .*this run's $fp" "$WORK/out/logs/world.log" ||
-  grep -q "rejected a status sample from sender 1: incarnation change refused" \
-    "$WORK/out/logs/world.log" ||
-  { cat "$WORK/out/logs/world.log"; fail "the world did not refuse the stray agent 2"; }
-# The monitor refuses it by name, or, when the stray's status reached its bus boundary after the
-# genuine agent 2's, already there by the incarnation rule, without naming the fingerprints (a
-# known gap: the fingerprint is not checked at the boundary yet).
-if grep -q "refused agent 2 .*this run's $fp" "$WORK/out/logs/monitor.log"; then
-  # Refused by name: the launcher's final line and network.json list it.
-  grep -q "run complete; .*refused processes of another run fingerprint: agent 2" "$WORK/launch.out" ||
-    { cat "$WORK/launch.out"; fail "the launcher does not report the refused process"; }
-  python3 - "$WORK/out/network.json" <<'PY' || fail "network.json does not list the refused agent 2"
+# The fingerprint is judged at the bus boundary, before the incarnation rule: the world and the
+# monitor refuse the stray by name, whichever of the two agents 2 they heard first.
+for proc in world monitor; do
+  grep -q "refused agent 2 .*this run's $fp" "$WORK/out/logs/$proc.log" ||
+    { cat "$WORK/out/logs/$proc.log"; fail "the $proc did not refuse the stray agent 2 by name"; }
+done
+grep -q "run complete; .*refused processes of another run fingerprint: agent 2" "$WORK/launch.out" ||
+  { cat "$WORK/launch.out"; fail "the launcher does not report the refused process"; }
+python3 - "$WORK/out/network.json" <<'PY' || fail "network.json does not list the refused agent 2"
 import json, sys
 v = json.load(open(sys.argv[1]))["verdict"]
 print("verdict:", v)
 sys.exit(0 if v["complete"] and any(r["id"] == 2 for r in v["refused"]) else 1)
 PY
-else
-  grep -q "rejected a status sample from sender 1: incarnation change refused" \
-    "$WORK/out/logs/monitor.log" || fail "the monitor did not refuse the stray agent 2"
-  grep -q "run complete" "$WORK/launch.out" || { cat "$WORK/launch.out"; fail "run not complete"; }
-fi
 grep -h "refused" "$WORK/stray.out" "$WORK/out/logs/world.log" | head -2
 
 # ---- 2. The only agent 2 is a stray: the world refuses to start the run.

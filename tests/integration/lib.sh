@@ -84,3 +84,24 @@ PY
 
 # less_than A B: succeeds when A < B (floating point).
 less_than() { python3 -c "import sys; sys.exit(0 if float('$1') < float('$2') else 1)"; }
+
+# require_rejects NETWORK_JSON MIN_KINDS [KIND...]: prints the rejected samples of network.json by
+# kind (summed over the processes and the monitor); fails unless some were rejected, in at least
+# MIN_KINDS kinds, including every KIND named.
+require_rejects() {
+  python3 - "$@" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+min_kinds, need = int(sys.argv[2]), sys.argv[3:]
+kinds = {}
+for by_kind in [p["rejected_by_kind"] for p in j["processes"]] + [j["monitor_rejected_by_kind"]]:
+    for k, v in by_kind.items():
+        kinds[k] = kinds.get(k, 0) + v
+print("rejected by kind:", kinds, "total", j["totals"]["rejected"])
+missing = [k for k in need if kinds.get(k, 0) == 0]
+if missing:
+    print("missing:", missing)
+ok = j["totals"]["rejected"] > 0 and sum(1 for v in kinds.values() if v) >= min_kinds
+sys.exit(0 if ok and not missing else 1)
+PY
+}

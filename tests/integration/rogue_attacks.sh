@@ -27,25 +27,24 @@ start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --ag
 start_bg launch "$BIN/bpe-launch" "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --quiet --timeout 150
 
-# VmRSS (or another field of /proc/PID/status, kB) of the run's process PROGRAM (found by this
-# run's partition).
+# VmRSS (or another field of /proc/PID/status, kB) of the run's process NAME (world, monitor),
+# by the pid the launcher logs when it starts it.
 rss() {
   local pid
-  pid=$(ps -ww -eo pid=,args= | awk -v p="$1" -v part="$PARTITION" \
-    'index($0, p) && index($0, "--partition " part) && !index($0, "awk") {print $1; exit}')
+  pid=$(sed -n "s/^ *started $1: pid \([0-9]*\)$/\1/p" "$WORK/out/logs/launcher.log" 2>/dev/null)
   [ -n "$pid" ] && awk -v f="${2:-VmRSS}:" '$1 == f {print $2}' "/proc/$pid/status" 2>/dev/null
 }
 # Once the world and the monitor run: VmRSS before the flood; after it, the peak (VmHWM) seen
 # while the flood is written and the processes run (the run may end before the flood does).
 for _ in $(seq 300); do
-  [ -n "$(rss bpe-world)" ] && [ -n "$(rss bpe-monitor)" ] && break
+  [ -n "$(rss world)" ] && [ -n "$(rss monitor)" ] && break
   sleep 0.1
 done
-world0=$(rss bpe-world); mon0=$(rss bpe-monitor)
+world0=$(rss world); mon0=$(rss monitor)
 world1=$world0; mon1=$mon0
 touch "$WORK/flood"
 for _ in $(seq 600); do
-  w=$(rss bpe-world VmHWM); m=$(rss bpe-monitor VmHWM)
+  w=$(rss world VmHWM); m=$(rss monitor VmHWM)
   [ -n "$w" ] && world1=$w
   [ -n "$m" ] && mon1=$m
   grep -q "flood done" "$WORK/rogue.out" && [ -z "$w" ] && break
@@ -73,28 +72,16 @@ if [ -n "${world0:-}" ] && [ -n "${world1:-}" ] && [ -n "${mon0:-}" ] && [ -n "$
 else
   fail "world or monitor not found for the memory measurement"
 fi
-python3 - "$WORK/out/network.json" <<'PY' || fail "rejects not counted for every attack class"
-import json, sys
-j = json.load(open(sys.argv[1]))
-kinds = {}
-for p in j["processes"]:
-    for k, v in p["rejected_by_kind"].items():
-        kinds[k] = kinds.get(k, 0) + v
-for k, v in j["monitor_rejected_by_kind"].items():
-    kinds[k] = kinds.get(k, 0) + v
-print("rejected by kind:", kinds, "total", j["totals"]["rejected"])
-need = ["unknown sender",                           # basic, the flood
-        "non-finite number",                        # basic, NaN clock
-        "bearing not a unit vector",                # basic
-        "sequence number not increasing",           # replays with the genuine header
-        "tick out of range",                        # INT64_MAX command and clock
-        "time does not match the tick",             # t = 1e200, 1e300
-        "state out of range",                       # clock state 7
-        "sequence number jumps too far ahead",      # 2^62, 2^40
-        "tick too far ahead of the receiver's own", # forged finish
-        "incarnation change refused"]               # fresh and alternating incarnations
-missing = [k for k in need if kinds.get(k, 0) == 0]
-print("missing:", missing)
-sys.exit(1 if missing else 0)
-PY
+need=("unknown sender"                           # basic, the flood
+      "non-finite number"                        # basic, NaN clock
+      "bearing not a unit vector"                # basic
+      "sequence number not increasing"           # replays with the genuine header
+      "tick out of range"                        # INT64_MAX command and clock
+      "time does not match the tick"             # t = 1e200, 1e300
+      "state out of range"                       # clock state 7
+      "sequence number jumps too far ahead"      # 2^62, 2^40
+      "tick too far ahead of the receiver's own" # forged finish
+      "incarnation change refused")              # fresh and alternating incarnations
+require_rejects "$WORK/out/network.json" 1 "${need[@]}" ||
+  fail "rejects not counted for every attack class"
 echo OK

@@ -15,16 +15,5 @@ first=$(first_metric "$WORK/out/timeseries.csv" err_p)
 last=$(final_metric "$WORK/out/timeseries.csv" err_p)
 echo "err_p: $first -> $last"
 less_than "$last" "$(python3 -c "print(0.1 * $first)")" || fail "err_p did not converge"
-python3 - "$WORK/out/network.json" <<'PY' || fail "rejects not counted"
-import json, sys
-j = json.load(open(sys.argv[1]))
-kinds = {}
-for p in j["processes"]:
-    for k, v in p["rejected_by_kind"].items():
-        kinds[k] = kinds.get(k, 0) + v
-for k, v in j["monitor_rejected_by_kind"].items():
-    kinds[k] = kinds.get(k, 0) + v
-print("rejected by kind:", kinds, "total", j["totals"]["rejected"])
-sys.exit(0 if j["totals"]["rejected"] > 0 and len(kinds) >= 2 else 1)
-PY
+require_rejects "$WORK/out/network.json" 2 || fail "rejects not counted"
 echo OK

@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "bpe/runtime/simulator.hpp"  // num_intervals
 #include "bpe/runtime/validation.hpp"
 #include "link_stats.hpp"  // detail::LatencyHistogram (runtime/src)
 #include "test_runtime_support.hpp"
@@ -163,6 +164,72 @@ TEST_F(BoundaryTest, TablesStayBoundedWhateverIsReceived) {
   }
   EXPECT_EQ(v_.table_size(), before);
   EXPECT_GE(v_.rejected(RejectKind::kUnknownSender), 100000u);
+}
+
+// A restart in the fault schedule lets one new incarnation in on each topic at its tick, even
+// while the previous incarnation is neither lost nor silent (a restart emulated inside a lockstep
+// process keeps its participant); a second new incarnation, or one before the restart's tick,
+// is still refused.
+TEST(BoundaryRestarts, AScheduledRestartLetsOneNewIncarnationInPerTopic) {
+  const Scenario s = test::scenario_with(
+      "paper-decentralized", "faults:\n  - {kind: crash, agent: 2, at: 1, restart: 2}\n");
+  Validator v{s, kAnyReceiver};
+  v.set_boundary(0);
+  v.set_now(0.0);
+  auto estimate = [&](std::uint32_t inc, std::uint64_t seq, std::int64_t tick) {
+    EstimateMsg m;
+    m.header = {1, inc, seq};  // agent 2 (0-based 1)
+    m.agent = 1;
+    m.tick = tick;
+    m.t = static_cast<double>(tick) / s.rate_hz;
+    m.p_hat = {1, 2, 3};
+    m.v_hat = m.u = {0, 0, 0};
+    return m;
+  };
+  auto command = [&](std::uint32_t inc, std::uint64_t seq, std::int64_t tick) {
+    CommandMsg m;
+    m.header = {1, inc, seq};
+    m.agent = 1;
+    m.tick = tick;
+    m.u = {0, 0, 0};
+    return m;
+  };
+  for (std::int64_t k = 90; k <= 99; ++k) {  // incarnation 1 before the crash (tick 100)
+    v.advance(k);
+    ASSERT_EQ(v.check(estimate(1, static_cast<std::uint64_t>(k), k)).verdict, Verdict::kAccept);
+    ASSERT_EQ(v.check(command(1, static_cast<std::uint64_t>(k), k)).verdict, Verdict::kAccept);
+  }
+  v.advance(199);
+  // Not silent, not lost, and the restart (tick 200) is not due by tick 150: refused.
+  EXPECT_EQ(v.check(estimate(2, 0, 150)).kind, RejectKind::kIncarnation);
+  // Due at tick 200: the new incarnation is in, on the estimates and, on its own, the commands.
+  EXPECT_EQ(v.check(estimate(2, 0, 200)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(command(2, 0, 200)).verdict, Verdict::kAccept);
+  // One restart, one new incarnation per topic: a third one, and the old one back, are refused.
+  EXPECT_EQ(v.check(estimate(3, 0, 201)).kind, RejectKind::kIncarnation);
+  EXPECT_EQ(v.check(command(1, 100, 201)).kind, RejectKind::kIncarnation);
+  EXPECT_EQ(v.check(estimate(2, 1, 201)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.rejected(RejectKind::kIncarnation), 3u);
+}
+
+// A receiver that keeps the whole run (the monitor) ignores no sample as too old, however far its
+// tick (the newest truth taken) ran ahead; a node's past window does.
+TEST(BoundaryWindow, AWholeRunWindowIgnoresNothingAsTooOld) {
+  const Scenario s = test::shipped_scenario("paper-decentralized");
+  Validator node{s, kAnyReceiver}, monitor{s, kAnyReceiver};
+  node.set_boundary(0);
+  monitor.set_boundary(num_intervals(s) + 1);
+  EstimateMsg m;
+  m.header = {0, 1, 1};
+  m.agent = 0;
+  m.tick = 1;
+  m.t = 1 / s.rate_hz;
+  m.p_hat = {1, 2, 3};
+  m.v_hat = m.u = {0, 0, 0};
+  node.advance(900);
+  monitor.advance(900);
+  EXPECT_EQ(node.check(m).verdict, Verdict::kIgnore);
+  EXPECT_EQ(monitor.check(m).verdict, Verdict::kAccept);
 }
 
 TEST(LatencyHistogram, ExactForWholeTicksBoundedForever) {

@@ -34,20 +34,8 @@ constexpr double kRel = 0.10;  // relative tolerance of the measured rates (seve
 
 // ---- Scenarios with a schedule --------------------------------------------------------------
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// scenarios/<name>.yaml with `extra` (top-level YAML: a `faults:` block, `network:`) appended,
-/// parsed as a file would be (the schedule is validated against the file's duration, 10 s).
-Scenario scenario_with(const std::string& name, const std::string& extra) {
-  const std::string path = test::source_dir() + "/scenarios/" + name + ".yaml";
-  return parse_scenario(read_text(path) + "\n" + extra, name + "+faults.yaml");
-}
+using test::read_text;
+using test::scenario_with;
 
 /// The paper's graph (agents 1..4, edges 1-2, 2-3, 3-4, 1-4; 100 Hz) with a schedule.
 Scenario paper(const std::string& extra) { return scenario_with("paper-decentralized", extra); }
@@ -959,7 +947,6 @@ TEST(FaultRuns, CentralizedLeaderCrashAndRestartRunsToTheEnd) {
   // leader's own message of it: "back" is seen at the restart tick or the next.
   EXPECT_NEAR(m[0].back_t, 2.0, kH + 1e-9);
 }
-
 
 // The paper's leader cut off from the others for 5 s: the formation diverges until the
 // validators refuse the estimates (beyond the scenario's magnitude limit); the simulator then

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,21 @@ inline std::string source_dir() {
 /// One of scenarios/<name>.yaml.
 inline Scenario shipped_scenario(const std::string& name) {
   return load_scenario(source_dir() + "/scenarios/" + name + ".yaml");
+}
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in.good()) throw std::runtime_error("cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// scenarios/<name>.yaml with `extra` (top-level YAML: a `faults:` block, `network:`) appended,
+/// parsed as a file would be (the schedule is validated against the file's duration, 10 s).
+inline Scenario scenario_with(const std::string& name, const std::string& extra) {
+  const std::string path = source_dir() + "/scenarios/" + name + ".yaml";
+  return parse_scenario(read_text(path) + "\n" + extra, name + "+faults.yaml");
 }
 
 /// A scenario name as a GoogleTest parameter name ('-' is not allowed there).

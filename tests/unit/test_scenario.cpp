@@ -1166,27 +1166,44 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
       << "to_yaml writes the resolved list";
 }
 
-TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsList) {
-  // kMaxAgents + 1 agents on a path graph: refused before anything else is read about them.
-  std::string text = "name: big\ndimension: 2\nagents:\n";
-  const int n = kMaxAgents + 1;
+/// n agents on a path graph.
+std::string path_scenario(int n) {
+  std::string text = "name: big\ndimension: 2\nmotion: controlled\nagents:\n";
   for (int i = 1; i <= n; ++i) {
-    text += "  - {id: " + std::to_string(i) + ", initial: {p: [" + std::to_string(i) + ", 0]}}\n";
+    const std::string p = "[" + std::to_string(i) + ", " + std::to_string(i % 2) + "]";
+    text += "  - {id: " + std::to_string(i) + ", initial: {p: " + p +
+            "}, trajectory: [{constant: " + p + "}]}\n";
   }
   text += "edges:\n";
   for (int i = 1; i < n; ++i) {
     text += "  - [" + std::to_string(i) + ", " + std::to_string(i + 1) + "]\n";
   }
-  text += "leader: 1\nduration: 1\n";
-  try {
-    parse_scenario(text, "big.yaml");
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(e.line(), line_in(text, "agents:") + 1);  // the list, from its first entry
-    EXPECT_NE(e.reason().find("at most " + std::to_string(kMaxAgents) + " are supported"),
-              std::string::npos)
-        << e.what();
+  return text + "leader: 1\nduration: 1\n";
+}
+
+TEST(ScenarioFile, MoreAgentsThanSupportedIsAnErrorAtTheAgentsList) {
+  // One more than supported: refused before anything else is read about them; in one process
+  // kMaxAgentsInProcess, in a run over DDS kMaxAgents (the topics' bounds).
+  for (const auto& [n, options] :
+       {std::pair{kMaxAgentsInProcess + 1, LoadOptions{.formation_analysis = false}},
+        std::pair{kMaxAgents + 1,
+                  LoadOptions{.formation_analysis = false, .max_agents = kMaxAgents}}}) {
+    const std::string text = path_scenario(n);
+    try {
+      parse_scenario(text, "big.yaml", options);
+      ADD_FAILURE() << "no error for " << n << " agents";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.line(), line_in(text, "agents:") + 1);  // the list, from its first entry
+      EXPECT_NE(e.reason().find("at most " + std::to_string(n - 1) + " are supported"),
+                std::string::npos)
+          << e.what();
+    }
   }
+  // A run over DDS's limit is not one process's.
+  EXPECT_EQ(parse_scenario(path_scenario(kMaxAgents + 1), "big.yaml",
+                           LoadOptions{.formation_analysis = false})
+                .n(),
+            kMaxAgents + 1);
 }
 
 TEST(ScenarioFile, MoreFaultsThanSupportedIsAnError) {

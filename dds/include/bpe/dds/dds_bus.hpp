@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,12 @@ struct DdsBusOptions {
   /// The process's own id (an agent id, kWorldId, kMonitorId): its statuses carry the boundary's
   /// rejection counts.
   std::int32_t self = -1;
+  /// The process keeps every tick of the run (the monitor's recorder): the boundary ignores no
+  /// sample as too old. Otherwise a sample older than the nodes' replay histories is ignored;
+  /// for a process that publishes no ticks of its own, its tick is the newest truth taken, which
+  /// can run far ahead of the estimates of the same ticks still queued behind it when the
+  /// process was starved of CPU.
+  bool keep_whole_run = false;
 
   // What this process reads.
   AgentSet read_sensing;   ///< by SensingMsg::agent
@@ -131,6 +138,15 @@ class DdsBus final : public Bus {
   const DdsBusOptions& options() const;
   /// The boundary's validator (nullptr without options.scenario): what it rejected, by kind.
   const Validator* boundary() const;
+
+  /// Run membership, judged before the boundary's validator (ProcessCore::admit_fingerprint and
+  /// ProcessCore::refused): a status for which `status_gate` says false, and any other sample of
+  /// a (sender, incarnation) for which `refused` says true, is dropped there, so that a process
+  /// of another run is refused by its fingerprint and leaves no state in the validator. Set
+  /// before the first poll.
+  using StatusGate = std::function<bool(const StatusMsg&)>;
+  using RefusedGate = std::function<bool(std::int32_t sender, std::uint32_t incarnation)>;
+  void set_membership(StatusGate status_gate, RefusedGate refused);
 
   class Impl;
 

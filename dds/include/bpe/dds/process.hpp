@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bpe/dds/dds_bus.hpp"
 #include "bpe/runtime/messages.hpp"
 #include "bpe/runtime/validation.hpp"
 
@@ -70,8 +71,16 @@ class ProcessCore {
   }
   std::uint64_t fingerprint() const { return options_.fingerprint; }
 
-  /// A StatusMsg of another process: refused when its fingerprint is not this run's (logged
-  /// once per sender and incarnation, remembered in refusals()); otherwise `validate` judges it
+  /// The fingerprint gate: false when the status `m` carries another run's fingerprint (logged
+  /// once per sender and incarnation, remembered in refusals()). A DdsBus given it as its
+  /// status_gate judges it before the boundary's validator, so that a process of another run is
+  /// refused by name, before its new incarnation could be taken for a replay.
+  bool admit_fingerprint(const StatusMsg& m);
+  /// Puts the fingerprint gate and refused() at `bus`'s boundary (DdsBus::set_membership).
+  /// `on_foreign` (optional) sees each status the gate refuses. This core must outlive the bus's
+  /// polls.
+  void guard(DdsBus& bus, std::function<void(const StatusMsg&)> on_foreign = {});
+  /// A StatusMsg of another process: the fingerprint gate first; then `validate` judges it
   /// (rejects logged once per kind); accepted ones update the peer table (a lost peer heard
   /// again is back). Returns true when accepted.
   bool on_status(const StatusMsg& m, const std::function<CheckResult()>& validate);

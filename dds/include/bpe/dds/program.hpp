@@ -55,9 +55,10 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
 /// On the netns substrate in real time, the loss, burst_loss and partition faults are marked
 /// emulated = false (the switch applies them; the link model leaves them out, the reports still
 /// show their windows).
-/// `load` says what the load computes (a vehicle process skips the formation's bpe_level).
+/// `load` says what the load computes (a vehicle process skips the formation's bpe_level); at
+/// most kMaxAgents agents whatever it says (the DDS topics' bounds).
 /// @throws ScenarioError (bad file) or std::invalid_argument (bad override).
-Scenario load_scenario_with_overrides(const ProcessOptions& o, const LoadOptions& load = {});
+Scenario load_scenario_with_overrides(const ProcessOptions& o, LoadOptions load = {});
 
 /// The run fingerprint of a process (fingerprint.hpp): of `resolved` (the scenario after the
 /// overrides, with the time model the process runs) and o.mode.

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,11 @@ class AgentNode {
   /// @param start_tick first tick this node runs: a vehicle restarted after a crash (fault
   /// schedule) starts from its initial estimate at that tick and ignores every sample stamped
   /// before it (sent to the process that died).
+  /// `validation_scale`: scenario_scale(scenario) when the caller computed it once for many
+  /// nodes (validation.hpp); computed here otherwise.
   /// The node keeps a pointer to `scenario`, which must outlive it.
   AgentNode(const Scenario& scenario, int id, std::uint32_t incarnation = 0,
-            std::int64_t start_tick = 0);
+            std::int64_t start_tick = 0, std::optional<double> validation_scale = std::nullopt);
   ~AgentNode();
   AgentNode(AgentNode&&) noexcept;
   AgentNode& operator=(AgentNode&&) noexcept;

@@ -83,6 +83,11 @@ struct CheckResult {
   bool first_of_kind = false;  ///< first rejection of this kind: the caller may log it once
 };
 
+/// The scale of a scenario's states: the largest entry of its initial states and estimates, and
+/// of every trajectory's position, velocity and acceleration at 65 instants over the run (at
+/// least 1). O(n) trajectory evaluations.
+double scenario_scale(const Scenario& scenario);
+
 /// One per receiving node. `self` is the receiver: an agent id (0-based), kWorldId, kMonitorId or
 /// kEstimatorId. The sequence check is per (sender, topic); a new incarnation of a sender starts
 /// its sequence afresh.
@@ -114,6 +119,9 @@ class Validator {
   static constexpr std::int64_t kFinishSlack = 4;
 
   Validator(const Scenario& scenario, std::int32_t self);
+  /// The same with the scenario's scale given (scenario_scale, computed once for the many
+  /// validators of one process: one per agent in bpe-sim).
+  Validator(const Scenario& scenario, std::int32_t self, double scale);
 
   /// Boundary mode with a past window of `history` ticks (the replay history depth of the
   /// receiver's nodes) plus the lookahead; see the header comment.

@@ -121,11 +121,15 @@ struct MotionAnalysis {
 /// A formation whose bpe_level is below this is reported as not BPE.
 inline constexpr double kBpeWarningLevel = 1e-6;
 
-/// The largest number of agents a scenario may have (checked at load time). The DDS topics'
-/// sequences are bounded by it (idl/bpe.idl: bearings and edge estimates by kMaxAgents - 1, truth
-/// vectors by 3 kMaxAgents, links by kMaxAgents + 2), and agent ids (0-based on the wire) stay
-/// below the ids of the world, the monitor and the estimator (1000 and up, runtime/messages.hpp).
+/// The largest number of agents of a run over DDS (checked at load time by every process of such
+/// a run, LoadOptions::max_agents): the DDS topics' sequences are bounded by it (idl/bpe.idl:
+/// bearings and edge estimates by kMaxAgents - 1, truth vectors by 3 kMaxAgents, links by
+/// kMaxAgents + 2).
 inline constexpr int kMaxAgents = 256;
+/// The largest number of agents of a scenario run in one process (bpe-sim, the default of
+/// LoadOptions::max_agents): agent ids stay below the ids of the world, the monitor and the
+/// estimator (1000 and up, runtime/messages.hpp).
+inline constexpr int kMaxAgentsInProcess = 1000;
 /// The largest number of entries of `faults:` (a status carries one window count per fault).
 inline constexpr int kMaxFaults = 64;
 
@@ -183,6 +187,9 @@ struct LoadOptions {
   /// resolve `pe_edges: auto`, are always computed. A process that only runs the vehicles (the
   /// agents, the leader) does not need it: it is the costly part of a load for large n.
   bool formation_analysis = true;
+  /// A scenario with more agents is refused at its `agents:` list: kMaxAgentsInProcess, or
+  /// kMaxAgents for the processes of a run over DDS.
+  int max_agents = kMaxAgentsInProcess;
 };
 
 /// Loads, resolves (`pe_edges: auto`) and validates a scenario. Warnings go to Scenario::warnings.
