@@ -391,33 +391,37 @@ class DdsBus::Impl {
     return handler ? static_cast<int>(received.size()) : 0;
   }
 
-  /// Run membership (set_membership): a status of this run's fingerprint, any other sample not
-  /// of a refused (sender, incarnation).
-  template <class Msg>
-  bool member(const Msg& m) const {
-    if constexpr (std::is_same_v<Msg, StatusMsg>) {
-      return !status_gate || status_gate(m);
-    } else {
-      return !refused || !refused(m.header.sender, m.header.incarnation);
-    }
-  }
+  /// Run membership (set_membership): a status of this run's fingerprint; a sample not of a
+  /// refused (sender, incarnation).
+  bool of_run(const StatusMsg& m) const { return !status_gate || status_gate(m); }
+  bool not_refused(const Header& h) const { return !refused || !refused(h.sender, h.incarnation); }
 
-  /// The boundary: the sample `c` within its IDL bounds, converted into `m`, of the run
-  /// (member) and valid (a Validator in boundary mode); false (counted, logged once per kind)
-  /// otherwise.
+  /// The boundary: the sample `c` within its IDL bounds, converted into `m`, not of a refused
+  /// incarnation, valid (a Validator in boundary mode) and, a status, of this run's fingerprint;
+  /// false (counted, logged once per kind) otherwise. The fingerprint is judged after the
+  /// validator (a flood of forged ids stays a count of unknown senders) but also on a status the
+  /// incarnation rule refused: a process of another run that took an id of this run is refused
+  /// by name, whichever of the two this process heard first.
   template <class C, class Msg>
   bool admit(TopicKind kind, const C& c, Msg& m) {
+    constexpr bool kStatus = std::is_same_v<Msg, StatusMsg>;
     if (!boundary) {
       from_wire(c, m);
-      return member(m);
+      if constexpr (kStatus) return of_run(m);
+      return not_refused(m.header);
     }
     CheckResult r;
     if (!fits(c)) {
       r = boundary->refuse(RejectKind::kWrongLength, c.header.sender);
     } else {
       from_wire(c, m);
-      if (!member(m)) return false;
+      if (!not_refused(m.header)) return false;
       r = boundary->check(m);
+      if constexpr (kStatus) {
+        const bool judged = r.verdict == Verdict::kAccept ||
+                            (r.verdict == Verdict::kReject && r.kind == RejectKind::kIncarnation);
+        if (judged && !of_run(m)) return false;
+      }
       if (r.verdict == Verdict::kAccept) {
         // The world's truth tells a process that publishes no ticks of its own (the monitor)
         // where the run is.

@@ -41,6 +41,13 @@ bool ProcessCore::note(const CheckResult& r, const char* topic, std::int32_t sen
 bool ProcessCore::admit_fingerprint(const StatusMsg& m) {
   if (m.fingerprint == options_.fingerprint) return true;
   const std::int32_t id = m.header.sender;
+  // A status of an incarnation whose statuses of this run were accepted: a forgery (the header
+  // is sent in clear), dropped, not a reason to refuse the genuine process.
+  if (const auto it = table_.find(id);
+      it != table_.end() && it->second.incarnation == m.header.incarnation) {
+    ++forged_count_;
+    return false;
+  }
   // Judged before the content: a process of another run may well send a valid status.
   ++refused_count_;
   if (!refused(id, m.header.incarnation) && refusals_.size() <= kMaxRefusals) {

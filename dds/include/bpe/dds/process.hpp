@@ -72,9 +72,11 @@ class ProcessCore {
   std::uint64_t fingerprint() const { return options_.fingerprint; }
 
   /// The fingerprint gate: false when the status `m` carries another run's fingerprint (logged
-  /// once per sender and incarnation, remembered in refusals()). A DdsBus given it as its
-  /// status_gate judges it before the boundary's validator, so that a process of another run is
-  /// refused by name, before its new incarnation could be taken for a replay.
+  /// once per sender and incarnation, remembered in refusals()), unless its incarnation is one
+  /// whose statuses of this run were accepted (a forged header: dropped and counted in
+  /// forged_count(), the genuine process is not refused). A DdsBus given it (guard) judges it at
+  /// its boundary, also on a status the incarnation rule refused, so that a process of another
+  /// run is refused by name.
   bool admit_fingerprint(const StatusMsg& m);
   /// Puts the fingerprint gate and refused() at `bus`'s boundary (DdsBus::set_membership).
   /// `on_foreign` (optional) sees each status the gate refuses. This core must outlive the bus's
@@ -113,6 +115,9 @@ class ProcessCore {
   /// a last entry with sender -1 says there were more), and how many statuses were refused.
   const std::deque<Refusal>& refusals() const { return refusals_; }
   std::uint64_t refused_count() const { return refused_count_; }
+  /// Statuses with another fingerprint under an incarnation already accepted with this run's
+  /// (forged headers): dropped without refusing the genuine process.
+  std::uint64_t forged_count() const { return forged_count_; }
 
   static constexpr std::size_t kMaxRefusals = 64;
   /// s: more than two heartbeats of any process.
@@ -129,6 +134,7 @@ class ProcessCore {
   std::deque<Refusal> refusals_;
   std::map<std::int32_t, double> suspects_;  ///< ambiguous losses: since when (wall s)
   std::uint64_t refused_count_ = 0;
+  std::uint64_t forged_count_ = 0;
 };
 
 }  // namespace bpe::dds
