@@ -12,6 +12,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(BPE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BPE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(BPE_BUILD_PYTHON "Build the Python module (pybind11; skipped with a message if not found)" ON)
 
 # Warnings for our own targets only (third-party headers come in as SYSTEM).
 add_library(bpe_warnings INTERFACE)
@@ -28,6 +29,9 @@ if(NOT TARGET CycloneDDS::ddsc)
   find_package(CycloneDDS REQUIRED)
 endif()
 
+# install() rules of the folders (cmake/BpeInstall.cmake; the package itself: cmake/BpePackage.cmake).
+include(cmake/BpeInstall.cmake)
+
 # The architecture, bottom up: math, scenario files, node logic, outputs, transport, programs.
 add_subdirectory(core)       # bpe::core     Eigen only: graph, bearings, PE/BPE, observers, controller
 add_subdirectory(scenario)   # bpe::scenario YAML scenario files -> validated Scenario
@@ -42,6 +46,9 @@ add_subdirectory(leader)     # bpe-leader
 add_subdirectory(monitor)    # bpe-monitor
 add_subdirectory(launcher)   # bpe-launch    starts every process of a run
 add_subdirectory(suite)      # bpe-suite     suites of scenarios x seeds x fault cases
+if(BPE_BUILD_PYTHON)
+  add_subdirectory(python)   # bpe           the Python module (pybind11, numpy)
+endif()
 
 if(BPE_BUILD_TESTS)
   enable_testing()
@@ -50,3 +57,6 @@ endif()
 if(BPE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The installed tree, the CMake package, pkg-config and the Debian package (CPack).
+include(cmake/BpePackage.cmake)

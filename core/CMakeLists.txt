@@ -25,3 +25,8 @@ target_compile_features(bpe_core PUBLIC cxx_std_20)
 # Eigen's headers are third-party: include them as SYSTEM so our warnings stay ours.
 get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(bpe_core SYSTEM PUBLIC ${_eigen_inc})
+
+# Installed: bpe::core (export set bpeCoreTargets: Eigen only) and its headers.
+bpe_install_library(TARGET bpe_warnings EXPORT_NAME warnings CORE)
+bpe_install_library(TARGET bpe_core EXPORT_NAME core CORE)
+bpe_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/include)

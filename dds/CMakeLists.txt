@@ -24,3 +24,8 @@ target_link_libraries(bpe_dds
          spdlog::spdlog
   PRIVATE bpe::warnings ${CMAKE_DL_LIBS})
 target_compile_features(bpe_dds PUBLIC cxx_std_20)
+
+# Installed: bpe::dds, bpe::fingerprint and their headers.
+bpe_install_library(TARGET bpe_fingerprint EXPORT_NAME fingerprint)
+bpe_install_library(TARGET bpe_dds EXPORT_NAME dds)
+bpe_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -9,7 +9,12 @@ idlc_generate(TARGET bpe_idl_generated FILES ${CMAKE_CURRENT_SOURCE_DIR}/bpe.idl
 
 add_library(bpe_idl STATIC)
 # PRIVATE: the generated .c files compile here only, not again in every consumer.
-target_link_libraries(bpe_idl PRIVATE bpe_idl_generated PUBLIC CycloneDDS::ddsc)
+target_link_libraries(bpe_idl PRIVATE $<BUILD_INTERFACE:bpe_idl_generated> PUBLIC CycloneDDS::ddsc)
 target_include_directories(bpe_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(bpe_idl PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)
 add_library(bpe::idl ALIAS bpe_idl)
+
+# Installed: bpe::idl and the generated bpe.h under include/bpe/idl (on its include path).
+bpe_install_library(TARGET bpe_idl EXPORT_NAME idl INCLUDE_SUBDIR bpe/idl)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bpe.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bpe/idl
+        COMPONENT dev)

@@ -7,3 +7,5 @@ add_executable(bpe-launch main.cpp)
 target_link_libraries(bpe-launch PRIVATE bpe_launch_lib bpe::fingerprint CLI11::CLI11
                       nlohmann_json::nlohmann_json bpe::warnings)
 target_compile_definitions(bpe-launch PRIVATE BPE_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+
+bpe_install_programs(bpe-launch)

@@ -7,3 +7,7 @@ add_library(bpe::report ALIAS bpe_report)
 target_include_directories(bpe_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_report PUBLIC bpe::runtime PRIVATE nlohmann_json::nlohmann_json bpe::warnings)
 target_compile_features(bpe_report PUBLIC cxx_std_20)
+
+# Installed: bpe::report and its headers.
+bpe_install_library(TARGET bpe_report EXPORT_NAME report)
+bpe_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -17,3 +17,7 @@ target_include_directories(bpe_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(bpe_runtime PUBLIC bpe::core bpe::scenario PRIVATE spdlog::spdlog bpe::warnings)
 target_compile_features(bpe_runtime PUBLIC cxx_std_20)
+
+# Installed: bpe::runtime and its headers.
+bpe_install_library(TARGET bpe_runtime EXPORT_NAME runtime)
+bpe_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -18,3 +18,5 @@ target_compile_features(bpe_suite PUBLIC cxx_std_20)
 
 add_executable(bpe-suite main.cpp)
 target_link_libraries(bpe-suite PRIVATE bpe::suite CLI11::CLI11 bpe::warnings)
+
+bpe_install_programs(bpe-suite)

@@ -1,0 +1,22 @@
+# The installed tree and the Debian package, used as someone outside the tree would:
+#   package.install   cmake --install into a temporary prefix (fixture of the next two)
+#   package.consumer  examples/consumer configured and built against that prefix alone
+#                     (find_package(bpe) and pkg-config bpe-core), then run
+#   package.deb       cpack's .deb unpacked with dpkg -x; its bpe-sim run on its scenario
+# They need every installed target built (./bpe test builds everything first).
+set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/prefix)
+add_test(NAME package.install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR} ${_prefix})
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer.sh ${PROJECT_SOURCE_DIR}/examples/consumer
+                 ${_prefix} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+add_test(NAME package.deb
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deb.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/deb ${PROJECT_VERSION})
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP bpe_installed LABELS unit-package)
+set_tests_properties(package.consumer PROPERTIES FIXTURES_REQUIRED bpe_installed
+                     LABELS unit-package)
+# cpack installs the same tree into its own staging folder: not run beside package.install.
+set_tests_properties(package.deb PROPERTIES LABELS unit-package RESOURCE_LOCK bpe_install_tree
+                     SKIP_RETURN_CODE 77)
+set_tests_properties(package.install PROPERTIES RESOURCE_LOCK bpe_install_tree)
