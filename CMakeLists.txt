@@ -46,9 +46,6 @@ add_subdirectory(leader)     # bpe-leader
 add_subdirectory(monitor)    # bpe-monitor
 add_subdirectory(launcher)   # bpe-launch    starts every process of a run
 add_subdirectory(suite)      # bpe-suite     suites of scenarios x seeds x fault cases
-if(BPE_BUILD_PYTHON)
-  add_subdirectory(python)   # bpe           the Python module (pybind11, numpy)
-endif()
 
 if(BPE_BUILD_TESTS)
   enable_testing()
@@ -56,6 +53,10 @@ if(BPE_BUILD_TESTS)
 endif()
 if(BPE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(BPE_BUILD_PYTHON)
+  add_subdirectory(python)   # bpe           the Python module (pybind11, numpy)
 endif()
 
 # The installed tree, the CMake package, pkg-config and the Debian package (CPack).

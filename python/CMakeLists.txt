@@ -1,6 +1,11 @@
 # The Python module `bpe` (pybind11, numpy arrays through pybind11/eigen.h): scenario files, the
 # in-process simulator and the building blocks of bpe::core. Built as build/<preset>/python/bpe*.so
 # (PYTHONPATH=build/release/python); installed into BPE_PYTHON_INSTALL_DIR under the prefix.
+# Debian's python3 (/usr/bin/python3), where python3-numpy and python3-pytest are, unless another
+# is given with -DPython3_EXECUTABLE (another python3 on PATH, pyenv's say, may lack numpy).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG QUIET)
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)

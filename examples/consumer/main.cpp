@@ -4,8 +4,8 @@
 //   1. checks the Lemma 3 count: at least d(n-1) - (d-1)m = 1 PE edge is needed, the paper has 2;
 //   2. measures the PE level of the bearing g12 and the BPE level of the formation;
 //   3. runs the edge Riccati observer of edge (1, 2) from a zero estimate at 100 Hz for 10 s.
-// Exit code 0 if the PE edges found are enough by Lemma 3 and the observer's error fell below a
-// tenth of its initial value, 1 otherwise.
+// Exit code 0 if the PE edges found are enough by Lemma 3 and the observer's error fell below 1%
+// of its initial value, 1 otherwise.
 #include <bpe/core/edge_observer.hpp>
 #include <bpe/core/excitation.hpp>
 #include <bpe/core/geometry.hpp>
@@ -28,9 +28,9 @@ bpe::Vec positions(double t) {
   return p;
 }
 
-// Acceleration of agent 1 (the others are still).
-Eigen::Vector3d accel1(double t) {
-  const double a = -0.5 * kR * kOmega * kOmega * std::sin(kOmega * t);
+// The input of agent 1 held over [t, t + h]: its mean acceleration there (the others are still).
+Eigen::Vector3d mean_accel1(double t, double h) {
+  const double a = 0.5 * kR * kOmega * (std::cos(kOmega * (t + h)) - std::cos(kOmega * t)) / h;
   return {a, a, 0.0};
 }
 
@@ -69,14 +69,14 @@ int main() {
   const double err0 = (obs.pbar() - truth(0.0)).norm();
   for (int k = 1; k <= steps; ++k) {
     const double t = k * dt;
-    obs.predict(dt, accel1(t - dt));
+    obs.predict(dt, mean_accel1(t - dt, dt));
     const Eigen::Vector3d pbar = truth(t);
     obs.correct(pbar.normalized(), dt);
   }
   const double err = (obs.pbar() - truth(duration)).norm();
   std::printf("edge observer (1, 2): |pbar^ - pbar| %.4g at t = 0, %.4g at t = %g s\n", err0, err,
               duration);
-  const bool ok = num_pe >= needed && err < 0.1 * err0;
+  const bool ok = num_pe >= needed && err < 0.01 * err0;
   std::printf("%s\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }

@@ -52,7 +52,8 @@ words=$(bash -c 'source "$1"; COMP_WORDS=(bpe si); COMP_CWORD=1; _bpe; echo "${C
 [ "$words" = "sim" ] || { echo "completion of 'bpe si': '$words'"; exit 1; }
 # The Python module, if it was built.
 if [ -d "$usr/lib/python3/dist-packages" ]; then
-  PYTHONPATH="$usr/lib/python3/dist-packages" python3 -c "
+  py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with python3-numpy
+  PYTHONPATH="$usr/lib/python3/dist-packages" "$py" -c "
 import bpe, sys
 assert bpe.__version__ == sys.argv[1], bpe.__version__
 r = bpe.simulate(sys.argv[2], duration=0.5)
