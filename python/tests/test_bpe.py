@@ -154,13 +154,14 @@ def test_edge_and_distributed_observers_stepped_from_python():
     p_true = np.array([0.0, 2.0, 0.0])
     p_j = np.array([1.0, 1.0, 1.0])
     dist = bpe.DistributedObserver(3, 10.0, 5.0, np.zeros(3), np.zeros(3))
-    for _ in range(1000):
+    for _ in range(2000):
         inn = bpe.Innovation(3)
         inn.add_pe_edge(p_true - p_j, p_j)
         dist.step(dt, inn, np.zeros(3))
-    # From an error of 2 at t = 0 to under a thousandth of it at t = 10 s.
-    assert np.linalg.norm(dist.p_hat - p_true) < 2e-3
-    assert np.linalg.norm(dist.v_hat) < 2e-3
+    # Its error obeys s^2 + kappa_o1 s + kappa_o2 = 0, the slow root -0.53 /s: from 2 at t = 0 to
+    # about 1e-4 at t = 20 s.
+    assert np.linalg.norm(dist.p_hat - p_true) < 1e-3
+    assert np.linalg.norm(dist.v_hat) < 1e-3
 
 
 def test_network_loss_changes_the_run():
