@@ -17,13 +17,18 @@ for p in libyaml-cpp0.7 libspdlog1.10 libddsc0debian gnuplot-nox; do
 done
 dpkg -x "$deb" "$work/root"
 usr="$work/root/usr"
-# Every shared library the programs need is declared (by the package that ships it).
-for lib in $(ldd "$usr/bin/bpe-sim" "$usr/bin/bpe-world" | sed -n 's/.* => \(\/[^ ]*\) .*/\1/p' | sort -u); do
-  pkg=$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null | head -1 | cut -d: -f1) || pkg=""
-  case "$pkg" in
-    ""|libc6|libgcc-s1|libstdc++6|libssl3) ;;
-    *) [[ "$depends" == *"$pkg"* ]] || { echo "$lib is from $pkg, not in Depends: $depends"; exit 1; } ;;
-  esac
+# Every shared library the programs link directly (NEEDED) is declared, by the package that
+# ships it (the C and C++ runtimes are essential).
+for prog in bpe-sim bpe-world; do
+  for name in $(objdump -p "$usr/bin/$prog" | awk '$1 == "NEEDED" {print $2}'); do
+    lib=$(ldd "$usr/bin/$prog" | awk -v n="$name" '$1 == n {print $3}')
+    [ -n "$lib" ] || { echo "$prog: $name not found"; exit 1; }
+    pkg=$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null | head -1 | cut -d: -f1) || pkg=""
+    case "$pkg" in
+      ""|libc6|libgcc-s1|libstdc++6) ;;
+      *) [[ "$depends" == *"$pkg"* ]] || { echo "$prog: $name is from $pkg, not in Depends: $depends"; exit 1; } ;;
+    esac
+  done
 done
 "$usr/bin/bpe-sim" "$usr/share/bpe/scenarios/paper-closed-loop.yaml" --duration 1 --quiet \
   --out "$work/out" >"$work/sim.log"
