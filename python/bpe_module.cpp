@@ -67,7 +67,8 @@ double positive(const char* name, double x) {
 
 /// The columns of timeseries.csv, in its order, as ./bpe sim writes them (per-agent columns up
 /// to `agent_columns_up_to` agents, `held` with crash or pause faults).
-py::dict columns(const bpe::Scenario& s, const std::vector<bpe::Row>& rows, int agent_columns_up_to) {
+py::dict columns(const bpe::Scenario& s, const std::vector<bpe::Row>& rows,
+                 int agent_columns_up_to) {
   const auto T = static_cast<py::ssize_t>(rows.size());
   const int n = s.n();
   auto column = [&](auto get) {
@@ -167,9 +168,7 @@ PYBIND11_MODULE(bpe, m) {
       py::arg("graph"), py::arg("p"), py::arg("d"), "stacked unit bearings g_k (dm) at p (dn)");
   m.def(
       "bearing_laplacian",
-      [](const bpe::Graph& g, const bpe::Vec& p, int d) {
-        return bpe::bearing_laplacian(g, p, d);
-      },
+      [](const bpe::Graph& g, const bpe::Vec& p, int d) { return bpe::bearing_laplacian(g, p, d); },
       py::arg("graph"), py::arg("p"), py::arg("d"), "L_B(p), dn x dn");
   m.def(
       "is_infinitesimally_bearing_rigid",
@@ -177,8 +176,8 @@ PYBIND11_MODULE(bpe, m) {
         return bpe::is_infinitesimally_bearing_rigid(g, p, d);
       },
       py::arg("graph"), py::arg("p"), py::arg("d"));
-  m.def("lemma3_min_pe_edges", &bpe::lemma3_min_pe_edges, py::arg("n"), py::arg("m"),
-        py::arg("d"), "Lemma 3: at least d(n-1) - (d-1)m PE bearings (clamped at 0)");
+  m.def("lemma3_min_pe_edges", &bpe::lemma3_min_pe_edges, py::arg("n"), py::arg("m"), py::arg("d"),
+        "Lemma 3: at least d(n-1) - (d-1)m PE bearings (clamped at 0)");
   m.def(
       "pe_level",
       [](const Eigen::Ref<const Eigen::MatrixXd>& y, double dt, double window) {
@@ -195,9 +194,8 @@ PYBIND11_MODULE(bpe, m) {
   m.def(
       "pe_edges",
       [](const bpe::Graph& g, const Eigen::Ref<const Eigen::MatrixXd>& p, int d, double dt,
-         double window, double threshold) {
-        return bpe::pe_edges(g, samples_of(p), d, dt, window, threshold);
-      },
+         double window,
+         double threshold) { return bpe::pe_edges(g, samples_of(p), d, dt, window, threshold); },
       py::arg("graph"), py::arg("p_samples"), py::arg("d"), py::arg("dt"), py::arg("window"),
       py::arg("threshold") = bpe::kDefaultPeThreshold, "per edge: is its bearing PE");
 
@@ -205,8 +203,7 @@ PYBIND11_MODULE(bpe, m) {
       .def(py::init([](double kappa, double m0, double q, double s) {
              return bpe::RiccatiGains{kappa, m0, q, s};
            }),
-           py::arg("kappa") = 10.0, py::arg("m0") = 100.0, py::arg("q") = 10.0,
-           py::arg("s") = 0.01)
+           py::arg("kappa") = 10.0, py::arg("m0") = 100.0, py::arg("q") = 10.0, py::arg("s") = 0.01)
       .def_readwrite("kappa", &bpe::RiccatiGains::kappa)
       .def_readwrite("m0", &bpe::RiccatiGains::m0)
       .def_readwrite("q", &bpe::RiccatiGains::q)
@@ -227,8 +224,8 @@ PYBIND11_MODULE(bpe, m) {
 
   py::class_<DistObs::Innovation>(m, "Innovation", "the distributed observer's b - D p^_a")
       .def(py::init<int>(), py::arg("d"))
-      .def("add_edge", &DistObs::Innovation::add_edge, py::arg("sigma"),
-           py::arg("signed_pbar_hat"), py::arg("p_hat_j"))
+      .def("add_edge", &DistObs::Innovation::add_edge, py::arg("sigma"), py::arg("signed_pbar_hat"),
+           py::arg("p_hat_j"))
       .def("add_pe_edge", &DistObs::Innovation::add_pe_edge, py::arg("signed_pbar_hat"),
            py::arg("p_hat_j"))
       .def("add_leader_fix", &DistObs::Innovation::add_leader_fix, py::arg("p_1"))

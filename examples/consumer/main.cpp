@@ -55,9 +55,10 @@ int main() {
   const bool ibr = bpe::is_infinitesimally_bearing_rigid(g, p_samples.front(), d);
   std::printf("graph: n = %d, m = %d, d = %d, IBR at t = 0: %s\n", n, g.num_edges(), d,
               ibr ? "yes" : "no");
-  std::printf("Lemma 3: at least %d PE edge(s); PE edges found: %d; pe_level(g12) = %.4g; "
-              "bpe_level = %.4g\n",
-              needed, num_pe, pe12, mu);
+  std::printf(
+      "Lemma 3: at least %d PE edge(s); PE edges found: %d; pe_level(g12) = %.4g; "
+      "bpe_level = %.4g\n",
+      needed, num_pe, pe12, mu);
 
   // Edge (1, 2): pbar = p1 - p2, vbar = v1 - v2, from a zero estimate.
   bpe::EdgeObserver<3> obs(d, bpe::RiccatiGains{}, Eigen::Vector3d::Zero(),
