@@ -5,8 +5,9 @@ set -euo pipefail
 src="$1" prefix="$2" work="$3"
 rm -rf "$work"
 mkdir -p "$work"
-# The package registry and the system prefixes are not searched for bpe: only PREFIX.
-cmake -S "$src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+# The package registry is not searched for bpe: PREFIX is (bpe_DIR checked below). No
+# optimisation (empty build type): what is tested is the build against the package.
+cmake -S "$src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE= -DCMAKE_PREFIX_PATH="$prefix" \
   -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DBPE_CONSUMER_SIM=ON \
   ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} \
   >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
