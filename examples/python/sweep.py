@@ -67,7 +67,6 @@ def main():
     b.plot(losses, [np.median(finals[x]) for x in losses], "o-")
     b.set_xlabel("neighbour loss probability")
     b.set_ylabel(f"final err_p at t = {duration:g} s")
-    b.set_yscale("log")
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     fig.savefig(args.out, dpi=100)
