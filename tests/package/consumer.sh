@@ -13,6 +13,13 @@ cmake -S "$src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE= -DCMAKE_PREFIX_PAT
   >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
 grep -q "bpe 0\.[0-9.]* from $prefix/lib/cmake/bpe" "$work/configure.log" ||
   { echo "bpe was not found in $prefix:"; cat "$work/configure.log"; exit 1; }
+# COMPONENTS core needs Eigen alone: configured again with every other dependency made unfindable.
+cmake -S "$src" -B "$work/core-only" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DBPE_CONSUMER_SIM=OFF \
+  -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON -DCMAKE_DISABLE_FIND_PACKAGE_spdlog=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON -DCMAKE_DISABLE_FIND_PACKAGE_CLI11=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_CycloneDDS=ON -DCMAKE_DISABLE_FIND_PACKAGE_Threads=ON \
+  >"$work/core-only.log" 2>&1 || { echo "COMPONENTS core needs more than Eigen:"; cat "$work/core-only.log"; exit 1; }
 cmake --build "$work/build" >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 "$work/build/bpe-consumer"
 "$work/build/bpe-consumer-sim" "$prefix/share/bpe/scenarios/paper-decentralized.yaml"
