@@ -18,17 +18,21 @@ done
 dpkg -x "$deb" "$work/root"
 usr="$work/root/usr"
 # Every shared library the programs link directly (NEEDED) is declared, by the package that
-# ships it (the C and C++ runtimes are essential).
+# ships it (the C and C++ runtimes are essential). One dpkg -S for all (each call reads every
+# file list), by name: with merged /usr, ldd's path may not be the one the package lists.
+triplet=$(gcc -dumpmachine)  # x86_64-linux-gnu: the native libraries, not the multilib ones
+patterns=()
 for prog in bpe-sim bpe-world; do
   for name in $(objdump -p "$usr/bin/$prog" | awk '$1 == "NEEDED" {print $2}'); do
-    lib=$(ldd "$usr/bin/$prog" | awk -v n="$name" '$1 == n {print $3}')
-    [ -n "$lib" ] || { echo "$prog: $name not found"; exit 1; }
-    pkg=$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null | head -1 | cut -d: -f1) || pkg=""
-    case "$pkg" in
-      ""|libc6|libgcc-s1|libstdc++6) ;;
-      *) [[ "$depends" == *"$pkg"* ]] || { echo "$prog: $name is from $pkg, not in Depends: $depends"; exit 1; } ;;
-    esac
+    patterns+=("*/$triplet/$name")
   done
+done
+owners=$(dpkg -S "${patterns[@]}") || { echo "a library of the programs is in no package"; exit 1; }
+for pkg in $(printf '%s\n' "$owners" | cut -d: -f1 | sort -u); do
+  case "$pkg" in
+    libc6|libgcc-s1|libstdc++6) ;;
+    *) [[ "$depends" == *"$pkg"* ]] || { echo "a library is from $pkg, not in Depends: $depends"; exit 1; } ;;
+  esac
 done
 "$usr/bin/bpe-sim" "$usr/share/bpe/scenarios/paper-closed-loop.yaml" --duration 1 --quiet \
   --out "$work/out" >"$work/sim.log"
