@@ -87,6 +87,21 @@ def test_simulate_equals_bpe_sim_on_the_paper_closed_loop(tmp_path, options):
     assert got["err_p"][-1] < 0.2 * got["err_p"][0]
 
 
+def test_simulate_equals_bpe_sim_with_a_crash_and_its_held_column(tmp_path):
+    text = open(os.path.join(SCENARIOS, "paper-closed-loop.yaml")).read()
+    assert "\nfaults:" not in text
+    path = tmp_path / "crash.yaml"
+    path.write_text(text + "\nfaults: [{kind: crash, agent: 3, at: 0.5, restart: 1.0}]\n")
+    subprocess.run([os.path.join(BIN, "bpe-sim"), str(path), "--out", str(tmp_path / "o"),
+                    "--quiet", "--duration", "1.5"], check=True, capture_output=True)
+    want = read_csv(tmp_path / "o" / "timeseries.csv")
+    got = bpe.simulate(str(path), duration=1.5)
+    assert list(got) == list(want) and list(got)[-1] == "held"
+    assert got["held"].max() == 1
+    for k in want:
+        np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+
+
 def test_simulate_takes_a_scenario_and_checks_its_options():
     s = bpe.load_scenario(os.path.join(SCENARIOS, "paper-decentralized.yaml"))
     a = bpe.simulate(s, duration=1.0, noise=False)
