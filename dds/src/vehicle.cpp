@@ -39,6 +39,9 @@ constexpr double kMaxSleep = 0.1;  // s
 constexpr double kForeignLinger = 3.0;  // s
 /// Lockstep: the monitor's copies of the estimates leave every this many ticks.
 constexpr std::int64_t kRecordBatch = 16;
+/// Seconds past --start-timeout after which a vehicle whose run has not started leaves (the
+/// monitor's margin: the world gives up at --start-timeout).
+constexpr double kStartMargin = 10.0;
 
 }  // namespace
 
@@ -136,6 +139,12 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // Clock faults of this vehicle (real time): its run clock reads a faulted wall clock.
   const std::vector<ClockFault> clock_faults = clock_faults_of(s, id);
   RunClock clock(o.mode == RunMode::kRealtime ? clock_faults : std::vector<ClockFault>{});
+  // The world starts the run once every process is up, or gives up after --start-timeout: a run
+  // that has not started kStartMargin s later never will (a peer never came up, or the world
+  // itself did not), so the vehicle leaves instead of waiting for ever (exit 2, as the monitor).
+  const double start_deadline = wall_seconds() + o.start_timeout + kStartMargin;
+  bool not_started = false;
+  auto start_overdue = [&] { return !clock.started() && wall_seconds() > start_deadline; };
   for (const ClockFault& f : clock_faults) {
     if (o.mode == RunMode::kRealtime) {
       spdlog::warn(
@@ -271,6 +280,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       } else {
         world_lost_since = -1.0;
       }
+      if (start_overdue()) {
+        not_started = true;
+        break;
+      }
       if (!in_run()) continue;
       bool progress = true;
       while (progress) {
@@ -333,6 +346,10 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         break;
       }
       if (!clock.started() || !in_run()) {
+        if (start_overdue()) {
+          not_started = true;
+          break;
+        }
         bus.poll(handlers, std::chrono::milliseconds(20));
         if (core.heartbeat_due()) publish_status(kStateStarting);
         continue;
@@ -394,8 +411,16 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
         fingerprint_hex(core.fingerprint()));
     return 3;
   }
-  publish_status(interrupted || world_lost ? kStateFailed : kStateDone);
+  publish_status(interrupted || world_lost || not_started ? kStateFailed : kStateDone);
   bus.flush(std::chrono::milliseconds(2000));
+  if (not_started) {
+    spdlog::error(
+        "the run did not start within {} s (--start-timeout + {} s): no clock from the world of "
+        "this run; check that the world and every other process of the run are up, with the same "
+        "--domain/--partition and CYCLONEDDS_URI",
+        o.start_timeout + kStartMargin, kStartMargin);
+    return 2;
+  }
   if (world_lost) {
     spdlog::error("the world was lost at tick {} of {}; stopped after --dead-timeout ({} s)",
                   std::min(ka, K + 1), K + 1, o.dead_timeout);

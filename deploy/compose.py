@@ -1,0 +1,699 @@
+#!/usr/bin/env python3
+"""Writes a docker-compose deployment of a scenario, one container per process, and runs it.
+
+  ./bpe compose SCENARIO [--out DIR] [--mode lockstep|realtime] [--discovery multicast|unicast]
+                [--seed N] [--rate HZ] [--noise on|off] [--duration S] [--domain D]
+                [--partition P] [--start-timeout S] [--results DIR] [--check]
+                [--up [--timeout S] [--keep] [--quiet] [--loss SERVICE=P ...]
+                      [--kill SERVICE@T ...] [--faults]]
+
+Writes DIR/docker-compose.yml and DIR/cyclonedds/compose-DISCOVERY.xml (DIR: --out, default
+out/<scenario name>-compose): a world, a monitor, the leader and one service per follower, each
+its own container on the run's own bridge network (`internal`: no route out of it), Cyclone DDS
+bound to the container's interface (eth0), discovery by multicast on that bridge or by unicast
+to every service by name. The scenario file and the configuration are mounted read-only; the
+monitor writes timeseries.csv, summary.json and network.json into --results (default DIR).
+Real time: the vehicles have `restart: on-failure:3`, so a crashed vehicle comes back as a new
+incarnation and rejoins the run; lockstep: `restart: "no"` (a lockstep run emulates the fault
+schedule's crashes inside the processes; a vehicle that really dies is declared dead by the world
+after --dead-timeout and the run goes on without it, as with ./bpe run).
+
+--check compares the files that would be written with those in DIR (exit 1 and a diff if they
+differ): tests/containers keeps deploy/docker-compose.yml in sync this way.
+
+--up also runs it (deploy/images.sh: the daemon, the debian:12 base and the runtime image
+bpe-runtime:latest from build/<preset>/bin), waits for the run to end (at most --timeout s),
+writes every container's log into RESULTS/logs/SERVICE.log, reports each exit code and restart
+count like ./bpe run, and removes the containers and the network it made. With --loss SERVICE=P
+(real time) nftables in that container's network namespace drops each DDS packet to or from it
+with probability P; --kill SERVICE@T sends SIGKILL to that container's process T s into the run
+(scenario time), which the restart policy answers; --faults applies the scenario's `faults:`
+this way (deploy/README.md, Faults between containers). Exit status: 0 when every process
+exited 0 and the monitor's verdict says complete, 1 otherwise, 2 for a usage problem.
+"""
+
+import argparse
+import difflib
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+IMAGE_DEFAULT = "bpe:latest"
+RUNTIME_IMAGE = "bpe-runtime:latest"
+IN_RUN = "/opt/bpe/run"  # the scenario and the configuration, inside each container
+IN_OUT = "/opt/bpe/out"  # the monitor's (and the world's t0) output directory
+# One participant per container: indices 0..3 leave room for a process restarted while its
+# predecessor's port is still held.
+MAX_PARTICIPANT_INDEX = 3
+# The participant lease: as on the netns substrate (deploy/README.md), longer than the loopback
+# configuration's 3 s so that a partition shorter than it heals without rediscovery. A killed
+# process is still reported lost within 1.5 s (the status topic's liveliness lease).
+LEASE = "10s"
+
+
+class UsageError(Exception):
+    pass
+
+
+def fail_at(path, line, problem):
+    raise UsageError(f"{path}:{line}: {problem}")
+
+
+# ---- The scenario: what containers it needs ---------------------------------------------------
+
+
+def read_scenario(path):
+    """(name, number of agents, leader id 1-based): the scenario's own loader checks the rest
+    (each container's process refuses a bad scenario with FILE:LINE: problem)."""
+    try:
+        import yaml
+    except ImportError:
+        raise UsageError("python3-yaml is needed to read scenarios (apt-get install python3-yaml)")
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise UsageError(f"{path}: {e.strerror}")
+    try:
+        node = yaml.compose(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        fail_at(path, mark.line + 1 if mark else 1, f"not valid YAML: {getattr(e, 'problem', e)}")
+    if node is None or not isinstance(node, yaml.MappingNode):
+        fail_at(path, 1, "a scenario is a YAML mapping (name, agents, edges, leader, ...)")
+    top = {k.value: (k, v) for k, v in node.value}
+
+    def need(key):
+        if key not in top:
+            fail_at(path, 1, f"missing key '{key}'")
+        return top[key][1]
+
+    name_node = top.get("name", (None, None))[1]
+    name = name_node.value if isinstance(name_node, yaml.ScalarNode) else os.path.splitext(
+        os.path.basename(path))[0]
+    agents = need("agents")
+    if not isinstance(agents, yaml.SequenceNode):
+        fail_at(path, agents.start_mark.line + 1, "agents must be a list")
+    n = len(agents.value)
+    if n < 2:
+        fail_at(path, agents.start_mark.line + 1, f"agents must list at least 2 agents, got {n}")
+    seen = set()
+    for a in agents.value:
+        ids = [v for k, v in a.value if k.value == "id"] if isinstance(a, yaml.MappingNode) else []
+        if not ids:
+            fail_at(path, a.start_mark.line + 1, "an agent needs an id")
+        try:
+            i = int(ids[0].value)
+        except ValueError:
+            fail_at(path, ids[0].start_mark.line + 1, f"agent id '{ids[0].value}' is not an integer")
+        if i < 1 or i > n or i in seen:
+            fail_at(path, ids[0].start_mark.line + 1,
+                    f"agent id {i} is not in 1..{n} or repeated (the {n} agents are numbered from 1)")
+        seen.add(i)
+    leader = need("leader")
+    try:
+        lid = int(leader.value)
+    except (ValueError, TypeError):
+        fail_at(path, leader.start_mark.line + 1, f"leader '{leader.value}' is not an agent id")
+    if lid < 1 or lid > n:
+        fail_at(path, leader.start_mark.line + 1, f"leader {lid} is not an agent id (1..{n})")
+    return name, n, lid
+
+
+def services_of(n, leader):
+    """[(service, program, --id or None)] in start order: monitor, vehicles, world."""
+    s = [("monitor", "bpe-monitor", None), ("leader", "bpe-leader", leader)]
+    s += [(f"agent-{i}", "bpe-agent", i) for i in range(1, n + 1) if i != leader]
+    s.append(("world", "bpe-world", None))
+    return s
+
+
+# ---- The files ---------------------------------------------------------------------------------
+
+
+def cyclone_config(discovery, peers):
+    head = """<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Generated by ./bpe compose (deploy/compose.py): Cyclone DDS in one container of a bpe run on
+  the run's own bridge network. One participant per container, bound to the container's
+  interface (BPE_DDS_INTERFACE, eth0), participant lease {lease}.{what}
+-->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain Id="any">
+    <General>
+      <Interfaces>
+        <NetworkInterface name="${{BPE_DDS_INTERFACE:-eth0}}"{mc} />
+      </Interfaces>
+      <AllowMulticast>{allow}</AllowMulticast>{ttl}
+    </General>
+    <Discovery>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <MaxAutoParticipantIndex>{maxidx}</MaxAutoParticipantIndex>
+"""
+    if discovery == "multicast":
+        what = ("\n  Discovery by SPDP multicast on the bridge (the bridge is the only network the"
+                "\n  containers have; data goes unicast).")
+        body = ""
+        mc, allow = ' multicast="true"', "spdp"
+    else:
+        what = ("\n  No multicast: discovery by unicast to every service of the run by name (the"
+                "\n  names are resolved once, at start: bpe-entry waits until they resolve).")
+        body = "      <Peers>\n" + "".join(f'        <Peer address="{p}" />\n' for p in peers)
+        body += "      </Peers>\n"
+        mc, allow = "", "false"
+    tail = f"""      <LeaseDuration>{LEASE}</LeaseDuration>
+    </Discovery>
+  </Domain>
+</CycloneDDS>
+"""
+    ttl = "\n      <MulticastTimeToLive>1</MulticastTimeToLive>" if discovery == "multicast" else ""
+    return head.format(lease=LEASE, what=what, mc=mc, allow=allow, ttl=ttl,
+                       maxidx=MAX_PARTICIPANT_INDEX) + body + tail
+
+
+def rel(path, start):
+    """PATH as the compose file names it: relative to its folder, when they share more than /."""
+    a, s = os.path.abspath(path), os.path.abspath(start)
+    if os.path.commonpath([a, s]) == "/":
+        return a
+    r = os.path.relpath(a, s)
+    return r if r.startswith(".") else "./" + r
+
+
+def quote(s):
+    return json.dumps(s)  # a YAML double-quoted scalar
+
+
+def compose_file(a, name, n, leader, config_rel, scenario_rel, results_rel, dockerfile_ctx,
+                 command_line):
+    services = services_of(n, leader)
+    names = [s for s, _, _ in services]
+    realtime = a.mode == "realtime"
+    common = ["/opt/bpe/run/scenario.yaml", "--mode", a.mode, "--domain", str(a.domain),
+              "--partition", a.partition]
+    for opt, val in (("--rate", a.rate), ("--noise", a.noise), ("--seed", a.seed),
+                     ("--duration", a.duration), ("--start-timeout", a.start_timeout)):
+        if val is not None:
+            common += [opt, str(val)]
+    out = []
+    w = out.append
+    w(f"# Generated by: {command_line}")
+    w("# Do not edit: generate it again (deploy/compose.py; deploy/README.md, Containers).")
+    w(f"# {name}: {n} agents (leader {leader}), {a.mode}, discovery by {a.discovery}: one container")
+    w("# per process on the run's own bridge network. Run it with")
+    w("#   ./bpe compose ... --up          (builds the runtime image from build/release/bin)")
+    w("# or with the image built from source (deploy/Dockerfile):")
+    w("#   docker-compose -f docker-compose.yml up --build; docker-compose -f docker-compose.yml down")
+    w("# BPE_IMAGE picks another image, BPE_UID/BPE_GID the user the processes run as (outputs).")
+    w('version: "3.8"')
+    w("")
+    w("x-bpe: &bpe")
+    w(f"  image: ${{BPE_IMAGE:-{IMAGE_DEFAULT}}}")
+    w('  user: "${BPE_UID:-0}:${BPE_GID:-0}"')
+    w("  networks: [bpe]")
+    w("  environment:")
+    w(f"    CYCLONEDDS_URI: file://{IN_RUN}/cyclonedds.xml")
+    w("    BPE_DDS_INTERFACE: eth0")
+    if a.discovery == "unicast":
+        w(f"    BPE_WAIT_FOR: {quote(' '.join(names))}")
+    w("")
+    w("services:")
+    for svc, prog, ident in services:
+        vehicle = ident is not None
+        cmd = ["bpe-entry", prog] + common
+        if vehicle:
+            cmd += ["--id", str(ident)]
+        volumes = [f"{scenario_rel}:{IN_RUN}/scenario.yaml:ro",
+                   f"{config_rel}:{IN_RUN}/cyclonedds.xml:ro"]
+        if svc == "monitor":
+            cmd += ["--out", IN_OUT]
+        if svc == "monitor" or (svc == "world" and realtime):
+            volumes.append(f"{results_rel}:{IN_OUT}")
+        if svc == "world" and realtime:
+            cmd += ["--t0-file", f"{IN_OUT}/t0"]  # scenario t = 0 on the wall clock (faults)
+        w(f"  {svc}:")
+        w("    <<: *bpe")
+        if svc == "world":
+            w("    build:")
+            w(f"      context: {dockerfile_ctx}")
+            w("      dockerfile: deploy/Dockerfile")
+        else:
+            w("    depends_on: [world]  # created after the world's image is built")
+        w(f"    hostname: {svc}")
+        w(f"    restart: {quote('on-failure:3' if realtime and vehicle else 'no')}")
+        w("    volumes:")
+        for v in volumes:
+            w(f"      - {quote(v)}")
+        w("    command: [" + ", ".join(quote(c) for c in cmd) + "]")
+    w("")
+    w("networks:")
+    w("  bpe:")
+    w("    driver: bridge")
+    if a.discovery == "unicast":
+        w("    internal: true  # the run's own network: no route to the host's or any other")
+    else:
+        w("    # Not `internal`: Docker's isolation rules of an internal network drop multicast")
+        w("    # between its containers. Cyclone DDS is bound to eth0 (this bridge) with a")
+        w("    # multicast TTL of 1, so nothing of the run leaves it.")
+    return "\n".join(out) + "\n"
+
+
+def display_path(p):
+    """A path as the regeneration command line shows it: relative to the repository if in it."""
+    a = os.path.abspath(p)
+    if os.path.commonpath([a, ROOT]) == ROOT:
+        return os.path.relpath(a, ROOT)
+    return a
+
+
+def generate(a):
+    """{path: content} of the deployment of a.scenario."""
+    name, n, leader = read_scenario(a.scenario)
+    out_dir = a.out or os.path.join("out", f"{name}-compose")
+    results = a.results or out_dir
+    config_path = os.path.join(out_dir, "cyclonedds", f"compose-{a.discovery}.xml")
+    cmd = ["./bpe", "compose", display_path(a.scenario), "--out", display_path(out_dir)]
+    if a.results:
+        cmd += ["--results", display_path(a.results)]
+    for opt in ("mode", "discovery"):
+        if getattr(a, opt) != DEFAULTS[opt]:
+            cmd += [f"--{opt}", getattr(a, opt)]
+    for opt in ("seed", "rate", "noise", "duration", "domain", "partition", "start_timeout"):
+        v = getattr(a, opt)
+        if v is not None and v != DEFAULTS.get(opt):
+            cmd += ["--" + opt.replace("_", "-"), str(v)]
+    peers = [s for s, _, _ in services_of(n, leader)]
+    files = {
+        os.path.join(out_dir, "docker-compose.yml"):
+            compose_file(a, name, n, leader, rel(config_path, out_dir), rel(a.scenario, out_dir),
+                         rel(results, out_dir), rel(ROOT, out_dir), " ".join(cmd)),
+        config_path: cyclone_config(a.discovery, peers),
+    }
+    return files, out_dir, results, name, n, leader
+
+
+# ---- Running it (--up) -------------------------------------------------------------------------
+
+
+def log(msg):
+    print(f"bpe compose: {msg}", flush=True)
+
+
+def run(cmd, check=True, **kw):
+    """CMD's result; stdout and stderr apart (docker-compose warns on stderr)."""
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+    if check and r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed (exit {r.returncode}):\n"
+                           f"{(r.stdout + r.stderr).strip()}")
+    return r
+
+
+def container_states(ids):
+    """{service: state} of the containers {service: id}, in one docker call (a docker CLI call
+    costs tens of ms of CPU: the poll stays cheap on a loaded machine)."""
+    if not ids:
+        return {}
+    r = run(["docker", "inspect", "-f",
+             "{{.Id}} {{.State.Status}} {{.State.ExitCode}} {{.RestartCount}} {{.State.Pid}} "
+             "{{.State.OOMKilled}}"] + list(ids.values()), check=False)
+    by_id = {}
+    for line in r.stdout.splitlines():
+        f = line.split()
+        if len(f) == 6:
+            by_id[f[0]] = {"status": f[1], "code": int(f[2]), "restarts": int(f[3]),
+                           "pid": int(f[4]), "oom": f[5] == "true"}
+    return {svc: next((v for k, v in by_id.items() if k.startswith(cid)), None)
+            for svc, cid in ids.items()}
+
+
+def project_containers(project):
+    """{service: container id} of a compose project, stopped ones included."""
+    r = run(["docker", "ps", "-a", "--filter", f"label=com.docker.compose.project={project}",
+             "--format", '{{.ID}} {{.Label "com.docker.compose.service"}}'], check=False)
+    return {f[1]: f[0] for f in (line.split() for line in r.stdout.splitlines()) if len(f) == 2}
+
+
+def remove_project(project):
+    """Removes the containers and networks of a compose project (by their labels)."""
+    label = f"label=com.docker.compose.project={project}"
+    cids = run(["docker", "ps", "-aq", "--filter", label], check=False).stdout.split()
+    if cids:
+        log(f"removing {len(cids)} container(s) of an earlier run of project {project}")
+        run(["docker", "rm", "-f"] + cids, check=False)
+    nets = run(["docker", "network", "ls", "-q", "--filter", label], check=False).stdout.split()
+    if nets:
+        run(["docker", "network", "rm"] + nets, check=False)
+
+
+def dds_ports(domain):
+    base = 7400 + 250 * domain
+    return f"{base}-{base + 249}"
+
+
+def nsenter_nft(pid, script):
+    """nft -f - in the network namespace of the process PID (a container's)."""
+    r = subprocess.run(["nsenter", "-t", str(pid), "-n", "nft", "-f", "-"], input=script,
+                       text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if r.returncode != 0:
+        raise RuntimeError(f"nft in the namespace of pid {pid} failed: {r.stdout.strip()}")
+
+
+def loss_rules(p, domain):
+    """Drops each DDS packet (UDP of the run's domain ports, nothing else: not DNS) to or from
+    the container with probability p."""
+    ppm = int(round(p * 1_000_000))
+    ports = dds_ports(domain)
+    return f"""table inet bpe_faults {{
+  chain in {{ type filter hook input priority 0; policy accept;
+    udp dport {ports} numgen random mod 1000000 < {ppm} counter drop
+  }}
+  chain out {{ type filter hook output priority 0; policy accept;
+    udp dport {ports} numgen random mod 1000000 < {ppm} counter drop
+  }}
+}}
+"""
+
+
+def nft_counters(pid):
+    r = subprocess.run(["nsenter", "-t", str(pid), "-n", "nft", "list", "table", "inet",
+                        "bpe_faults"], text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    return [int(m) for m in re.findall(r"counter packets (\d+)", r.stdout)]
+
+
+def scenario_faults(path):
+    import yaml
+    with open(path, encoding="utf-8") as f:
+        doc = yaml.safe_load(f) or {}
+    return doc.get("faults") or []
+
+
+def fault_actions(a, leader):
+    """[(t, kind, service, arg)] from --loss, --kill and (--faults) the scenario's schedule."""
+    def service_of(agent):
+        return "leader" if int(agent) == leader else f"agent-{int(agent)}"
+
+    acts = []
+    for spec in a.loss or []:
+        svc, _, p = spec.partition("=")
+        acts.append((0.0, "loss", svc, float(p)))
+    for spec in a.kill or []:
+        svc, _, t = spec.partition("@")
+        acts.append((float(t), "kill", svc, None))
+    if a.faults:
+        for f in scenario_faults(a.scenario):
+            kind = f.get("kind")
+            if kind == "crash":
+                acts.append((float(f["at"]), "kill", service_of(f["agent"]), None))
+            elif kind == "pause":
+                acts.append((float(f["from"]), "pause", service_of(f["agent"]), None))
+                acts.append((float(f["until"]), "unpause", service_of(f["agent"]), None))
+            else:
+                log(f"--faults: a '{kind}' fault stays emulated by the processes (only crash and "
+                    "pause are applied to the containers)")
+    return sorted(acts, key=lambda x: x[0])
+
+
+def compose_up(a, out_dir, results, name, n, leader):
+    compose = shutil.which("docker-compose")
+    if not compose or not shutil.which("docker"):
+        raise UsageError("--up needs docker and docker-compose (./bpe installs docker.io and "
+                         "docker-compose)")
+    if a.mode != "realtime" and (a.loss or a.kill or a.faults):
+        raise UsageError("--loss, --kill and --faults act on the wall clock: use --mode realtime "
+                         "(lockstep emulates the fault schedule inside the processes)")
+    services = [s for s, _, _ in services_of(n, leader)]
+    for spec in (a.loss or []) + (a.kill or []):
+        svc = re.split("[=@]", spec)[0]
+        if svc not in services:
+            raise UsageError(f"'{spec}': no service {svc} (services: {', '.join(services)})")
+    actions = fault_actions(a, leader)
+    if any(k == "loss" for _, k, _, _ in actions) and not shutil.which("nft"):
+        raise UsageError("--loss needs nftables (nft)")
+    bin_dir = a.bin_dir or os.path.join(ROOT, "build", os.environ.get("BPE_PRESET", "release"),
+                                        "bin")
+    t_img = time.monotonic()
+    r = subprocess.run(["bash", os.path.join(HERE, "images.sh"), "runtime", bin_dir])
+    if r.returncode != 0:
+        raise RuntimeError("the runtime image could not be made (deploy/images.sh above)")
+    log(f"image {RUNTIME_IMAGE} ready in {time.monotonic() - t_img:.1f} s")
+
+    project = a.project or f"bpe{os.getpid()}"
+    os.makedirs(os.path.join(results, "logs"), exist_ok=True)
+    for stale in ("timeseries.csv", "summary.json", "network.json", "t0"):
+        if os.path.exists(os.path.join(results, stale)):
+            os.remove(os.path.join(results, stale))
+    uid = int(os.environ.get("SUDO_UID", os.getuid()))
+    gid = int(os.environ.get("SUDO_GID", os.getgid()))
+    if os.getuid() == 0:
+        for d in (results, os.path.join(results, "logs")):
+            os.chown(d, uid, gid)
+    env = dict(os.environ, BPE_IMAGE=RUNTIME_IMAGE, BPE_UID=str(uid), BPE_GID=str(gid))
+    base = [compose, "--ansi", "never", "-p", project, "-f", os.path.join(out_dir, "docker-compose.yml")]
+    dur = a.duration if a.duration is not None else None
+    if dur is None:
+        import yaml
+        with open(a.scenario, encoding="utf-8") as f:
+            dur = float((yaml.safe_load(f) or {}).get("duration", 10))
+    limit = a.timeout or ((120 + 20 * dur) if a.mode == "lockstep" else (60 + dur))
+    log(f"{name}: {n} agents, {a.mode}, discovery by {a.discovery}, project {project}, "
+        f"{len(services)} containers; outputs in {results}")
+    stop = {"sig": None}
+
+    def on_signal(sig, _):
+        stop["sig"] = sig
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    t0 = time.monotonic()
+    states = {}
+    follower = None
+    remove_project(project)  # what an interrupted run of the same project left
+    try:
+        r = run(base + ["up", "-d", "--no-build"], check=False, env=env)
+        if r.returncode != 0:
+            raise RuntimeError(f"docker-compose up failed:\n{(r.stdout + r.stderr).strip()}")
+        ids = project_containers(project)
+        missing = [svc for svc in services if svc not in ids]
+        if missing:
+            raise RuntimeError(f"no container for service(s) {', '.join(missing)}")
+        log(f"up in {time.monotonic() - t0:.1f} s")
+        if not a.quiet:
+            follower = subprocess.Popen(["docker", "logs", "-f", ids["monitor"]])
+        origin = None
+        pending = list(actions)
+        world_done = None
+        applied_loss = {}
+        polled = -1.0
+        while True:
+            now = time.monotonic()
+            if now - polled >= 0.5:
+                states = container_states(ids)
+                polled = now
+            core_done = all(states[s] and states[s]["status"] == "exited"
+                            for s in ("world", "monitor"))
+            if core_done and world_done is None:
+                world_done = now
+            vehicles_done = all(st and st["status"] == "exited" for st in states.values())
+            if vehicles_done:
+                break
+            if world_done is not None and now - world_done > 20:
+                log("the world and the monitor have finished; stopping the vehicles still running")
+                break
+            if now - t0 > limit:
+                log(f"timeout ({limit:.0f} s): stopping every container")
+                break
+            if stop["sig"] is not None:
+                log(f"{signal.Signals(stop['sig']).name}: stopping every container")
+                break
+            # The schedule: loss from the start (before any tick), the rest on the world's clock.
+            while pending and pending[0][1] == "loss":
+                _, _, svc, p = pending.pop(0)
+                pid = states[svc]["pid"] if states[svc] else 0
+                if pid <= 0:
+                    raise RuntimeError(f"{svc} is not running: cannot add its loss rules")
+                nsenter_nft(pid, loss_rules(p, a.domain))
+                applied_loss[svc] = pid
+                log(f"{svc}: nftables in its network namespace drops {100 * p:g}% of the DDS "
+                    f"packets (UDP {dds_ports(a.domain)}) in and out")
+            if pending and origin is None:
+                try:
+                    with open(os.path.join(results, "t0"), encoding="utf-8") as f:
+                        origin = float(f.read().strip())
+                except (OSError, ValueError):
+                    pass
+            while pending and origin is not None and time.time() - origin >= pending[0][0]:
+                t, kind, svc, _ = pending.pop(0)
+                st = states[svc]
+                ts = time.time() - origin
+                if kind == "kill" and st and st["pid"] > 0:
+                    os.kill(st["pid"], signal.SIGKILL)
+                    log(f"t = {ts:.3f} s: {svc}: SIGKILL to its process (pid {st['pid']}; "
+                        f"due at {t:.2f} s); its restart policy decides what follows")
+                elif kind in ("pause", "unpause"):
+                    run(["docker", kind, ids[svc]], check=False)
+                    log(f"t = {ts:.3f} s: docker {kind} {svc} (due at {t:.2f} s)")
+            time.sleep(0.02 if pending else 0.5)
+        for svc, pid in applied_loss.items():
+            c = nft_counters(pid)
+            if c:
+                log(f"{svc}: loss rules dropped {sum(c)} DDS packets (in {c[0]}, out {c[-1]})")
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        run(base + ["stop", "-t", "5"], check=False, env=env)
+        if follower:
+            follower.wait(timeout=10)
+        ids = project_containers(project)
+        final = container_states(ids)
+        for svc, cid in ids.items():
+            with open(os.path.join(results, "logs", f"{svc}.log"), "w", encoding="utf-8") as f:
+                subprocess.run(["docker", "logs", cid], stdout=f, stderr=subprocess.STDOUT)
+        if not a.keep:
+            run(base + ["down", "-v", "--remove-orphans"], check=False, env=env)
+    return report(final, states, results, services)
+
+
+def report(final, states, results, services):
+    ok = True
+    lines = []
+    for svc in services:
+        st = final.get(svc) or states.get(svc)
+        if st is None:
+            ok = False
+            lines.append(f"  {svc}: no container")
+            continue
+        # A container stopped by us (timeout) shows its SIGTERM/SIGKILL code.
+        good = st["code"] == 0 and st["status"] == "exited"
+        ok = ok and good
+        extra = f", restarted {st['restarts']} time(s) by its restart policy" if st["restarts"] else ""
+        extra += ", out of memory" if st["oom"] else ""
+        lines.append(f"  {svc}: exit code {st['code']}{extra}  (log "
+                     f"{os.path.join(results, 'logs', svc + '.log')})")
+    verdict = None
+    try:
+        with open(os.path.join(results, "network.json"), encoding="utf-8") as f:
+            verdict = json.load(f)["verdict"]
+    except (OSError, ValueError, KeyError):
+        pass
+    complete = verdict is not None and verdict.get("complete") is True
+    if ok and complete:
+        log(f"every process exited 0, run complete; rejected samples {verdict['rejected_text']}")
+    else:
+        why = []
+        if verdict is None:
+            why.append("the monitor wrote no verdict")
+        else:
+            why += verdict.get("incomplete", [])
+        if not ok:
+            why.append("a process did not exit 0")
+        log("FAILED, run incomplete: " + "; ".join(why))
+    for line in lines:
+        print(line, flush=True)
+    with open(os.path.join(results, "containers.json"), "w", encoding="utf-8") as f:
+        json.dump({svc: final.get(svc) or states.get(svc) for svc in services}, f, indent=1)
+    return 0 if ok and complete else 1
+
+
+# ---- The command line --------------------------------------------------------------------------
+
+DEFAULTS = {"mode": "lockstep", "discovery": "unicast", "domain": 7, "partition": "compose"}
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(
+        prog="./bpe compose", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=__doc__.split("\n\n")[1] if "\n\n" in __doc__ else None)
+    p.add_argument("scenario", help="scenario file (YAML)")
+    p.add_argument("--out", help="where the compose file goes (default out/<name>-compose)")
+    p.add_argument("--results", help="where the monitor writes its outputs (default --out)")
+    p.add_argument("--mode", choices=["lockstep", "realtime"], default=DEFAULTS["mode"])
+    p.add_argument("--discovery", choices=["unicast", "multicast"], default=DEFAULTS["discovery"],
+                   help="unicast to every service by name on an internal bridge (default), or "
+                        "SPDP multicast on a plain bridge")
+    p.add_argument("--seed", type=int, help="random seed (overrides the scenario)")
+    p.add_argument("--rate", type=float, help="sample rate in Hz (overrides the scenario)")
+    p.add_argument("--noise", choices=["on", "off"], help="bearing noise (overrides the scenario)")
+    p.add_argument("--duration", type=float, help="seconds (overrides the scenario)")
+    p.add_argument("--domain", type=int, default=DEFAULTS["domain"], help="DDS domain id (0..230)")
+    p.add_argument("--partition", default=DEFAULTS["partition"], help="DDS partition of the run")
+    p.add_argument("--start-timeout", type=float,
+                   help="seconds the world waits for every process (processes' default 30)")
+    p.add_argument("--check", action="store_true",
+                   help="compare with the files in --out instead of writing them")
+    p.add_argument("--up", action="store_true", help="also run it, collect, tear down")
+    p.add_argument("--timeout", type=float, help="--up: seconds before the run is stopped")
+    p.add_argument("--keep", action="store_true", help="--up: leave the stopped containers")
+    p.add_argument("--quiet", action="store_true", help="--up: no live line of the monitor")
+    p.add_argument("--project", help="--up: the docker-compose project name (default bpe<pid>)")
+    p.add_argument("--bin-dir", help="--up: the programs of the image (default build/release/bin)")
+    p.add_argument("--loss", action="append", metavar="SERVICE=P",
+                   help="--up, real time: nftables drops DDS packets of SERVICE with probability P")
+    p.add_argument("--kill", action="append", metavar="SERVICE@T",
+                   help="--up, real time: SIGKILL to SERVICE's process at scenario time T")
+    p.add_argument("--faults", action="store_true",
+                   help="--up, real time: the scenario's crash and pause faults on the containers")
+    a = p.parse_args(argv)
+    if not 0 <= a.domain <= 230:
+        raise UsageError(f"--domain {a.domain}: not in 0..230")
+    if not re.fullmatch(r"[A-Za-z0-9_.\-]+", a.partition):
+        raise UsageError(f"--partition '{a.partition}': letters, digits, _ . - only")
+    for spec in a.loss or []:
+        m = re.fullmatch(r"([a-z0-9\-]+)=([0-9.]+)", spec)
+        if not m or not 0 <= float(m.group(2)) <= 1:
+            raise UsageError(f"--loss '{spec}': SERVICE=P with P in [0, 1] (e.g. agent-3=0.2)")
+    for spec in a.kill or []:
+        if not re.fullmatch(r"[a-z0-9\-]+@[0-9.]+", spec):
+            raise UsageError(f"--kill '{spec}': SERVICE@SECONDS (e.g. agent-3@3)")
+    for opt in ("rate", "duration", "start_timeout", "timeout"):
+        v = getattr(a, opt)
+        if v is not None and v <= 0:
+            raise UsageError(f"--{opt.replace('_', '-')} {v}: must be positive")
+    return a
+
+
+def main(argv):
+    try:
+        a = parse(argv)
+        files, out_dir, results, name, n, leader = generate(a)
+        if a.check:
+            stale = []
+            for path, text in files.items():
+                try:
+                    with open(path, encoding="utf-8") as f:
+                        old = f.read()
+                except OSError:
+                    old = ""
+                if old != text:
+                    stale.append(path)
+                    sys.stdout.writelines(difflib.unified_diff(
+                        old.splitlines(True), text.splitlines(True), path, "generated"))
+            if stale:
+                print(f"bpe compose: out of date: {', '.join(stale)}; generate them again with "
+                      f"the command in their first line", file=sys.stderr)
+                return 1
+            print(f"bpe compose: {', '.join(files)} up to date")
+            return 0
+        for path, text in files.items():
+            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        print(f"bpe compose: wrote {', '.join(files)} ({n + 2} services)")
+        if a.up:
+            return compose_up(a, out_dir, results, name, n, leader)
+        return 0
+    except UsageError as e:
+        print(f"bpe compose: {e}", file=sys.stderr)
+        return 2
+    except RuntimeError as e:
+        print(f"bpe compose: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
