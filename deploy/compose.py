@@ -82,7 +82,7 @@ def read_scenario(path):
     except OSError as e:
         raise UsageError(f"{path}: {e.strerror}")
     try:
-        node = yaml.compose(text)
+        node = yaml.compose(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         fail_at(path, mark.line + 1 if mark else 1, f"not valid YAML: {getattr(e, 'problem', e)}")
@@ -425,14 +425,7 @@ def compose_up(a, out_dir, results, name, n, leader):
     if not compose or not shutil.which("docker"):
         raise UsageError("--up needs docker and docker-compose (./bpe installs docker.io and "
                          "docker-compose)")
-    if a.mode != "realtime" and (a.loss or a.kill or a.faults):
-        raise UsageError("--loss, --kill and --faults act on the wall clock: use --mode realtime "
-                         "(lockstep emulates the fault schedule inside the processes)")
     services = [s for s, _, _ in services_of(n, leader)]
-    for spec in (a.loss or []) + (a.kill or []):
-        svc = re.split("[=@]", spec)[0]
-        if svc not in services:
-            raise UsageError(f"'{spec}': no service {svc} (services: {', '.join(services)})")
     actions = fault_actions(a, leader)
     if any(k == "loss" for _, k, _, _ in actions) and not shutil.which("nft"):
         raise UsageError("--loss needs nftables (nft)")
@@ -489,12 +482,16 @@ def compose_up(a, out_dir, results, name, n, leader):
         pending = list(actions)
         world_done = None
         applied_loss = {}
+        loss_counters = {}
         polled = -1.0
         while True:
             now = time.monotonic()
             if now - polled >= 0.5:
                 states = container_states(ids)
                 polled = now
+                for svc, pid in applied_loss.items():  # read while its namespace exists
+                    if states[svc] and states[svc]["pid"] == pid:
+                        loss_counters[svc] = nft_counters(pid) or loss_counters.get(svc)
             core_done = all(states[s] and states[s]["status"] == "exited"
                             for s in ("world", "monitor"))
             if core_done and world_done is None:
@@ -519,8 +516,10 @@ def compose_up(a, out_dir, results, name, n, leader):
                     raise RuntimeError(f"{svc} is not running: cannot add its loss rules")
                 nsenter_nft(pid, loss_rules(p, a.domain))
                 applied_loss[svc] = pid
+                late = os.path.exists(os.path.join(results, "t0"))
                 log(f"{svc}: nftables in its network namespace drops {100 * p:g}% of the DDS "
-                    f"packets (UDP {dds_ports(a.domain)}) in and out")
+                    f"packets (UDP {dds_ports(a.domain)}) in and out"
+                    + (" (WARNING: after the run started)" if late else ", from before the start"))
             if pending and origin is None:
                 try:
                     with open(os.path.join(results, "t0"), encoding="utf-8") as f:
@@ -539,10 +538,10 @@ def compose_up(a, out_dir, results, name, n, leader):
                     run(["docker", kind, ids[svc]], check=False)
                     log(f"t = {ts:.3f} s: docker {kind} {svc} (due at {t:.2f} s)")
             time.sleep(0.02 if pending else 0.5)
-        for svc, pid in applied_loss.items():
-            c = nft_counters(pid)
+        for svc, c in loss_counters.items():
             if c:
-                log(f"{svc}: loss rules dropped {sum(c)} DDS packets (in {c[0]}, out {c[-1]})")
+                log(f"{svc}: its loss rules dropped {sum(c)} DDS packets (in {c[0]}, out {c[-1]}; "
+                    "counted until its last look)")
     finally:
         for s, h in old.items():
             signal.signal(s, h)
@@ -657,10 +656,24 @@ def parse(argv):
     return a
 
 
+def check_fault_options(a, n, leader):
+    if (a.loss or a.kill or a.faults) and not a.up:
+        raise UsageError("--loss, --kill and --faults act on a run: add --up")
+    if a.mode != "realtime" and (a.loss or a.kill or a.faults):
+        raise UsageError("--loss, --kill and --faults act on the wall clock: use --mode realtime "
+                         "(lockstep emulates the fault schedule inside the processes)")
+    services = [s for s, _, _ in services_of(n, leader)]
+    for spec in (a.loss or []) + (a.kill or []):
+        svc = re.split("[=@]", spec)[0]
+        if svc not in services:
+            raise UsageError(f"'{spec}': no service {svc} (services: {', '.join(services)})")
+
+
 def main(argv):
     try:
         a = parse(argv)
         files, out_dir, results, name, n, leader = generate(a)
+        check_fault_options(a, n, leader)
         if a.check:
             stale = []
             for path, text in files.items():

@@ -10,6 +10,8 @@
 #                                   imported; kept in the daemon, made once
 #   deploy/images.sh runtime BIN    bpe-runtime:latest: debian:12, the runtime libraries, and the
 #                                   programs of BIN (bpe-world, -agent, -leader, -monitor)
+#   deploy/images.sh stop-daemon F  stops the daemon `daemon` started if it wrote its pid into F
+#                                   (BPE_DOCKERD_PIDFILE=F): the tests' cleanup
 # Each step does the ones before it. Exit 77: containers cannot run on this machine (no docker,
 # a daemon that cannot be reached or started); other non-zero: a step failed.
 set -euo pipefail
@@ -38,8 +40,14 @@ daemon() {
   say "starting the Docker daemon: dockerd ${BPE_DOCKERD_ARGS:-} (log $logf)"
   # shellcheck disable=SC2086
   setsid dockerd ${BPE_DOCKERD_ARGS:-} >"$logf" 2>&1 </dev/null &
+  local pid=$!
   for _ in $(seq 1 150); do
-    docker info >/dev/null 2>&1 && { say "daemon up (pid $(cat /var/run/docker.pid 2>/dev/null))"; return 0; }
+    if docker info >/dev/null 2>&1; then
+      say "daemon up (pid $pid)"
+      # Who started it may want to stop it again (the tests' cleanup fixture).
+      [ -n "${BPE_DOCKERD_PIDFILE:-}" ] && echo "$pid" >"$BPE_DOCKERD_PIDFILE"
+      return 0
+    fi
     sleep 0.2
   done
   say "the Docker daemon did not come up within 30 s; its log:"
@@ -107,9 +115,25 @@ runtime() {
   say "$RUNTIME_IMAGE built in $(($(date +%s) - t)) s"
 }
 
+# stop-daemon PIDFILE: stops the daemon that `daemon` started and wrote into PIDFILE (and only
+# that one), at most 30 s; the images stay on disk for its next start.
+stop_daemon() {
+  local f=${1:?usage: images.sh stop-daemon PIDFILE} pid
+  [ -f "$f" ] || return 0
+  pid=$(cat "$f")
+  rm -f "$f"
+  [ -n "$pid" ] && [ "$(cat /proc/"$pid"/comm 2>/dev/null)" = dockerd ] || return 0
+  say "stopping the Docker daemon started for the tests (pid $pid)"
+  kill -TERM "$pid"
+  for _ in $(seq 1 150); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.2; done
+  say "the daemon (pid $pid) is still running after 30 s"
+  return 1
+}
+
 case "${1:-}" in
   daemon) daemon ;;
+  stop-daemon) shift; stop_daemon "$@" ;;
   base) base ;;
   runtime) shift; runtime "$@" ;;
-  *) say "usage: images.sh daemon | base | runtime BIN_DIR"; exit 2 ;;
+  *) say "usage: images.sh daemon | base | runtime BIN_DIR | stop-daemon PIDFILE"; exit 2 ;;
 esac

@@ -25,6 +25,7 @@ target_link_libraries(bpe_test_support INTERFACE bpe::core GTest::gtest)
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
+add_subdirectory(containers)
 
 # `cmake --build ... --target bpe_unit_tests` builds every GoogleTest program and nothing else
 # (the sanitizer pass of .ci/run).

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The generated deployment of the paper's closed loop in lockstep, one container per process on
+# the run's own bridge network, gives a timeseries.csv byte-identical to bpe-sim's with the same
+# options: with unicast discovery (peers by service name, internal network) and with multicast.
+DOMAIN=${1:-60}
+source "$(dirname "$0")/lib.sh"
+need_containers
+SCEN="$SRC/scenarios/paper-closed-loop.yaml"
+OPTS=(--seed 7)
+"$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/sim" >"$WORK/sim.out" 2>&1 ||
+  { cat "$WORK/sim.out"; fail "bpe-sim failed"; }
+for discovery in unicast multicast; do
+  compose_up "$discovery" 120 "$SCEN" --out "$WORK/$discovery" --discovery "$discovery" \
+    --domain "$DOMAIN" "${OPTS[@]}"
+  show_run "$discovery"
+  [ "$BG_RC" -eq 0 ] || fail "$discovery: ./bpe compose --up exited $BG_RC"
+  cmp "$WORK/sim/timeseries.csv" "$WORK/$discovery/timeseries.csv" || {
+    diff <(head -3 "$WORK/sim/timeseries.csv") <(head -3 "$WORK/$discovery/timeseries.csv")
+    fail "$discovery: timeseries.csv differs from bpe-sim's"
+  }
+  echo "OK $discovery: $(wc -l <"$WORK/$discovery/timeseries.csv") lines identical to bpe-sim"
+done
+# Nothing of the runs is left behind (compose.py removed the containers and the network).
+left=$(docker ps -aq --filter "label=com.docker.compose.project=bpetestlockstepmatchessimunicast")
+[ -z "$left" ] || fail "containers left: $left"
+echo OK
