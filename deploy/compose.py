@@ -410,7 +410,10 @@ def fault_actions(a, leader):
         for f in scenario_faults(a.scenario):
             kind = f.get("kind")
             if kind == "crash":
-                acts.append((float(f["at"]), "kill", service_of(f["agent"]), None))
+                svc = service_of(f["agent"])
+                acts.append((float(f["at"]), "crash", svc, f.get("restart")))
+                if f.get("restart") is not None:
+                    acts.append((float(f["restart"]), "restart", svc, None))
             elif kind == "pause":
                 acts.append((float(f["from"]), "pause", service_of(f["agent"]), None))
                 acts.append((float(f["until"]), "unpause", service_of(f["agent"]), None))
@@ -466,23 +469,44 @@ def compose_up(a, out_dir, results, name, n, leader):
     t0 = time.monotonic()
     states = {}
     follower = None
+    crashed_for_good = set()  # crashed by the schedule, not restarted: exit 137 is no failure
+    paused = set()  # paused by the schedule until a time the run did not reach
+    applied_loss, loss_counters = {}, {}
     remove_project(project)  # what an interrupted run of the same project left
     try:
-        r = run(base + ["up", "-d", "--no-build"], check=False, env=env)
-        if r.returncode != 0:
-            raise RuntimeError(f"docker-compose up failed:\n{(r.stdout + r.stderr).strip()}")
+        # The world last (it starts the run once every other process is up): what has to be in
+        # place before the start (loss rules) goes in between.
+        def up(svcs):
+            r = run(base + ["up", "-d", "--no-build", "--no-deps"] + svcs, check=False, env=env)
+            if r.returncode != 0:
+                raise RuntimeError(f"docker-compose up failed:\n{(r.stdout + r.stderr).strip()}")
+
+        up([svc for svc in services if svc != "world"])
         ids = project_containers(project)
-        missing = [svc for svc in services if svc not in ids]
+        missing = [svc for svc in services if svc not in ids and svc != "world"]
         if missing:
             raise RuntimeError(f"no container for service(s) {', '.join(missing)}")
+        states = container_states(ids)
+        while pending_loss := [x for x in actions if x[1] == "loss"]:
+            _, _, svc, p = pending_loss[0]
+            actions.remove(pending_loss[0])
+            pid = states[svc]["pid"] if states.get(svc) else 0
+            if pid <= 0:
+                raise RuntimeError(f"{svc} is not running: cannot add its loss rules")
+            nsenter_nft(pid, loss_rules(p, a.domain))
+            applied_loss[svc] = pid
+            log(f"{svc}: nftables in its network namespace drops {100 * p:g}% of the DDS "
+                f"packets (UDP {dds_ports(a.domain)}) in and out, from before the start")
+        up(["world"])
+        ids = project_containers(project)
+        if "world" not in ids:
+            raise RuntimeError("no container for service world")
         log(f"up in {time.monotonic() - t0:.1f} s")
         if not a.quiet:
             follower = subprocess.Popen(["docker", "logs", "-f", ids["monitor"]])
         origin = None
         pending = list(actions)
         world_done = None
-        applied_loss = {}
-        loss_counters = {}
         polled = -1.0
         while True:
             now = time.monotonic()
@@ -496,6 +520,10 @@ def compose_up(a, out_dir, results, name, n, leader):
                             for s in ("world", "monitor"))
             if core_done and world_done is None:
                 world_done = now
+                for svc in sorted(paused):  # nothing of the run is left to pause for
+                    run(["docker", "unpause", ids[svc]], check=False)
+                    log(f"the world has finished: {svc} unpaused")
+                paused.clear()
             vehicles_done = all(st and st["status"] == "exited" for st in states.values())
             if vehicles_done:
                 break
@@ -508,18 +536,7 @@ def compose_up(a, out_dir, results, name, n, leader):
             if stop["sig"] is not None:
                 log(f"{signal.Signals(stop['sig']).name}: stopping every container")
                 break
-            # The schedule: loss from the start (before any tick), the rest on the world's clock.
-            while pending and pending[0][1] == "loss":
-                _, _, svc, p = pending.pop(0)
-                pid = states[svc]["pid"] if states[svc] else 0
-                if pid <= 0:
-                    raise RuntimeError(f"{svc} is not running: cannot add its loss rules")
-                nsenter_nft(pid, loss_rules(p, a.domain))
-                applied_loss[svc] = pid
-                late = os.path.exists(os.path.join(results, "t0"))
-                log(f"{svc}: nftables in its network namespace drops {100 * p:g}% of the DDS "
-                    f"packets (UDP {dds_ports(a.domain)}) in and out"
-                    + (" (WARNING: after the run started)" if late else ", from before the start"))
+            # The schedule, on the world's clock.
             if pending and origin is None:
                 try:
                     with open(os.path.join(results, "t0"), encoding="utf-8") as f:
@@ -527,15 +544,31 @@ def compose_up(a, out_dir, results, name, n, leader):
                 except (OSError, ValueError):
                     pass
             while pending and origin is not None and time.time() - origin >= pending[0][0]:
-                t, kind, svc, _ = pending.pop(0)
+                t, kind, svc, arg = pending.pop(0)
                 st = states[svc]
                 ts = time.time() - origin
                 if kind == "kill" and st and st["pid"] > 0:
                     os.kill(st["pid"], signal.SIGKILL)
                     log(f"t = {ts:.3f} s: {svc}: SIGKILL to its process (pid {st['pid']}; "
                         f"due at {t:.2f} s); its restart policy decides what follows")
+                elif kind == "crash" and st and st["pid"] > 0:
+                    # The schedule, not the policy, says when it comes back.
+                    run(["docker", "update", "--restart", "no", ids[svc]], check=False)
+                    os.kill(st["pid"], signal.SIGKILL)
+                    if arg is None:
+                        crashed_for_good.add(svc)
+                    log(f"t = {ts:.3f} s: {svc}: crash by schedule, SIGKILL to its process (pid "
+                        f"{st['pid']}; due at {t:.2f} s)"
+                        + (f", restarted at {float(arg):.2f} s" if arg is not None else
+                           ", not restarted"))
+                elif kind == "restart":
+                    run(["docker", "start", ids[svc]], check=False)
+                    run(["docker", "update", "--restart", "on-failure:3", ids[svc]], check=False)
+                    log(f"t = {ts:.3f} s: {svc}: restarted by schedule (due at {t:.2f} s)")
+                    polled = -1.0  # its new pid
                 elif kind in ("pause", "unpause"):
                     run(["docker", kind, ids[svc]], check=False)
+                    (paused.add if kind == "pause" else paused.discard)(svc)
                     log(f"t = {ts:.3f} s: docker {kind} {svc} (due at {t:.2f} s)")
             time.sleep(0.02 if pending else 0.5)
         for svc, c in loss_counters.items():
@@ -545,6 +578,8 @@ def compose_up(a, out_dir, results, name, n, leader):
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+        for svc in paused:  # nothing left to pause for: let it finish
+            run(["docker", "unpause", f"{project}_{svc}_1"], check=False)
         run(base + ["stop", "-t", "5"], check=False, env=env)
         if follower:
             follower.wait(timeout=10)
@@ -555,10 +590,10 @@ def compose_up(a, out_dir, results, name, n, leader):
                 subprocess.run(["docker", "logs", cid], stdout=f, stderr=subprocess.STDOUT)
         if not a.keep:
             run(base + ["down", "-v", "--remove-orphans"], check=False, env=env)
-    return report(final, states, results, services)
+    return report(final, states, results, services, crashed_for_good)
 
 
-def report(final, states, results, services):
+def report(final, states, results, services, crashed_for_good=()):
     ok = True
     lines = []
     for svc in services:
@@ -569,8 +604,12 @@ def report(final, states, results, services):
             continue
         # A container stopped by us (timeout) shows its SIGTERM/SIGKILL code.
         good = st["code"] == 0 and st["status"] == "exited"
+        extra = ""
+        if svc in crashed_for_good and st["code"] == 137:
+            good, extra = True, ", crashed by schedule (not restarted)"
         ok = ok and good
-        extra = f", restarted {st['restarts']} time(s) by its restart policy" if st["restarts"] else ""
+        if st["restarts"]:
+            extra += f", restarted {st['restarts']} time(s) by its restart policy"
         extra += ", out of memory" if st["oom"] else ""
         lines.append(f"  {svc}: exit code {st['code']}{extra}  (log "
                      f"{os.path.join(results, 'logs', svc + '.log')})")
