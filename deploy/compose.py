@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes a docker-compose deployment of a scenario, one container per process, and runs it.
 
-  ./bpe compose SCENARIO [--out DIR] [--mode lockstep|realtime] [--discovery multicast|unicast]
+  ./bpe compose SCENARIO [--out DIR] [--mode lockstep|realtime] [--discovery unicast|multicast]
                 [--seed N] [--rate HZ] [--noise on|off] [--duration S] [--domain D]
                 [--partition P] [--start-timeout S] [--results DIR] [--check]
                 [--up [--timeout S] [--keep] [--quiet] [--loss SERVICE=P ...]
@@ -9,9 +9,10 @@
 
 Writes DIR/docker-compose.yml and DIR/cyclonedds/compose-DISCOVERY.xml (DIR: --out, default
 out/<scenario name>-compose): a world, a monitor, the leader and one service per follower, each
-its own container on the run's own bridge network (`internal`: no route out of it), Cyclone DDS
-bound to the container's interface (eth0), discovery by multicast on that bridge or by unicast
-to every service by name. The scenario file and the configuration are mounted read-only; the
+its own container on the run's own bridge network, Cyclone DDS bound to the container's interface
+(eth0). Discovery by unicast to every service by name on an `internal` bridge (no route out of
+it; the default), or by SPDP multicast (TTL 1) on a plain bridge (Docker's rules for internal
+networks drop multicast). The scenario file and the configuration are mounted read-only; the
 monitor writes timeseries.csv, summary.json and network.json into --results (default DIR).
 Real time: the vehicles have `restart: on-failure:3`, so a crashed vehicle comes back as a new
 incarnation and rejoins the run; lockstep: `restart: "no"` (a lockstep run emulates the fault
@@ -22,14 +23,16 @@ after --dead-timeout and the run goes on without it, as with ./bpe run).
 differ): tests/containers keeps deploy/docker-compose.yml in sync this way.
 
 --up also runs it (deploy/images.sh: the daemon, the debian:12 base and the runtime image
-bpe-runtime:latest from build/<preset>/bin), waits for the run to end (at most --timeout s),
-writes every container's log into RESULTS/logs/SERVICE.log, reports each exit code and restart
-count like ./bpe run, and removes the containers and the network it made. With --loss SERVICE=P
-(real time) nftables in that container's network namespace drops each DDS packet to or from it
-with probability P; --kill SERVICE@T sends SIGKILL to that container's process T s into the run
-(scenario time), which the restart policy answers; --faults applies the scenario's `faults:`
-this way (deploy/README.md, Faults between containers). Exit status: 0 when every process
-exited 0 and the monitor's verdict says complete, 1 otherwise, 2 for a usage problem.
+bpe-runtime:latest from build/<preset>/bin), starts the world last, waits for the run to end (at
+most --timeout s), writes every container's log into RESULTS/logs/SERVICE.log and the exit codes
+into RESULTS/containers.json, reports each exit code and restart count like ./bpe run, and
+removes the containers and the network it made. Real time only: --loss SERVICE=P has nftables in
+that container's network namespace drop each DDS packet to or from it with probability P (from
+before the start); --kill SERVICE@T sends SIGKILL to that container's process T s into the run
+(scenario time), which the restart policy answers; --faults applies the scenario's crash and
+pause faults to the containers (deploy/README.md, Faults between containers). Exit status: 0 when
+every process exited 0 and the monitor's verdict says complete, 1 otherwise, 2 for a usage
+problem.
 """
 
 import argparse
@@ -646,7 +649,7 @@ DEFAULTS = {"mode": "lockstep", "discovery": "unicast", "domain": 7, "partition"
 def parse(argv):
     p = argparse.ArgumentParser(
         prog="./bpe compose", formatter_class=argparse.RawDescriptionHelpFormatter,
-        description=__doc__.split("\n\n")[1] if "\n\n" in __doc__ else None)
+        description="\n\n".join(__doc__.split("\n\n")[2:]))
     p.add_argument("scenario", help="scenario file (YAML)")
     p.add_argument("--out", help="where the compose file goes (default out/<name>-compose)")
     p.add_argument("--results", help="where the monitor writes its outputs (default --out)")
