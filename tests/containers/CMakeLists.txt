@@ -34,3 +34,8 @@ bpe_add_container_test(containers.lossy_container lossy_container.sh 63 240)
 add_test(NAME containers.stop_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_daemon.sh)
 set_tests_properties(containers.stop_daemon PROPERTIES LABELS containers TIMEOUT 60
                      ENVIRONMENT "${_bpe_ct_env}" FIXTURES_CLEANUP bpe_runtime_image RUN_SERIAL TRUE)
+
+# Vehicles whose run never starts leave after --start-timeout + 10 s (loopback, no Docker).
+add_test(NAME containers.vehicle_start_timeout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_start_timeout.sh 64)
+set_tests_properties(containers.vehicle_start_timeout PROPERTIES LABELS integration TIMEOUT 90
+                     ENVIRONMENT "${_bpe_ct_env}")
