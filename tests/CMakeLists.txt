@@ -26,6 +26,7 @@ add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
 add_subdirectory(package)   # the installed tree, the CMake package, the .deb
+add_subdirectory(containers)
 
 # `cmake --build ... --target bpe_unit_tests` builds every GoogleTest program and nothing else
 # (the sanitizer pass of .ci/run).
