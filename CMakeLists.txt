@@ -42,6 +42,7 @@ add_subdirectory(leader)     # bpe-leader
 add_subdirectory(monitor)    # bpe-monitor
 add_subdirectory(launcher)   # bpe-launch    starts every process of a run
 add_subdirectory(suite)      # bpe-suite     suites of scenarios x seeds x fault cases
+add_subdirectory(record)     # bpe-record    records every sample of a run (SQLite); bpe-bag: info, replay, compare
 
 if(BPE_BUILD_TESTS)
   enable_testing()

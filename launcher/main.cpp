@@ -289,6 +289,7 @@ int main(int argc, char** argv) {
   std::optional<int> domain;
   bool quiet = false;
   bool secure = false;
+  bool no_record = false;
   std::string security_dir;
   app.add_option("scenario", scenario_path, "scenario file (YAML)")->required();
   app.add_option("--mode", mode, "lockstep | realtime")
@@ -322,6 +323,9 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", security_dir,
                  "with --secure: credentials of deploy/security/make-credentials.sh (made there if "
                  "it has none; default: made afresh in <out>/security)");
+  app.add_flag("--no-record", no_record,
+               "do not start bpe-record (by default every sample of the run goes into "
+               "<out>/run.db3; never with --secure)");
   CLI11_PARSE(app, argc, argv);
   signal(SIGPIPE, SIG_IGN);
   // From here on SIGINT/SIGTERM/SIGHUP only set a flag: the loop stops every process and the
@@ -522,6 +526,9 @@ int main(int argc, char** argv) {
       children.push_back(std::move(c));
     };
     add("monitor", -1, "bpe-monitor", {"--out", out_dir.string()}, !quiet);
+    // The recorder (docs/recording.md) starts before the vehicles and the world, so that it has
+    // matched them by the run's first tick. Not with --secure: the permissions name no recorder.
+    if (!no_record && !secure) add("record", -1, "bpe-record", {"--out", out_dir.string()}, false);
     add("leader", s.leader, "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
     for (int i = 0; i < n; ++i) {
       if (i != s.leader)

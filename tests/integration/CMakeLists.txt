@@ -84,3 +84,9 @@ set_tests_properties(suite_smoke PROPERTIES LABELS suite TIMEOUT 120 ENVIRONMENT
 add_test(NAME cli.version_and_option_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line.sh)
 set_tests_properties(cli.version_and_option_checks PROPERTIES LABELS cli TIMEOUT 60
                      ENVIRONMENT "${_bpe_it_env}")
+
+# Recording (docs/recording.md): a lockstep run recorded by default and replayed bit for bit, bag
+# info, compare, a truncated file (domain 65); a recorder killed with SIGKILL mid-run (domain 66).
+bpe_add_script_test(distributed.record_replay_bit_for_bit record_replay.sh 65 150)
+bpe_add_script_test(distributed.record_killed_leaves_valid_bag record_killed.sh 66 150)
+add_dependencies(bpe_integration_programs bpe-record bpe-bag)

@@ -1,0 +1,38 @@
+#pragma once
+// Replay of a recording in process (`./bpe replay`): the recorded world outputs (each agent's
+// SensingMsg at its recorded delivery tick, with the losses and delays the run had, and the
+// TruthMsg of every tick) drive freshly built observers (AgentNode, CentralEstimator), which
+// exchange their estimates over an in-memory bus under the scenario's link model, and the
+// runtime Recorder joins their estimates with the recorded truth. The motion is the recorded
+// one: the replayed controllers' commands go nowhere (docs/recording.md, "What replay means").
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bpe/record/bag.hpp"
+#include "bpe/runtime/simulator.hpp"
+#include "bpe/scenario/scenario.hpp"
+
+namespace bpe::record {
+
+struct ReplayOptions {
+  std::string observer;  ///< "" (the recorded one), "centralized" or "decentralized"
+  /// Dotted scenario keys and YAML values (observer.edge.kappa=2), applied to the recorded
+  /// scenario. What the recording fixes (agents, dimension, rate, duration, motion) may not change.
+  std::vector<std::pair<std::string, std::string>> set;
+};
+
+struct ReplayResult {
+  Scenario scenario;                     ///< the recorded scenario with the options applied
+  std::string mode;                      ///< the recording's: lockstep | realtime
+  SimResult result;                      ///< rows and summary (fault windows included)
+  std::uint64_t sensing = 0, truth = 0;  ///< recorded samples fed in
+  std::int64_t missing_sensing = 0;      ///< (agent, tick) pairs without a recorded sample
+};
+
+/// @throws BagError (unreadable recording), ScenarioError / std::invalid_argument (bad --set),
+///         RunDiverged.
+ReplayResult replay(const BagReader& bag, const ReplayOptions& options);
+
+}  // namespace bpe::record
