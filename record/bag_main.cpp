@@ -50,12 +50,12 @@ int replay(const std::string& path, const std::string& observer,
   for (const std::string& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!quiet) {
     std::printf(
-        "replay of %s (%s recording, %s observer): %llu sensing and %llu truth samples, "
-        "%lld (agent, tick) without recorded sensing\n",
+        "replay of %s (%s recording, %s observer): %llu sensing, %llu truth and %llu command "
+        "samples, %lld (agent, tick) without recorded sensing\n",
         path.c_str(), r.mode.c_str(),
         r.scenario.observer == bpe::ObserverKind::kCentralized ? "centralized" : "decentralized",
         static_cast<unsigned long long>(r.sensing), static_cast<unsigned long long>(r.truth),
-        static_cast<long long>(r.missing_sensing));
+        static_cast<unsigned long long>(r.commands), static_cast<long long>(r.missing_sensing));
     for (const auto& x : r.result.summary.metrics) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),

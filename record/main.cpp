@@ -3,7 +3,8 @@
 // (P, P.sensing.*, P.estimate.*, P.status.*) and stores each sample serialized as Cyclone gives
 // it (dds_takecdr), with its source timestamp, the reception time, and the sender, incarnation,
 // seq, agent and tick of its header. Publishes nothing: the run does not wait for it and cannot
-// be disturbed by it. Stops after the world's finish clock (and a drain), or on SIGINT/SIGTERM;
+// be disturbed by it. Stops after the world's finish clock (and a drain), when the world is gone,
+// after 10 s without a sample, or on SIGINT/SIGTERM;
 // a recorder killed outright leaves the database valid up to its last committed batch.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
@@ -12,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,8 @@ constexpr std::size_t kCommitSamples = 5000;
 /// After the world's finish clock: the last statuses.
 constexpr double kDrain = 1.0;  // s
 constexpr std::chrono::milliseconds kWait{2};
+/// Once started, a run that sends nothing this long has stalled.
+constexpr double kSilence = 10.0;  // s
 
 const dds_topic_descriptor_t* descriptor_of(int k) {
   switch (k) {
@@ -123,7 +127,9 @@ int run(const bpe::dds::ProcessOptions& o) {
   std::array<ddsi_serdata*, kTakeBatch> buf{};
   std::array<dds_sample_info_t, kTakeBatch> infos{};
   std::uint64_t undecodable = 0;
-  bool started = false, finished = false;
+  bool started = false, finished = false, world_gone = false;
+  double last_sample = 0.0;
+  std::map<dds_instance_handle_t, std::int32_t> status_sender;  // status instance -> sender
   double finish_wall = -1.0, last_commit = bpe::dds::wall_seconds();
   const double start_deadline = last_commit + o.start_timeout + 10.0;
   bpe::record::StoredSample st;
@@ -139,7 +145,14 @@ int run(const bpe::dds::ProcessOptions& o) {
         const std::int64_t recv = now_ns();
         for (dds_return_t i = 0; i < n; ++i) {
           ddsi_serdata* d = buf[static_cast<std::size_t>(i)];
-          if (infos[static_cast<std::size_t>(i)].valid_data) {
+          const dds_sample_info_t& info = infos[static_cast<std::size_t>(i)];
+          if (!info.valid_data && k == static_cast<int>(TopicKind::kStatus) &&
+              info.instance_state != DDS_IST_ALIVE) {
+            // A status instance lost its writers or its liveliness: the world's ends the run.
+            auto it = status_sender.find(info.instance_handle);
+            if (it != status_sender.end() && it->second == bpe::kWorldId) world_gone = true;
+          }
+          if (info.valid_data) {
             const std::uint32_t size = ddsi_serdata_size(d);
             st.topic = k;
             st.source_ns = infos[static_cast<std::size_t>(i)].source_timestamp;
@@ -150,6 +163,10 @@ int run(const bpe::dds::ProcessOptions& o) {
             if (!m) ++undecodable;
             bag.add(st, m ? &*m : nullptr);
             started = true;
+            if (m && k == static_cast<int>(TopicKind::kStatus)) {
+              status_sender[info.instance_handle] = bpe::record::header_of(*m).sender;
+            }
+            last_sample = bpe::dds::wall_seconds();
             if (m && k == static_cast<int>(TopicKind::kClock)) {
               const auto& c = std::get<bpe::ClockMsg>(*m);
               if (c.header.sender == bpe::kWorldId && c.state == bpe::kClockFinished)
@@ -166,9 +183,18 @@ int run(const bpe::dds::ProcessOptions& o) {
       if (!bag.commit()) spdlog::error("a batch could not be stored (counted)");
       last_commit = now;
     }
-    if (finished) {
+    // The end: the world's finish clock; or the world gone (its status instance lost or
+    // deleted: killed, crashed); or nothing for kSilence once started (a stalled run).
+    if (finished || world_gone || (started && now - last_sample > kSilence)) {
       if (finish_wall < 0) finish_wall = now;
-      if (now - finish_wall > kDrain) break;
+      if (now - finish_wall > kDrain) {
+        if (!finished) {
+          spdlog::warn("the run did not finish ({}): recording stopped",
+                       world_gone ? "the world is gone"
+                                  : "no sample for " + std::to_string(kSilence) + " s");
+        }
+        break;
+      }
     }
     if (!started && now > start_deadline) {
       spdlog::error("no sample of the run within {} s", o.start_timeout + 10.0);

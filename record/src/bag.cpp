@@ -288,10 +288,11 @@ BagInfo bag_info(const std::string& path) {
   BagReader r(path);
   BagInfo info;
   info.path = path;
-  std::error_code ec;
-  info.file_bytes = fs::file_size(path, ec);
   info.meta = r.meta();
   const std::vector<BagRow> rows = r.rows();
+  std::error_code ec;
+  info.file_bytes = fs::file_size(path, ec);  // after the reader folded in a killed writer's log
+  if (fs::exists(path + "-wal", ec)) info.file_bytes += fs::file_size(path + "-wal", ec);
   info.samples = rows.size();
   info.topics.resize(kTopics);
   for (int k = 0; k < kTopics; ++k) info.topics[k].name = topic_name(k);

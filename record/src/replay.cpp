@@ -90,7 +90,21 @@ ReplayResult replay(const BagReader& bag, const ReplayOptions& options) {
   std::vector<std::vector<std::optional<SensingMsg>>> sensing(
       static_cast<std::size_t>(K + 1), std::vector<std::optional<SensingMsg>>(n));
   std::vector<std::optional<TruthMsg>> truth(static_cast<std::size_t>(K + 1));
-  for (const BagRow& r : bag.rows({0, 3})) {
+  // The inputs the vehicles applied: each agent's recorded command of each tick.
+  std::vector<std::vector<std::optional<std::vector<double>>>> command(
+      static_cast<std::size_t>(K + 1), std::vector<std::optional<std::vector<double>>>(n));
+  for (const BagRow& r : bag.rows({0, 2, 3})) {
+    if (r.topic == 2 && r.sender && r.agent && *r.sender == *r.agent && *r.agent >= 0 &&
+        *r.agent < n && r.tick && *r.tick >= 0 && *r.tick <= K) {
+      auto& slot = command[static_cast<std::size_t>(*r.tick)][static_cast<std::size_t>(*r.agent)];
+      if (slot) continue;
+      std::string error;
+      std::optional<AnyMsg> m = decode(r.topic, r.data.data(), r.data.size(), &error);
+      if (!m) throw BagError(bag.path() + ": sample " + std::to_string(r.id) + ": " + error);
+      slot = std::get<CommandMsg>(*m).u;
+      ++out.commands;
+      continue;
+    }
     if (!r.sender || *r.sender != kWorldId) continue;
     std::string error;
     std::optional<AnyMsg> m = decode(r.topic, r.data.data(), r.data.size(), &error);
@@ -201,6 +215,7 @@ ReplayResult replay(const BagReader& bag, const ReplayOptions& options) {
       if (schedule.down(i, k)) continue;
       if (!realtime && !agents[i].ready(k))
         stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
+      if (command[kk][i]) agents[i].hold_input(*command[kk][i]);
       const AgentOutput& o = realtime ? agents[i].step_realtime(k, now) : agents[i].step(k);
       agent_ep[i]->publish(o.estimate);
     }

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ class AgentNode::Impl {
   virtual int id() const = 0;
   virtual void on_sensing(const SensingMsg& m) = 0;
   virtual void on_estimate(const EstimateMsg& m) = 0;
+  virtual void hold_input(const std::vector<double>& u) = 0;
   virtual bool ready(std::int64_t k) const = 0;
   virtual std::string waiting_for(std::int64_t k) const = 0;
   virtual const AgentOutput& step(std::int64_t k, bool realtime, double now) = 0;
@@ -169,6 +171,10 @@ class AgentCommon : public AgentNode::Impl {
     return tr.acceleration(t);
   }
 
+  void hold_input(const std::vector<double>& u) override {
+    if (static_cast<int>(u.size()) == d_) held_input_ = to_vec<D>(u, d_);
+  }
+
   const AgentOutput& step(std::int64_t k, bool realtime, double now) override {
     BPE_DEMAND(k > last_tick_);
     if (!realtime) BPE_DEMAND(ready(k));
@@ -197,7 +203,9 @@ class AgentCommon : public AgentNode::Impl {
 
     VecDd p_hat, v_hat;
     tick(k, t, dt, p_hat, v_hat);
-    const VecDd u = input_at(k, t, p_hat, v_hat);
+    VecDd u = input_at(k, t, p_hat, v_hat);
+    if (held_input_) u = *held_input_;  // replay: the recorded input (hold_input)
+    held_input_.reset();
     u_prev_ = u;
     last_tick_ = k;
     after_tick(k, u);
@@ -310,7 +318,8 @@ class AgentCommon : public AgentNode::Impl {
   std::vector<Inbox> inboxes_;
   LinkCounter world_link_;
   SensingBuffer<D> sensing_;
-  VecDd u_prev_;  ///< u_i of the last tick (held since)
+  VecDd u_prev_;                     ///< u_i of the last tick (held since)
+  std::optional<VecDd> held_input_;  ///< hold_input: the next step's input
   VecDd v_next_;  ///< the trajectory's velocity at t_k + h of the last tick (input_at)
   std::int64_t v_next_tick_ = -2;
   VecDd fix_;  ///< the leader's newest fix, measured at fix_tick_

@@ -42,6 +42,7 @@ AgentNode& AgentNode::operator=(AgentNode&&) noexcept = default;
 int AgentNode::id() const { return impl_->id(); }
 void AgentNode::on_sensing(const SensingMsg& m) { impl_->on_sensing(m); }
 void AgentNode::on_estimate(const EstimateMsg& m) { impl_->on_estimate(m); }
+void AgentNode::hold_input(const std::vector<double>& u) { impl_->hold_input(u); }
 bool AgentNode::ready(std::int64_t k) const { return impl_->ready(k); }
 std::string AgentNode::waiting_for(std::int64_t k) const { return impl_->waiting_for(k); }
 const AgentOutput& AgentNode::step(std::int64_t k) { return impl_->step(k, false, 0.0); }

@@ -2,7 +2,8 @@
 # bpe-record, started by bpe-launch by default, records a lockstep run (the closed loop over
 # emulated loss and latency) into run.db3; the database is readable with the sqlite3 shell;
 # `bag info` lists its topics; replaying it with the run's own settings gives a timeseries.csv
-# byte-identical to the run's; replaying it into the other observer works and `compare` puts both
+# byte-identical to the run's, also with other controller gains (the observers predict with the
+# recorded inputs); replaying it into the other observer works and `compare` puts both
 # side by side; a truncated copy is refused with a clear error; `bag play` into another partition
 # gives a monitor started there the run's timeseries.csv.
 DOMAIN=${1:-65}
@@ -45,6 +46,12 @@ cmp "$WORK/run/timeseries.csv" "$WORK/replay/timeseries.csv" || {
   fail "the replay's timeseries.csv differs from the run's"
 }
 [ -f "$WORK/replay/summary.json" ] || fail "the replay wrote no summary.json"
+# The observers predict with the recorded inputs (the motion's), not their controllers': other
+# controller gains change no estimate.
+"$BIN/bpe-bag" replay "$DB" --set controller.kp=7 --set controller.kv=0.5 --out "$WORK/gains" \
+  --quiet >"$WORK/gains.out" 2>&1 || { cat "$WORK/gains.out"; fail "replay with --set failed"; }
+cmp "$WORK/run/timeseries.csv" "$WORK/gains/timeseries.csv" ||
+  fail "other controller gains changed the replayed estimates (recorded inputs not used)"
 
 # The other observer on the same recording, and both side by side.
 "$BIN/bpe-bag" replay "$DB" --observer centralized --out "$WORK/central" --quiet \

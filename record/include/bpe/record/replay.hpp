@@ -4,7 +4,9 @@
 // TruthMsg of every tick) drive freshly built observers (AgentNode, CentralEstimator), which
 // exchange their estimates over an in-memory bus under the scenario's link model, and the
 // runtime Recorder joins their estimates with the recorded truth. The motion is the recorded
-// one: the replayed controllers' commands go nowhere (docs/recording.md, "What replay means").
+// one: each node predicts with the input its vehicle applied (the recorded CommandMsg of the tick,
+// AgentNode::hold_input), and the replayed controllers' commands go nowhere (docs/recording.md,
+// "Replay, and what it means for the closed loop").
 
 #include <string>
 #include <utility>
@@ -28,6 +30,7 @@ struct ReplayResult {
   std::string mode;                      ///< the recording's: lockstep | realtime
   SimResult result;                      ///< rows and summary (fault windows included)
   std::uint64_t sensing = 0, truth = 0;  ///< recorded samples fed in
+  std::uint64_t commands = 0;            ///< recorded inputs the observers predicted with
   std::int64_t missing_sensing = 0;      ///< (agent, tick) pairs without a recorded sample
 };
 

@@ -50,6 +50,10 @@ class AgentNode {
   // tick / arrival time). Samples not meant for this agent are ignored. Never throws.
   void on_sensing(const SensingMsg& m);
   void on_estimate(const EstimateMsg& m);
+  /// Replay of a recording (record/replay.hpp): the input held over [t_k, t_k+1) by the next
+  /// step is `u` (the recorded command, d entries), not what this node's controller computes;
+  /// the observers predict with it and the outputs carry it. For the next step only.
+  void hold_input(const std::vector<double>& u);
 
   // ---- Sampled model, lockstep. Tick k may run once the SensingMsg of tick k is in hand and
   // every neighbour EstimateMsg that the emulator delivers by tick k (and does not drop) is in
