@@ -140,13 +140,13 @@ PlayResult play(const BagReader& bag, const PlayOptions& o) {
     pub.writer(row.topic, pub.partition_of(*m));
     msgs.push_back(std::move(*m));
   }
-  // Readers: until one is matched (at most o.wait_s), then a little more for the others.
+  // Readers: until one is matched (at most o.wait_s), then 1.5 s more for the others.
   const auto wait_end = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<std::int64_t>(1000 * o.wait_s));
   while (!pub.matched() && std::chrono::steady_clock::now() < wait_end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (pub.matched()) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  if (pub.matched()) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   PlayResult r;
   const auto start = std::chrono::steady_clock::now();
   const std::int64_t first = rows.empty() ? 0 : rows.front().reception_ns;

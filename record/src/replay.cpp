@@ -187,6 +187,7 @@ ReplayResult replay(const BagReader& bag, const ReplayOptions& options) {
                       " (a lockstep recording misses it, or the replayed observer diverged)");
   };
   const double h = 1.0 / s.rate_hz;
+  std::vector<const std::vector<double>*> held(static_cast<std::size_t>(n), nullptr);
 
   for (std::int64_t k = 0; k <= K; ++k) {
     const auto kk = static_cast<std::size_t>(k);
@@ -215,7 +216,14 @@ ReplayResult replay(const BagReader& bag, const ReplayOptions& options) {
       if (schedule.down(i, k)) continue;
       if (!realtime && !agents[i].ready(k))
         stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
-      if (command[kk][i]) agents[i].hold_input(*command[kk][i]);
+      // The input the world applied over [t_k, t_k+1): the agent's command of tick k; in real
+      // time, for a tick the agent skipped, its newest one (the world holds it).
+      if (command[kk][i]) {
+        held[i] = &*command[kk][i];
+      } else if (!realtime) {
+        held[i] = nullptr;
+      }
+      if (held[i] != nullptr) agents[i].hold_input(*held[i]);
       const AgentOutput& o = realtime ? agents[i].step_realtime(k, now) : agents[i].step(k);
       agent_ep[i]->publish(o.estimate);
     }

@@ -81,7 +81,7 @@ grep -q "corrupt or truncated" "$WORK/cut.out" || { cat "$WORK/cut.out"; fail "n
 PLAY_PART="${PARTITION}_play_$RANDOM"
 start_bg monitor "$BIN/bpe-monitor" "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
   --partition "$PLAY_PART" --out "$WORK/played" --quiet
-"$BIN/bpe-bag" play "$DB" --rate 0 --domain "$DOMAIN" --partition "$PLAY_PART" >"$WORK/play.out" 2>&1 ||
+"$BIN/bpe-bag" play "$DB" --rate 1 --domain "$DOMAIN" --partition "$PLAY_PART" >"$WORK/play.out" 2>&1 ||
   { cat "$WORK/play.out"; fail "bag play failed"; }
 wait_bg monitor 30
 cmp "$WORK/run/timeseries.csv" "$WORK/played/timeseries.csv" ||
