@@ -32,6 +32,7 @@ endif()
 add_subdirectory(core)       # bpe::core     Eigen only: graph, bearings, PE/BPE, observers, controller
 add_subdirectory(scenario)   # bpe::scenario YAML scenario files -> validated Scenario
 add_subdirectory(runtime)    # bpe::runtime  messages, Bus interface, in-memory bus, nodes, network emulation, simulator
+add_subdirectory(dashboard)  # bpe::dashboard_page, _server  the formation page (formation.html, live dashboard)
 add_subdirectory(report)     # bpe::report   timeseries.csv, summary.json, plots
 add_subdirectory(idl)        # bpe::idl      IDL topics compiled with idlc
 add_subdirectory(dds)        # bpe::dds      Cyclone DDS implementation of the Bus

@@ -5,5 +5,5 @@ add_library(bpe_report STATIC
 )
 add_library(bpe::report ALIAS bpe_report)
 target_include_directories(bpe_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(bpe_report PUBLIC bpe::runtime PRIVATE nlohmann_json::nlohmann_json bpe::warnings)
+target_link_libraries(bpe_report PUBLIC bpe::runtime PRIVATE nlohmann_json::nlohmann_json bpe::dashboard_page bpe::warnings)
 target_compile_features(bpe_report PUBLIC cxx_std_20)

@@ -109,6 +109,8 @@ int main(int argc, char** argv) {
   bpe::report::RunInfo info;
   info.integrator = result.integrator;
   info.messages = result.messages;
+  info.trajectory = &result.trajectory;
+  info.mode = "in process";
   bpe::report::ReportOptions ro;
   if (agent_columns == "all") ro.agent_columns_up_to = s.n();
   if (agent_columns == "none") ro.agent_columns_up_to = 0;

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bpe/dashboard/page.hpp"
+
 namespace bpe::report {
 
 namespace fs = std::filesystem;
@@ -187,14 +189,16 @@ std::string plot_script(const fs::path& dir, const Scenario& s, bool controlled,
     << "# shaded. Data: plots.csv (t, the four norms) and plots-agents.csv (t, then per plotted\n"
     << "# agent its four), at most 2 rows per pixel: the smallest and largest value of each run\n"
     << "# of samples (the full series is timeseries.csv). gnuplot plots.gp draws every plot;\n"
-    << "# -e \"part='norms'\" or -e \"part='agents'\" one part.\n"
+    << "# -e \"part='norms'\" (with trajectories.png), -e \"part='agents'\" or -e "
+       "\"part='paths'\"\n"
+    << "# one part; trajectories.png from trajectories.csv (the sampled positions).\n"
     << "if (!exists('part')) part = 'all'\n"
     << "set datafile separator ','\n"
     << "set logscale y\nset format y '10^{%L}'\nset grid\nset key top right\n"
     << "set xlabel 't (s)'\n"
     << "pos(x) = (x > 0 ? x : NaN)\n"
     << fault_shading(s);
-  g << "if (part ne 'agents') {\n"
+  g << "if (part eq 'all' || part eq 'norms') {\n"
     << "set terminal pngcairo size 1000,600 enhanced\n"
     << "set output " << gp_string((dir / "errors.png").string()) << "\n"
     << "set title " << gp_string(s.name + ": estimation errors") << " noenhanced\n"
@@ -206,7 +210,7 @@ std::string plot_script(const fs::path& dir, const Scenario& s, bool controlled,
       << "plot " << csv << " using 1:(pos($4)) with lines lw 2 title '|p - p^*|', \\\n     " << csv
       << " using 1:(pos($5)) with lines lw 2 title '|v - v^*|'\n";
   }
-  g << "}\nif (part ne 'norms') {\n";
+  g << "}\nif (part eq 'all' || part eq 'agents') {\n";
   const int shown = static_cast<int>(agents.size());
   const int cols = shown <= 4 ? 2 : 3;
   const int rows = (shown + cols - 1) / cols;
@@ -231,6 +235,74 @@ std::string plot_script(const fs::path& dir, const Scenario& s, bool controlled,
     g << "\n";
   }
   g << "unset multiplot\nset output\n}\n";
+  return g.str();
+}
+
+// trajectories.csv: t, then per drawn vehicle its true, estimated and desired position (d
+// columns each), one row per sampled instant.
+std::string trajectory_csv(const PathRecord& tr, int shown) {
+  std::string out = "t";
+  const char* axes = "xyz";
+  for (int i = 1; i <= shown; ++i) {
+    for (const char* what : {"p", "p_hat", "p_star"}) {
+      for (int c = 0; c < tr.d; ++c) {
+        out += std::string(",") + what + "_" + std::to_string(i) + "_" + axes[c];
+      }
+    }
+  }
+  out += '\n';
+  std::vector<double> v;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    v.assign({tr.t[k]});
+    for (int i = 0; i < shown; ++i) {
+      for (const Vec* x : {&tr.p[k], &tr.p_hat[k], &tr.p_star[k]}) {
+        for (int c = 0; c < tr.d; ++c) v.push_back((*x)[tr.d * i + c]);
+      }
+    }
+    append_row(out, v);
+  }
+  return out;
+}
+
+// The part 'paths' of plots.gp: trajectories.png from trajectories.csv, one colour per vehicle;
+// true solid, estimate dashed, desired dotted; 3-D in a perspective view (splot).
+std::string trajectory_script(const fs::path& dir, const Scenario& s, int shown, bool controlled) {
+  const std::string csv = gp_string((dir / "trajectories.csv").string());
+  const int d = s.d, per = 3 * d;  // columns per vehicle
+  std::ostringstream g;
+  g << "if (part eq 'all' || part eq 'norms' || part eq 'paths') {\n"
+    << "reset\nset datafile separator ','\nset key outside right top\nset grid\n"
+    << "set terminal pngcairo size 1000,800 enhanced\n"
+    << "set output " << gp_string((dir / "trajectories.png").string()) << "\n";
+  const std::string title = s.name + ": true (solid), estimated (dashed)" +
+                            (controlled ? ", desired (dotted)" : "") + " paths" +
+                            (shown < s.n() ? " of the first " + std::to_string(shown) + " of " +
+                                                 std::to_string(s.n()) + " vehicles"
+                                           : "");
+  g << "set title " << gp_string(title) << " noenhanced\n";
+  if (d == 2) {
+    g << "set size ratio -1\nset xlabel 'x'\nset ylabel 'y'\nplot ";
+  } else {
+    g << "set view 60,30\nset view equal xy\nset xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\n"
+      << "set ticslevel 0\nsplot ";
+  }
+  bool first = true;
+  for (int i = 0; i < shown; ++i) {
+    const int base = 2 + per * i;
+    for (int w = 0; w < 3; ++w) {
+      if (w == 2 && !controlled) continue;  // observer-only: the desired path is the true one
+      const int c = base + d * w;
+      std::string using_ = std::to_string(c) + ":" + std::to_string(c + 1);
+      if (d == 3) using_ += ":" + std::to_string(c + 2);
+      const char* dash = w == 0 ? "1" : (w == 1 ? "2" : "3");
+      const std::string lw = w == 0 ? "2" : "1.5";
+      g << (first ? "" : ", \\\n     ") << csv << " using " << using_ << " with lines lc "
+        << (i % 8) + 1 << " dt " << dash << " lw " << lw << " title "
+        << gp_string(w == 0 ? "vehicle " + std::to_string(i + 1) : "");
+      first = false;
+    }
+  }
+  g << "\nset output\n}\n";
   return g.str();
 }
 
@@ -440,14 +512,32 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
   }
   write_atomically(dir / "summary.json", summary_json(s, summary, info, opt));
   r.files.push_back((dir / "summary.json").string());
+  if (info.trajectory != nullptr) {
+    nlohmann::json settings = {{"producer", opt.producer}};
+    if (!info.mode.empty()) settings["mode"] = info.mode;
+    const nlohmann::json head =
+        info.page_head.empty() ? nlohmann::json(nullptr) : nlohmann::json::parse(info.page_head);
+    dashboard::write_formation_html((dir / "formation.html").string(), s, rows, *info.trajectory,
+                                    summary, settings, head);
+    r.files.push_back((dir / "formation.html").string());
+  }
   if (!opt.plots) return r;
+  const int traj_shown = info.trajectory != nullptr && !info.trajectory->t.empty()
+                             ? std::min(s.n(), kMaxTrajectoryAgents)
+                             : 0;
+  if (traj_shown > 0) {
+    write_atomically(dir / "trajectories.csv", trajectory_csv(*info.trajectory, traj_shown));
+    r.files.push_back((dir / "trajectories.csv").string());
+  }
   const bool controlled = s.motion == MotionKind::kControlled;
   const std::vector<int> agents = plotted_agents(rows, s.n());
   write_atomically(dir / "plots.csv", plot_data(rows, {}, kPlotBuckets));
   r.files.push_back((dir / "plots.csv").string());
   write_atomically(dir / "plots-agents.csv", plot_data(rows, agents, kAgentPlotBuckets));
   r.files.push_back((dir / "plots-agents.csv").string());
-  write_atomically(dir / "plots.gp", plot_script(dir, s, controlled, agents));
+  write_atomically(dir / "plots.gp",
+                   plot_script(dir, s, controlled, agents) +
+                       (traj_shown > 0 ? trajectory_script(dir, s, traj_shown, controlled) : ""));
   r.files.push_back((dir / "plots.gp").string());
   // The norms' plots and agents.png by two gnuplot processes side by side (about half the wall
   // time on two cores); the exit status is the first failure's.
@@ -463,7 +553,7 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
   }
   std::error_code rm;
   if (fs::file_size(dir / "gnuplot.log", rm) == 0) fs::remove(dir / "gnuplot.log", rm);
-  for (const char* f : {"errors.png", "tracking.png", "agents.png"}) {
+  for (const char* f : {"errors.png", "tracking.png", "agents.png", "trajectories.png"}) {
     if (fs::exists(dir / f)) r.files.push_back((dir / f).string());
   }
   return r;

@@ -22,7 +22,12 @@ Recorder::Recorder(const Scenario& scenario)
       held_v_hat_(Vec::Zero(scenario.d * scenario.n())),
       held_run_(scenario.n(), 0),
       lost_(scenario.n(), 0),
-      newest_own_(scenario.n(), -1) {}
+      newest_own_(scenario.n(), -1) {
+  trajectory_.n = n_;
+  trajectory_.d = d_;
+  const auto K = static_cast<std::int64_t>(std::llround(scenario.duration * scenario.rate_hz));
+  trajectory_.stride = std::max<std::int64_t>(1, (K + kTrajectorySamples - 1) / kTrajectorySamples);
+}
 
 bool Recorder::down_at(int agent, std::int64_t k) const {
   if (!process_faults_) return false;
@@ -172,6 +177,17 @@ void Recorder::emit(std::int64_t k, Pending& pd) {
 
 void Recorder::add(std::int64_t tick, double t, const Vec& p, const Vec& v, const Vec& p_star,
                    const Vec& v_star, const Vec& p_hat, const Vec& v_hat) {
+  if (rows_.size() % static_cast<std::size_t>(trajectory_.stride) == 0) {
+    trajectory_.t.push_back(t);
+    trajectory_.p.push_back(p);
+    trajectory_.p_hat.push_back(p_hat);
+    trajectory_.p_star.push_back(p_star);
+  } else {
+    last_t_ = t;
+    last_p_ = p;
+    last_p_hat_ = p_hat;
+    last_p_star_ = p_star;
+  }
   Row r;
   r.tick = tick;
   r.t = t;
@@ -259,6 +275,13 @@ RunSummary Recorder::finish() {
     emit(k, pd);
   }
   window_.clear();
+  // The trajectory ends at the last row.
+  if (!rows_.empty() && (rows_.size() - 1) % static_cast<std::size_t>(trajectory_.stride) != 0) {
+    trajectory_.t.push_back(last_t_);
+    trajectory_.p.push_back(last_p_);
+    trajectory_.p_hat.push_back(last_p_hat_);
+    trajectory_.p_star.push_back(last_p_star_);
+  }
 
   RunSummary s;
   s.metrics.push_back(summarize_metric(rows_, "err_p", &Row::err_p));

@@ -207,6 +207,7 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
 
   r.summary = recorder.finish();
   r.rows = recorder.take_rows();
+  r.trajectory = recorder.take_trajectory();
   r.ticks = static_cast<std::uint64_t>(K + 1);
   r.messages = bus.published();
   return r;
@@ -304,6 +305,7 @@ SimResult simulate_continuous(const Scenario& s, const SimProgress& progress,
   SimResult r;
   r.summary = recorder.finish();
   r.rows = recorder.take_rows();
+  r.trajectory = recorder.take_trajectory();
   r.integrator = stats;
   r.states = std::move(states);
   r.ticks = static_cast<std::uint64_t>(K + 1);

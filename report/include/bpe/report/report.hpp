@@ -14,6 +14,13 @@
 //                   the last 20% of the run, network statistics when present (per link: counts,
 //                   latency, age of information, per fault window sent / delivered), per fault
 //                   window the error figures (RunSummary::faults), process events, warnings.
+//   trajectories.png, trajectories.csv (when RunInfo::trajectory is given): the true (solid),
+//                   estimated (dashed) and desired (dotted) paths of the first
+//                   kMaxTrajectoryAgents vehicles, in the plane (2-D) or in a perspective view
+//                   (3-D), from trajectories.csv (the sampled positions, PathRecord).
+//   formation.html  (when RunInfo::trajectory is given): the formation page of
+//                   bpe::dashboard with the run's data and scripts inlined (opens without a
+//                   server), written even without plots.
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
 //                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp, plots.csv
 //                   and plots-agents.csv, copies of the plotted columns cut to at most 2 rows
@@ -54,7 +61,15 @@ inline constexpr int kMaxAgentPanels = 12;
 struct RunInfo {
   IntegratorStats integrator;  ///< continuous model
   std::uint64_t messages = 0;  ///< samples on the bus (sampled model)
+  /// The sampled positions (Recorder::trajectory, a PathRecord): trajectories.png and formation.html are
+  /// written when given.
+  const PathRecord* trajectory = nullptr;
+  std::string mode;       ///< "in process", "lockstep", "realtime" (formation.html's settings)
+  std::string page_head;  ///< JSON text of formation.html's network tables (distributed runs)
 };
+
+/// Vehicles drawn in trajectories.png at most (the first ones).
+inline constexpr int kMaxTrajectoryAgents = 64;
 
 struct ReportResult {
   std::vector<std::string> files;     ///< paths written

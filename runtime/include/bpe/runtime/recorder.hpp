@@ -73,6 +73,17 @@ struct FaultWindowMetrics {
   double back_t = -1.0;
 };
 
+/// Positions of the run sampled for pictures (trajectories.png, formation.html): true, estimated
+/// and desired positions, stacked (dn each), at most about kTrajectorySamples instants (every
+/// `stride` rows; the last row too).
+struct PathRecord {
+  int n = 0, d = 0;
+  std::int64_t stride = 1;
+  std::vector<double> t;
+  std::vector<Vec> p, p_hat, p_star;
+};
+inline constexpr std::int64_t kTrajectorySamples = 600;
+
 /// A vehicle whose newest estimate is this much older than the truth is declared lost.
 inline constexpr double kLostAfter = 0.2;  // s
 
@@ -107,6 +118,9 @@ class Recorder {
            const Vec& v_star, const Vec& p_hat, const Vec& v_hat);
 
   const std::vector<Row>& rows() const { return rows_; }
+  /// The sampled positions (PathRecord).
+  const PathRecord& trajectory() const { return trajectory_; }
+  PathRecord take_trajectory() { return std::move(trajectory_); }
   /// Moves the rows out (after finish()).
   std::vector<Row> take_rows() { return std::move(rows_); }
   /// Expected number of rows (saves reallocation).
@@ -139,6 +153,9 @@ class Recorder {
   std::vector<std::int64_t> newest_tick_;  ///< per agent, -1: none yet
   std::map<std::int32_t, NodeStats> nodes_;
   std::vector<Row> rows_;
+  PathRecord trajectory_;
+  Vec last_p_, last_p_hat_, last_p_star_;  ///< of the newest row (the trajectory's last sample)
+  double last_t_ = 0.0;
   std::int64_t next_tick_ = 0;
   std::uint64_t incomplete_ = 0;
   NetworkEmulator schedule_;  ///< the fault schedule's process faults
