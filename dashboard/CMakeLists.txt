@@ -21,12 +21,13 @@ target_link_libraries(bpe_dashboard_page PUBLIC bpe::runtime nlohmann_json::nloh
 target_compile_features(bpe_dashboard_page PUBLIC cxx_std_20)
 
 find_path(BPE_HTTPLIB_INCLUDE httplib.h)
-if(NOT BPE_HTTPLIB_INCLUDE)
+find_library(BPE_HTTPLIB_LIBRARY cpp-httplib)  # Debian builds cpp-httplib as a shared library
+if(NOT BPE_HTTPLIB_INCLUDE OR NOT BPE_HTTPLIB_LIBRARY)
   message(FATAL_ERROR "bpe-monitor --dashboard needs cpp-httplib (apt-get install libcpp-httplib-dev)")
 endif()
 add_library(bpe_dashboard_server STATIC src/server.cpp)
 add_library(bpe::dashboard_server ALIAS bpe_dashboard_server)
 target_include_directories(bpe_dashboard_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${BPE_HTTPLIB_INCLUDE})
-target_link_libraries(bpe_dashboard_server PUBLIC bpe::dashboard_page PRIVATE Threads::Threads
+target_link_libraries(bpe_dashboard_server PUBLIC bpe::dashboard_page PRIVATE ${BPE_HTTPLIB_LIBRARY} Threads::Threads
                       bpe::warnings)

@@ -290,6 +290,18 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool secure = false;
   std::string security_dir;
+  std::string dashboard, dashboard_bind = "127.0.0.1";
+  double dashboard_linger = 0.0;
+  app.add_option("--dashboard", dashboard,
+                 "bpe-monitor serves the live dashboard on this port (default 8765; 0: a free "
+                 "one), printed at start")
+      ->expected(0, 1);
+  app.add_option("--bind", dashboard_bind,
+                 "the dashboard's address (default 127.0.0.1; any other address shows the run to "
+                 "every host that reaches it, without authentication or encryption)");
+  app.add_option("--dashboard-linger", dashboard_linger,
+                 "seconds the dashboard keeps serving the final state after the run")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("scenario", scenario_path, "scenario file (YAML)")->required();
   app.add_option("--mode", mode, "lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -521,7 +533,13 @@ int main(int argc, char** argv) {
       c.stdout_to_terminal = to_terminal;
       children.push_back(std::move(c));
     };
-    add("monitor", -1, "bpe-monitor", {"--out", out_dir.string()}, !quiet);
+    std::vector<std::string> monitor_args = {"--out", out_dir.string()};
+    if (app.count("--dashboard") > 0) {
+      monitor_args.insert(monitor_args.end(),
+                          {"--dashboard", dashboard.empty() ? "8765" : dashboard, "--bind",
+                           dashboard_bind, "--dashboard-linger", std::to_string(dashboard_linger)});
+    }
+    add("monitor", -1, "bpe-monitor", monitor_args, !quiet);
     add("leader", s.leader, "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
     for (int i = 0; i < n; ++i) {
       if (i != s.leader)
@@ -747,7 +765,10 @@ int main(int argc, char** argv) {
         if (stop_sent < 0) stop_sent = t;
         if (forwarded > 1) stop_all(SIGKILL);  // second Ctrl-C: no more waiting
       }
-      const bool too_long = t - t0 > limit || (world_exit > 0 && t - world_exit > kGraceAfterWorld);
+      // The monitor's dashboard may keep serving the final state (--dashboard-linger) longer.
+      const double linger = app.count("--dashboard") > 0 ? dashboard_linger : 0.0;
+      const bool too_long =
+          t - t0 > limit + linger || (world_exit > 0 && t - world_exit > kGraceAfterWorld + linger);
       if (too_long && stop_sent < 0) {
         lg.err("bpe-launch: timeout, stopping the " + std::to_string(running) +
                " process(es) still running");

@@ -14,11 +14,14 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bpe/dashboard/page.hpp"
+#include "bpe/dashboard/server.hpp"
 #include "bpe/dds/dds_bus.hpp"
 #include "bpe/dds/fingerprint.hpp"
 #include "bpe/dds/process.hpp"
@@ -42,7 +45,14 @@ constexpr double kSilentTimeout = 4.0;  // s
 
 using bpe::dds::process_name;
 
-int run(const bpe::dds::ProcessOptions& o) {
+/// --dashboard PORT (-1: none), --bind ADDRESS, --dashboard-linger SECONDS.
+struct DashboardOptions {
+  int port = -1;
+  std::string bind = "127.0.0.1";
+  double linger = 0.0;
+};
+
+int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
   const std::int64_t K = bpe::num_intervals(s);
@@ -67,6 +77,21 @@ int run(const bpe::dds::ProcessOptions& o) {
 
   bpe::Recorder recorder(s);
   bpe::Validator validator(s, bpe::kMonitorId);
+  // The live dashboard: the loop fills the store kEventHz times a second, the server's threads
+  // read it.
+  const char* mode_name = o.mode == RunMode::kLockstep ? "lockstep" : "realtime";
+  std::optional<bpe::dashboard::RunStore> store;
+  std::optional<bpe::dashboard::Server> server;
+  if (dash.port >= 0) {
+    store.emplace(s, nlohmann::json{{"producer", "bpe-monitor"}, {"mode", mode_name}});
+    server.emplace(*store, dash.bind, dash.port);
+    std::printf("dashboard: http://%s:%d/\n", dash.bind.c_str(), server->port());
+    std::fflush(stdout);
+  }
+  const std::size_t dash_stride =
+      std::max<std::size_t>(1, (static_cast<std::size_t>(K) + bpe::dashboard::kSeriesPoints) /
+                                   bpe::dashboard::kSeriesPoints);
+  std::size_t dash_rows = 0, dash_positions = 0;
   // The processes of the run: the only ones whose status is kept.
   std::vector<std::int32_t> agents;
   for (int i = 0; i < s.n(); ++i) agents.push_back(i);
@@ -127,6 +152,33 @@ int run(const bpe::dds::ProcessOptions& o) {
     for (const auto& [id, p] : core.peers()) k += p.lost ? 1 : 0;
     return k;
   };
+  auto feed_dashboard = [&](bool finished_run, const std::string& outputs) {
+    if (!store) return;
+    const auto& rows = recorder.rows();
+    for (; dash_rows < rows.size(); ++dash_rows) {
+      if (dash_rows % dash_stride == 0 || (finished_run && dash_rows + 1 == rows.size()))
+        store->add_row(rows[dash_rows]);
+    }
+    const bpe::PathRecord& tr = recorder.trajectory();
+    for (; dash_positions < tr.t.size(); ++dash_positions) {
+      store->add_positions(tr.t[dash_positions], tr.p[dash_positions], tr.p_hat[dash_positions],
+                           tr.p_star[dash_positions]);
+    }
+    std::set<std::int32_t> lost_set;
+    std::map<std::int32_t, int> losses;
+    for (const auto& [id, p] : core.peers()) {
+      if (p.lost) lost_set.insert(id);
+      losses[id] = p.losses;
+    }
+    const auto& by_kind = validator.by_kind();
+    nlohmann::json head = bpe::dashboard::head_json(
+        last_status, lost_set, losses, std::vector<std::uint64_t>(by_kind.begin(), by_kind.end()));
+    store->set_head(std::move(head));
+    const double t_now = std::max(rows.empty() ? 0.0 : rows.back().t,
+                                  static_cast<double>(std::max<std::int64_t>(clock_tick, 0)) * h);
+    store->set_progress(t_now, finished_run, outputs);
+  };
+  bpe::dds::Periodic dash_period(1.0 / bpe::dashboard::kEventHz);
   const bool tty = isatty(STDOUT_FILENO) != 0;
   auto live_line = [&](bool final_line) {
     if (o.quiet) return;
@@ -186,6 +238,14 @@ int run(const bpe::dds::ProcessOptions& o) {
     if (core.heartbeat_due())
       bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
     if (started && line.due()) live_line(false);
+    // Real time: a tick still incomplete 0.5 s behind the world's clock is completed with the
+    // newest estimates (counted as completed late), so that the rows, the live line and the
+    // dashboard go on.
+    if (o.mode == RunMode::kRealtime && clock_tick > 0) {
+      recorder.complete_before(clock_tick -
+                               static_cast<std::int64_t>(std::llround(0.5 * s.rate_hz)));
+    }
+    if (store && dash_period.due()) feed_dashboard(false, "");
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
       bus.publish(status(bpe::kStateFailed));
@@ -257,10 +317,27 @@ int run(const bpe::dds::ProcessOptions& o) {
     if (p.losses > 0) lost.insert(id);
   }
   const double t_outputs = bpe::dds::wall_seconds();
-  bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary);
+  std::map<std::int32_t, int> losses;
+  for (const auto& [id, p] : core.peers()) losses[id] = p.losses;
+  const nlohmann::json page_head = bpe::dashboard::head_json(
+      last_status, {}, losses,
+      std::vector<std::uint64_t>(validator.by_kind().begin(), validator.by_kind().end()));
+  bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary, recorder.trajectory(),
+                              page_head.dump());
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
                                    o.mode == RunMode::kLockstep, summary, verdict);
   spdlog::info("outputs written in {:.3f} s", bpe::dds::wall_seconds() - t_outputs);
+  if (store) {
+    feed_dashboard(true, fs::absolute(out).string());
+    if (dash.linger > 0.0) {
+      std::printf("dashboard: serving the final state for %g s more (Ctrl-C stops)\n", dash.linger);
+      std::fflush(stdout);
+      const double until = bpe::dds::wall_seconds() + dash.linger;
+      while (bpe::dds::wall_seconds() < until && !core.stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+  }
   const bool complete = verdict.incomplete.empty();
   bus.publish(status(interrupted || !complete ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));
@@ -296,6 +373,16 @@ int main(int argc, char** argv) {
   CLI::App app{"bpe-monitor: records a distributed bpe run (timeseries, summary, network)"};
   bpe::dds::ProcessOptions o;
   bpe::dds::add_process_options(app, o, /*with_id=*/false, /*with_out=*/true);
+  DashboardOptions dash;
+  app.add_option("--dashboard", dash.port,
+                 "serve the live dashboard on this port (0: a free one, printed); see --bind")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--bind", dash.bind,
+                 "the dashboard's address (default 127.0.0.1; any other address shows the run to "
+                 "every host that reaches it, without authentication or encryption)");
+  app.add_option("--dashboard-linger", dash.linger,
+                 "seconds the dashboard keeps serving the final state after the run")
+      ->check(CLI::NonNegativeNumber);
   return bpe::dds::run_process(
-      app, argc, argv, o, [] { return std::string("monitor"); }, [&] { return run(o); });
+      app, argc, argv, o, [] { return std::string("monitor"); }, [&] { return run(o, dash); });
 }

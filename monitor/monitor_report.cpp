@@ -88,11 +88,15 @@ std::string rejected_text(const RunVerdict& v) {
 
 void write_outputs(const std::filesystem::path& out, const Scenario& s,
                    const dds::ProcessOptions& o, const std::vector<Row>& rows,
-                   const RunSummary& summary) {
-  (void)o;
+                   const RunSummary& summary, const PathRecord& trajectory,
+                   const std::string& page_head) {
   report::ReportOptions ro;
   ro.producer = "bpe-monitor";
-  const report::ReportResult r = report::write_report(out.string(), s, rows, summary, {}, ro);
+  report::RunInfo info;
+  info.trajectory = &trajectory;
+  info.mode = o.mode == dds::RunMode::kLockstep ? "lockstep" : "realtime";
+  info.page_head = page_head;
+  const report::ReportResult r = report::write_report(out.string(), s, rows, summary, info, ro);
   for (const std::string& w : r.warnings) spdlog::warn("{}", w);
 }
 

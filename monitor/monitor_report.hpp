@@ -15,10 +15,12 @@
 
 namespace bpe::monitor {
 
-/// timeseries.csv, summary.json and plots, through bpe::report exactly as bpe-sim writes them.
+/// timeseries.csv, summary.json and plots, through bpe::report exactly as bpe-sim writes them,
+/// trajectories.png and formation.html (`page_head`: its network tables, JSON).
 void write_outputs(const std::filesystem::path& out, const Scenario& s,
                    const dds::ProcessOptions& o, const std::vector<Row>& rows,
-                   const RunSummary& summary);
+                   const RunSummary& summary, const PathRecord& trajectory,
+                   const std::string& page_head);
 
 /// Whether the run is complete, and what the monitor saw of foreign processes and rejects.
 struct RunVerdict {

@@ -259,9 +259,19 @@
       merge(window.BPE_DATA); draw();
       return;
     }
+    // A snapshot (?once): the run so far from /api/state, no live updates (a page that ends
+    // loading, for a screenshot or a headless browser).
+    if (new URLSearchParams(location.search).has('once')) {
+      fetch('/api/state').then((r) => r.json()).then((j) => { merge(j); draw(); });
+      return;
+    }
     // Live: the events carry the whole run first, then what changed.
     const es = new EventSource('/api/events');
-    es.onmessage = (e) => { merge(JSON.parse(e.data)); draw(); };
+    es.onmessage = (e) => {
+      merge(JSON.parse(e.data)); draw();
+      // The run is over: its final state stays on the page.
+      if (run.head.progress && run.head.progress.finished) es.close();
+    };
     es.onerror = () => { $('status').textContent = run.head.progress && run.head.progress.finished ? 'finished (server gone)' : 'disconnected, retrying'; };
   }
   start();

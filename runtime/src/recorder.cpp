@@ -254,27 +254,36 @@ MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& 
   return m;
 }
 
-RunSummary Recorder::finish() {
-  // Complete pending ticks with the newest estimate of each agent that is missing.
-  for (Pending& pd : window_) {
-    const std::int64_t k = next_tick_;
-    ++next_tick_;
-    if (!pd.has_truth) continue;
-    bool all_known = true;
-    for (int i = 0; i < n_; ++i) {
-      if (pd.have[i]) continue;
-      if (newest_tick_[i] < 0) {
-        all_known = false;
-        break;
-      }
-      pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
-      pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
+void Recorder::complete_front() {
+  Pending& pd = window_.front();
+  const std::int64_t k = next_tick_;
+  ++next_tick_;
+  bool all_known = pd.has_truth;
+  for (int i = 0; i < n_ && all_known; ++i) {
+    if (pd.have[i]) continue;
+    if (newest_tick_[i] < 0) {
+      all_known = false;
+      break;
     }
-    if (!all_known) continue;
+    pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
+    pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
+  }
+  if (all_known) {
     if (pd.count < n_) ++incomplete_;
     emit(k, pd);
   }
-  window_.clear();
+  spare_.push_back(std::move(window_.front()));
+  window_.pop_front();
+}
+
+void Recorder::complete_before(std::int64_t tick) {
+  while (!window_.empty() && next_tick_ < tick) complete_front();
+  try_emit();
+}
+
+RunSummary Recorder::finish() {
+  // Complete pending ticks with the newest estimate of each agent that is missing.
+  while (!window_.empty()) complete_front();
   // The trajectory ends at the last row.
   if (!rows_.empty() && (rows_.size() - 1) % static_cast<std::size_t>(trajectory_.stride) != 0) {
     trajectory_.t.push_back(last_t_);

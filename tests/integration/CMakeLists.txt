@@ -84,3 +84,6 @@ set_tests_properties(suite_smoke PROPERTIES LABELS suite TIMEOUT 120 ENVIRONMENT
 add_test(NAME cli.version_and_option_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/command_line.sh)
 set_tests_properties(cli.version_and_option_checks PROPERTIES LABELS cli TIMEOUT 60
                      ENVIRONMENT "${_bpe_it_env}")
+# The live dashboard in headless Chromium (skips with 77 without chromium); real time, alone.
+bpe_add_script_test(distributed.dashboard_live dashboard_live.sh 70 120)
+set_tests_properties(distributed.dashboard_live PROPERTIES RUN_SERIAL TRUE)

@@ -50,7 +50,7 @@ struct NodeStats {
 /// row: lost once the vehicle's own estimate has been missing from kLostAfter seconds of rows
 /// (centralized: its own messages, since the estimator's estimates of it go on), back at its next.
 struct ProcessEvent {
-  int agent = -1;   ///< 0-based
+  int agent = -1;    ///< 0-based
   bool lost = true;  ///< false: back
   double t = 0.0;    ///< scenario time of the declaration (truth time)
 };
@@ -92,7 +92,7 @@ struct RunSummary {
   std::vector<NodeStats> nodes;        ///< ascending sender; empty if no status was recorded
   std::uint64_t incomplete_rows = 0;   ///< rows completed at finish() with stale estimates
   std::vector<std::string> warnings;
-  std::vector<ProcessEvent> events;    ///< lost / back, in time order
+  std::vector<ProcessEvent> events;        ///< lost / back, in time order
   std::vector<FaultWindowMetrics> faults;  ///< per fault window (filled by the caller that has
                                            ///< the reference run: fault_metrics.hpp)
 };
@@ -125,6 +125,9 @@ class Recorder {
   std::vector<Row> take_rows() { return std::move(rows_); }
   /// Expected number of rows (saves reallocation).
   void reserve(std::size_t rows) { rows_.reserve(rows); }
+  /// Completes the pending ticks before `tick` as finish() does (real time: a tick whose
+  /// estimate never comes, e.g. an overrun tick, would hold every later row until the end).
+  void complete_before(std::int64_t tick);
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
   /// then computes the summary. Call once at the end.
   RunSummary finish();
@@ -140,6 +143,7 @@ class Recorder {
   };
   Pending* pending(std::int64_t k);
   void try_emit();
+  void complete_front();
   void emit(std::int64_t k, Pending& pd);
 
   bool down_at(int agent, std::int64_t k) const;
@@ -160,7 +164,7 @@ class Recorder {
   std::uint64_t incomplete_ = 0;
   NetworkEmulator schedule_;  ///< the fault schedule's process faults
   bool process_faults_ = false;
-  Vec held_p_hat_, held_v_hat_;        ///< per agent, its last estimate emitted in a row
+  Vec held_p_hat_, held_v_hat_;         ///< per agent, its last estimate emitted in a row
   std::vector<std::int64_t> held_run_;  ///< per agent, consecutive rows held
   std::vector<char> lost_;
   std::vector<ProcessEvent> events_;
