@@ -27,6 +27,7 @@
 #include "bpe/dds/process.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/runtime/fault_metrics.hpp"
+#include "bpe/runtime/online_excitation.hpp"
 #include "bpe/runtime/recorder.hpp"
 #include "bpe/runtime/simulator.hpp"
 #include "bpe/runtime/validation.hpp"
@@ -92,6 +93,10 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
       std::max<std::size_t>(1, (static_cast<std::size_t>(K) + bpe::dashboard::kSeriesPoints) /
                                    bpe::dashboard::kSeriesPoints);
   std::size_t dash_rows = 0, dash_positions = 0;
+  // The formation's online excitation, evaluated every kHeartbeatPeriod: excitation.csv, warnings.
+  bpe::ExcitationHealth excitation(s);
+  bpe::dds::Periodic excitation_period(kHeartbeatPeriod);
+  std::vector<std::string> excitation_warnings;
   // The processes of the run: the only ones whose status is kept.
   std::vector<std::int32_t> agents;
   for (int i = 0; i < s.n(); ++i) agents.push_back(i);
@@ -127,6 +132,7 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (core.peer(m.header.sender) == nullptr) return;  // not a process of the run
     last_status[m.header.sender] = m;
     recorder.on_status(m);
+    excitation.on_status(m);
   };
   handlers.on_clock = [&](const bpe::ClockMsg& m) {
     if (core.refused(m.header.sender, m.header.incarnation)) return;
@@ -173,6 +179,13 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     const auto& by_kind = validator.by_kind();
     nlohmann::json head = bpe::dashboard::head_json(
         last_status, lost_set, losses, std::vector<std::uint64_t>(by_kind.begin(), by_kind.end()));
+    nlohmann::json levels = nlohmann::json::array();
+    for (double x : excitation.levels())
+      levels.push_back(std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x));
+    head["excitation"] = {{"edges", levels},
+                          {"bpe", std::isnan(excitation.bpe()) ? nlohmann::json(nullptr)
+                                                               : nlohmann::json(excitation.bpe())},
+                          {"warnings", excitation_warnings}};
     store->set_head(std::move(head));
     const double t_now = std::max(rows.empty() ? 0.0 : rows.back().t,
                                   static_cast<double>(std::max<std::int64_t>(clock_tick, 0)) * h);
@@ -245,6 +258,14 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
       recorder.complete_before(clock_tick -
                                static_cast<std::int64_t>(std::llround(0.5 * s.rate_hz)));
     }
+    if (started && excitation_period.due()) {
+      const double t_now = std::max(recorder.rows().empty() ? 0.0 : recorder.rows().back().t,
+                                    static_cast<double>(std::max<std::int64_t>(clock_tick, 0)) * h);
+      for (std::string& w : excitation.evaluate(t_now)) {
+        spdlog::warn("{}", w);
+        excitation_warnings.push_back(std::move(w));
+      }
+    }
     if (store && dash_period.due()) feed_dashboard(false, "");
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
@@ -270,6 +291,12 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     bus.poll(handlers, std::chrono::milliseconds(5));
   }
   live_line(true);
+  // The excitation of the final statuses.
+  for (std::string& w :
+       excitation.evaluate(recorder.rows().empty() ? 0.0 : recorder.rows().back().t)) {
+    spdlog::warn("{}", w);
+    excitation_warnings.push_back(std::move(w));
+  }
 
   bpe::RunSummary summary = recorder.finish();
   if (!s.faults.empty()) {
@@ -317,6 +344,13 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (p.losses > 0) lost.insert(id);
   }
   const double t_outputs = bpe::dds::wall_seconds();
+  {
+    std::ofstream f(out / "excitation.csv", std::ios::binary | std::ios::trunc);
+    f << excitation.csv();
+    if (!f.flush()) spdlog::error("cannot write {}", (out / "excitation.csv").string());
+  }
+  summary.warnings.insert(summary.warnings.end(), excitation_warnings.begin(),
+                          excitation_warnings.end());
   std::map<std::int32_t, int> losses;
   for (const auto& [id, p] : core.peers()) losses[id] = p.losses;
   const nlohmann::json page_head = bpe::dashboard::head_json(

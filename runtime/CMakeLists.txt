@@ -11,6 +11,7 @@ add_library(bpe_runtime STATIC
   src/link_stats.cpp
   src/simulator.cpp
   src/fault_metrics.cpp
+  src/online_excitation.cpp
 )
 add_library(bpe::runtime ALIAS bpe_runtime)
 target_include_directories(bpe_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

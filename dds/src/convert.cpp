@@ -39,7 +39,7 @@ static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 120, "LinkStats changed
 static_assert(sizeof(WindowCount) == sizeof(bpe_idl_WindowCount) &&
                   offsetof(bpe_idl_WindowCount, delivered) == offsetof(WindowCount, delivered),
               "WindowCount changed");
-static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 128, "StatusMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 152, "StatusMsg changed");
 
 // The sequence views point into const vectors; Cyclone only reads them when writing
 // (_release = false: it never frees them).
@@ -160,6 +160,11 @@ Wire<StatusMsg>::Wire(const StatusMsg& m) {
                       l.superseded, w});
   }
   c_.links = view_of<dds_sequence_bpe_idl_LinkStats>(links_);
+  excitation_.reserve(m.excitation.size());
+  for (const EdgeExcitation& e : m.excitation) {
+    excitation_.push_back({e.edge, e.level, view(e.mean_pi)});
+  }
+  c_.excitation = view_of<dds_sequence_bpe_idl_EdgeExcitation>(excitation_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -195,6 +200,10 @@ bool fits(const bpe_idl_ClockMsg&) { return true; }
 bool fits(const bpe_idl_StatusMsg& c) {
   if (!within(c.rejected_by_kind, bpe_idl_kMaxRejectKinds) || !within(c.links, bpe_idl_kMaxLinks)) {
     return false;
+  }
+  if (!within(c.excitation, bpe_idl_kMaxDegree)) return false;
+  for (std::uint32_t k = 0; k < c.excitation._length; ++k) {
+    if (!within(c.excitation._buffer[k].mean_pi, bpe_idl_kMaxPiEntries)) return false;
   }
   for (std::uint32_t k = 0; k < c.links._length; ++k) {
     if (!within(c.links._buffer[k].windows, bpe_idl_kMaxFaults)) return false;
@@ -275,13 +284,29 @@ void from_wire(const bpe_idl_StatusMsg& c, StatusMsg& m) {
   for (std::uint32_t k = 0; k < c.links._length; ++k) {
     const bpe_idl_LinkStats& l = c.links._buffer[k];
     LinkStats& out = m.links.emplace_back();
-    out = {l.sender,      l.received,    l.delivered,   l.dropped,      l.rejected,
-           l.latency_p50, l.latency_p90, l.latency_p99, l.latency_mean, l.aoi_mean,
-           l.duplicates,  l.superseded,  {}};
+    out = {l.sender,
+           l.received,
+           l.delivered,
+           l.dropped,
+           l.rejected,
+           l.latency_p50,
+           l.latency_p90,
+           l.latency_p99,
+           l.latency_mean,
+           l.aoi_mean,
+           l.duplicates,
+           l.superseded,
+           {}};
     out.windows.reserve(l.windows._length);
     for (std::uint32_t w = 0; w < l.windows._length; ++w) {
       out.windows.push_back({l.windows._buffer[w].sent, l.windows._buffer[w].delivered});
     }
+  }
+  m.excitation.clear();
+  m.excitation.reserve(c.excitation._length);
+  for (std::uint32_t k = 0; k < c.excitation._length; ++k) {
+    const bpe_idl_EdgeExcitation& e = c.excitation._buffer[k];
+    m.excitation.push_back({e.edge, e.level, copy(e.mean_pi)});
   }
 }
 

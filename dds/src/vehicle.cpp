@@ -18,6 +18,7 @@
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
 #include "bpe/runtime/network_emulator.hpp"
+#include "bpe/runtime/online_excitation.hpp"
 #include "bpe/runtime/validation.hpp"
 
 namespace bpe::dds {
@@ -147,10 +148,18 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
                    f.offset, f.drift_ppm);
     }
   }
+  // The windowed PE level of this vehicle's edges, from its measured bearings (its status).
+  EdgeExcitationWindow excitation(s, id);
   BusHandlers handlers;
   handlers.on_sensing = [&](const SensingMsg& m) {
     if (core.refused(m.header.sender, m.header.incarnation)) return;
     agent.on_sensing(m);
+    if (m.agent == id && m.header.sender == kWorldId) {
+      for (const BearingSample& b : m.bearings) {
+        if (b.g.size() == static_cast<std::size_t>(s.d))
+          excitation.add(b.neighbor, b.tick, b.g.data());
+      }
+    }
     if (estimator) estimator->on_sensing(m);
     if (m.agent == id && m.header.sender == kWorldId && m.tick > sensing_tick) {
       sensing_tick = m.tick;
@@ -187,6 +196,7 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   auto publish_status = [&](std::int32_t state) {
     StatusMsg st = agent.status(state);
     st.overruns = overruns;
+    st.excitation = excitation.report();
     st.rejected += validator.rejected();
     for (int q = 0; q < kRejectKinds; ++q) st.rejected_by_kind[q] += validator.by_kind()[q];
     bus.publish(core.stamped(std::move(st)));

@@ -524,6 +524,22 @@ CheckResult Validator::check(const StatusMsg& m) {
     }
     if (l.windows.size() > scenario_->faults.size()) return reject(RejectKind::kWrongLength, s);
   }
+  // Excitation: only a vehicle's, of edges it owns, each once.
+  const auto pi_entries = static_cast<std::size_t>(scenario_->d * (scenario_->d + 1) / 2);
+  if (!m.excitation.empty() && !is_agent(s)) return reject(RejectKind::kWrongLength, s);
+  std::int32_t previous_edge = -1;
+  for (const EdgeExcitation& e : m.excitation) {
+    if (e.edge <= previous_edge || e.edge >= scenario_->graph.num_edges() ||
+        scenario_->graph.edge(e.edge).i != s) {
+      return reject(RejectKind::kBadIndex, s);
+    }
+    previous_edge = e.edge;
+    if (e.mean_pi.size() != pi_entries) return reject(RejectKind::kWrongLength, s);
+    if (!std::isfinite(e.level)) return reject(RejectKind::kNonFinite, s);
+    for (double x : e.mean_pi) {
+      if (!std::isfinite(x)) return reject(RejectKind::kNonFinite, s);
+    }
+  }
   RejectKind kind{};
   if (!sequence_ok(s, kStatus, m.header, m.tick, kind)) return reject(kind, s);
   return {};

@@ -90,6 +90,7 @@ class Wire<StatusMsg> {
  private:
   C c_{};
   std::vector<bpe_idl_LinkStats> links_;
+  std::vector<bpe_idl_EdgeExcitation> excitation_;
 };
 
 // ---- From the wire (copies into the message).

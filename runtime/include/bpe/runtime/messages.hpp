@@ -125,11 +125,20 @@ struct LinkStats {
   double latency_p90 = 0.0;
   double latency_p99 = 0.0;
   double latency_mean = 0.0;
-  double aoi_mean = 0.0;  ///< mean age of information, seconds
+  double aoi_mean = 0.0;         ///< mean age of information, seconds
   std::uint64_t duplicates = 0;  ///< second copies delivered (duplicate fault), not used
   std::uint64_t superseded = 0;  ///< delivered after a newer sample (reorder), not used
   /// Per fault of the scenario's schedule (same order), the samples stamped in its window.
   std::vector<WindowCount> windows;
+};
+
+/// The excitation of one edge owned by a vehicle, from its measured bearings over the last
+/// window: the PE level (def:pe) and the windowed mean of pi_g = I - g g^T (upper triangle,
+/// row by row: d (d + 1) / 2 entries).
+struct EdgeExcitation {
+  std::int32_t edge = -1;  ///< index in the scenario's edges
+  double level = 0.0;
+  std::vector<double> mean_pi;
 };
 
 /// Heartbeat and counters of every process.
@@ -149,6 +158,8 @@ struct StatusMsg {
   /// Run fingerprint of the sender (bpe/dds/fingerprint.hpp), 0 if it announces none (the
   /// in-process simulator's nodes); a process refuses the statuses of another fingerprint.
   std::uint64_t fingerprint = 0;
+  /// Vehicles: the windowed excitation of the edges they own, once a window of bearings is in.
+  std::vector<EdgeExcitation> excitation;
 };
 
 }  // namespace bpe
