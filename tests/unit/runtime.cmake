@@ -50,3 +50,7 @@ target_include_directories(test_runtime_replay PRIVATE ${PROJECT_SOURCE_DIR}/run
 target_compile_definitions(test_runtime_replay PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bpe_add_test(NAME test_process_core
   SOURCES ${_rt_dir}/test_process_core.cpp LIBS bpe::dds LABELS unit runtime)
+# Online excitation health: windowed PE levels from bearings, the online BPE level, warnings.
+bpe_add_test(NAME test_online_excitation
+  SOURCES ${_rt_dir}/test_online_excitation.cpp LIBS ${_rt_libs} LABELS unit runtime)
+target_compile_definitions(test_online_excitation PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
