@@ -292,11 +292,12 @@ std::string trajectory_script(const fs::path& dir, const Scenario& s, int shown,
     for (int w = 0; w < 3; ++w) {
       if (w == 2 && !controlled) continue;  // observer-only: the desired path is the true one
       const int c = base + d * w;
-      std::string using_ = std::to_string(c) + ":" + std::to_string(c + 1);
-      if (d == 3) using_ += ":" + std::to_string(c + 2);
+      std::ostringstream using_;  // (a std::string sum: GCC 12's -Wrestrict false alarm)
+      using_ << c << ':' << c + 1;
+      if (d == 3) using_ << ':' << c + 2;
       const char* dash = w == 0 ? "1" : (w == 1 ? "2" : "3");
       const std::string lw = w == 0 ? "2" : "1.5";
-      g << (first ? "" : ", \\\n     ") << csv << " using " << using_ << " with lines lc "
+      g << (first ? "" : ", \\\n     ") << csv << " using " << using_.str() << " with lines lc "
         << (i % 8) + 1 << " dt " << dash << " lw " << lw << " title "
         << gp_string(w == 0 ? "vehicle " + std::to_string(i + 1) : "");
       first = false;
