@@ -2,6 +2,7 @@
 # The monitor's CPU time over a real-time run with the live dashboard, without a browser and
 # with one attached (headless Chromium showing the live page, plus a second client on
 # /api/events), A/B alternated: bench/dashboard_cost.sh [REPEATS] [DURATION_S] [DOMAIN].
+# CLIENTS=curl: two clients on /api/events and no browser (the server's own cost).
 # Prints per run the monitor's user+system CPU seconds (from /proc, read when the run is over)
 # and the ratio of the medians. docs/benchmarks-distributed.md has the figures.
 set -u
@@ -27,7 +28,12 @@ one() {  # one run; $1 = with browser (1) or not (0); prints the monitor's CPU s
     [ -n "$port" ] && break; sleep 0.1
   done
   pid=$(grep -o 'started monitor: pid [0-9]*' "$log" | awk '{print $4}')
-  if [ "$with" = 1 ]; then
+  if [ "$with" = 1 ] && [ "${CLIENTS:-}" = curl ]; then
+    setsid curl -sN "http://127.0.0.1:$port/api/events" >/dev/null 2>&1 &
+    browser=$!
+    setsid curl -sN "http://127.0.0.1:$port/api/events" >/dev/null 2>&1 &
+    sse=$!
+  elif [ "$with" = 1 ]; then
     setsid chromium --headless --no-sandbox --disable-gpu --user-data-dir="$WORK/chr" \
       --remote-debugging-port=0 "http://127.0.0.1:$port/" >/dev/null 2>&1 &
     browser=$!

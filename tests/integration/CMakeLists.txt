@@ -87,3 +87,5 @@ set_tests_properties(cli.version_and_option_checks PROPERTIES LABELS cli TIMEOUT
 # The live dashboard in headless Chromium (skips with 77 without chromium); real time, alone.
 bpe_add_script_test(distributed.dashboard_live dashboard_live.sh 70 120)
 set_tests_properties(distributed.dashboard_live PROPERTIES RUN_SERIAL TRUE)
+# Every asset of the dashboard's page is served by the monitor; formation.html loads nothing.
+bpe_add_script_test(distributed.dashboard_assets_local dashboard_assets.sh 71 90)
