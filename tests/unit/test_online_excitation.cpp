@@ -8,6 +8,7 @@
 
 #include "bpe/core/excitation.hpp"
 #include "bpe/runtime/online_excitation.hpp"
+#include "bpe/runtime/validation.hpp"
 #include "bpe/scenario/scenario.hpp"
 #include "test_runtime_support.hpp"
 
@@ -131,6 +132,43 @@ TEST(OnlineExcitation, ExcitationCsvHasAColumnPerEdge) {
   const std::string csv = health.csv();
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,bpe,level_1_2,level_2_3,level_3_4,level_1_4");
   EXPECT_EQ(csv.substr(csv.find('\n') + 1), "0,,,,,\n");  // nothing known yet
+}
+
+// A status's excitation is validated: only a vehicle's, of edges it owns (edges (1,2), (2,3),
+// (3,4), (1,4): vehicle 2, 0-based 1, owns edge 1), ascending, d (d + 1) / 2 finite entries.
+TEST(OnlineExcitation, StatusExcitationIsValidated) {
+  const Scenario s = paper(4.0);
+  Validator v(s, kMonitorId);
+  std::uint64_t seq = 0;
+  auto status = [&](std::int32_t sender, std::int32_t role) {
+    StatusMsg m;
+    m.header = {sender, 0, ++seq};
+    m.role = role;
+    m.state = kStateRunning;
+    m.tick = 5;
+    m.rejected_by_kind.assign(kRejectKinds, 0);
+    m.excitation.push_back({1, 0.1, {0.5, 0, 0, 0.5, 0, 1}});
+    return m;
+  };
+  EXPECT_EQ(v.check(status(1, kRoleAgent)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(status(kWorldId, kRoleWorld)).kind, RejectKind::kWrongLength);
+  StatusMsg m = status(2, kRoleAgent);  // vehicle 3 does not own edge 1
+  EXPECT_EQ(v.check(m).kind, RejectKind::kBadIndex);
+  m = status(1, kRoleAgent);
+  m.excitation.push_back(m.excitation.front());  // repeated
+  EXPECT_EQ(v.check(m).kind, RejectKind::kBadIndex);
+  m = status(1, kRoleAgent);
+  m.excitation.front().edge = 99;
+  EXPECT_EQ(v.check(m).kind, RejectKind::kBadIndex);
+  m = status(1, kRoleAgent);
+  m.excitation.front().mean_pi.pop_back();
+  EXPECT_EQ(v.check(m).kind, RejectKind::kWrongLength);
+  m = status(1, kRoleAgent);
+  m.excitation.front().level = std::nan("");
+  EXPECT_EQ(v.check(m).kind, RejectKind::kNonFinite);
+  m = status(1, kRoleAgent);
+  m.excitation.front().mean_pi[2] = INFINITY;
+  EXPECT_EQ(v.check(m).kind, RejectKind::kNonFinite);
 }
 
 }  // namespace
