@@ -22,7 +22,12 @@ Recorder::Recorder(const Scenario& scenario)
       held_v_hat_(Vec::Zero(scenario.d * scenario.n())),
       held_run_(scenario.n(), 0),
       lost_(scenario.n(), 0),
-      newest_own_(scenario.n(), -1) {}
+      newest_own_(scenario.n(), -1) {
+  trajectory_.n = n_;
+  trajectory_.d = d_;
+  const auto K = static_cast<std::int64_t>(std::llround(scenario.duration * scenario.rate_hz));
+  trajectory_.stride = std::max<std::int64_t>(1, (K + kTrajectorySamples - 1) / kTrajectorySamples);
+}
 
 bool Recorder::down_at(int agent, std::int64_t k) const {
   if (!process_faults_) return false;
@@ -172,6 +177,17 @@ void Recorder::emit(std::int64_t k, Pending& pd) {
 
 void Recorder::add(std::int64_t tick, double t, const Vec& p, const Vec& v, const Vec& p_star,
                    const Vec& v_star, const Vec& p_hat, const Vec& v_hat) {
+  if (rows_.size() % static_cast<std::size_t>(trajectory_.stride) == 0) {
+    trajectory_.t.push_back(t);
+    trajectory_.p.push_back(p);
+    trajectory_.p_hat.push_back(p_hat);
+    trajectory_.p_star.push_back(p_star);
+  } else {
+    last_t_ = t;
+    last_p_ = p;
+    last_p_hat_ = p_hat;
+    last_p_star_ = p_star;
+  }
   Row r;
   r.tick = tick;
   r.t = t;
@@ -238,27 +254,43 @@ MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& 
   return m;
 }
 
-RunSummary Recorder::finish() {
-  // Complete pending ticks with the newest estimate of each agent that is missing.
-  for (Pending& pd : window_) {
-    const std::int64_t k = next_tick_;
-    ++next_tick_;
-    if (!pd.has_truth) continue;
-    bool all_known = true;
-    for (int i = 0; i < n_; ++i) {
-      if (pd.have[i]) continue;
-      if (newest_tick_[i] < 0) {
-        all_known = false;
-        break;
-      }
-      pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
-      pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
+void Recorder::complete_front() {
+  Pending& pd = window_.front();
+  const std::int64_t k = next_tick_;
+  ++next_tick_;
+  bool all_known = pd.has_truth;
+  for (int i = 0; i < n_ && all_known; ++i) {
+    if (pd.have[i]) continue;
+    if (newest_tick_[i] < 0) {
+      all_known = false;
+      break;
     }
-    if (!all_known) continue;
+    pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
+    pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
+  }
+  if (all_known) {
     if (pd.count < n_) ++incomplete_;
     emit(k, pd);
   }
-  window_.clear();
+  spare_.push_back(std::move(window_.front()));
+  window_.pop_front();
+}
+
+void Recorder::complete_before(std::int64_t tick) {
+  while (!window_.empty() && next_tick_ < tick) complete_front();
+  try_emit();
+}
+
+RunSummary Recorder::finish() {
+  // Complete pending ticks with the newest estimate of each agent that is missing.
+  while (!window_.empty()) complete_front();
+  // The trajectory ends at the last row.
+  if (!rows_.empty() && (rows_.size() - 1) % static_cast<std::size_t>(trajectory_.stride) != 0) {
+    trajectory_.t.push_back(last_t_);
+    trajectory_.p.push_back(last_p_);
+    trajectory_.p_hat.push_back(last_p_hat_);
+    trajectory_.p_star.push_back(last_p_star_);
+  }
 
   RunSummary s;
   s.metrics.push_back(summarize_metric(rows_, "err_p", &Row::err_p));

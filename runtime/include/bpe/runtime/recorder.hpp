@@ -50,7 +50,7 @@ struct NodeStats {
 /// row: lost once the vehicle's own estimate has been missing from kLostAfter seconds of rows
 /// (centralized: its own messages, since the estimator's estimates of it go on), back at its next.
 struct ProcessEvent {
-  int agent = -1;   ///< 0-based
+  int agent = -1;    ///< 0-based
   bool lost = true;  ///< false: back
   double t = 0.0;    ///< scenario time of the declaration (truth time)
 };
@@ -73,6 +73,17 @@ struct FaultWindowMetrics {
   double back_t = -1.0;
 };
 
+/// Positions of the run sampled for pictures (trajectories.png, formation.html): true, estimated
+/// and desired positions, stacked (dn each), at most about kTrajectorySamples instants (every
+/// `stride` rows; the last row too).
+struct PathRecord {
+  int n = 0, d = 0;
+  std::int64_t stride = 1;
+  std::vector<double> t;
+  std::vector<Vec> p, p_hat, p_star;
+};
+inline constexpr std::int64_t kTrajectorySamples = 600;
+
 /// A vehicle whose newest estimate is this much older than the truth is declared lost.
 inline constexpr double kLostAfter = 0.2;  // s
 
@@ -81,7 +92,7 @@ struct RunSummary {
   std::vector<NodeStats> nodes;        ///< ascending sender; empty if no status was recorded
   std::uint64_t incomplete_rows = 0;   ///< rows completed at finish() with stale estimates
   std::vector<std::string> warnings;
-  std::vector<ProcessEvent> events;    ///< lost / back, in time order
+  std::vector<ProcessEvent> events;        ///< lost / back, in time order
   std::vector<FaultWindowMetrics> faults;  ///< per fault window (filled by the caller that has
                                            ///< the reference run: fault_metrics.hpp)
 };
@@ -107,10 +118,16 @@ class Recorder {
            const Vec& v_star, const Vec& p_hat, const Vec& v_hat);
 
   const std::vector<Row>& rows() const { return rows_; }
+  /// The sampled positions (PathRecord).
+  const PathRecord& trajectory() const { return trajectory_; }
+  PathRecord take_trajectory() { return std::move(trajectory_); }
   /// Moves the rows out (after finish()).
   std::vector<Row> take_rows() { return std::move(rows_); }
   /// Expected number of rows (saves reallocation).
   void reserve(std::size_t rows) { rows_.reserve(rows); }
+  /// Completes the pending ticks before `tick` as finish() does (real time: a tick whose
+  /// estimate never comes, e.g. an overrun tick, would hold every later row until the end).
+  void complete_before(std::int64_t tick);
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
   /// then computes the summary. Call once at the end.
   RunSummary finish();
@@ -126,6 +143,7 @@ class Recorder {
   };
   Pending* pending(std::int64_t k);
   void try_emit();
+  void complete_front();
   void emit(std::int64_t k, Pending& pd);
 
   bool down_at(int agent, std::int64_t k) const;
@@ -139,11 +157,14 @@ class Recorder {
   std::vector<std::int64_t> newest_tick_;  ///< per agent, -1: none yet
   std::map<std::int32_t, NodeStats> nodes_;
   std::vector<Row> rows_;
+  PathRecord trajectory_;
+  Vec last_p_, last_p_hat_, last_p_star_;  ///< of the newest row (the trajectory's last sample)
+  double last_t_ = 0.0;
   std::int64_t next_tick_ = 0;
   std::uint64_t incomplete_ = 0;
   NetworkEmulator schedule_;  ///< the fault schedule's process faults
   bool process_faults_ = false;
-  Vec held_p_hat_, held_v_hat_;        ///< per agent, its last estimate emitted in a row
+  Vec held_p_hat_, held_v_hat_;         ///< per agent, its last estimate emitted in a row
   std::vector<std::int64_t> held_run_;  ///< per agent, consecutive rows held
   std::vector<char> lost_;
   std::vector<ProcessEvent> events_;
