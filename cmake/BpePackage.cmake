@@ -58,8 +58,8 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # bpe_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libyaml-cpp0.7, libspdlog1.10, libfmt9, cyclonedds-tools, libddsc0debian, gnuplot-nox, \
-bash, python3")
+    "libyaml-cpp0.7, libspdlog1.10, libfmt9, cyclonedds-tools, libddsc0debian, libsqlite3-0, \
+libcpp-httplib0.11, gnuplot-nox, bash, python3")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
     "libeigen3-dev, libyaml-cpp-dev, libspdlog-dev, libcli11-dev, nlohmann-json3-dev, \
 cyclonedds-dev, cmake, pkg-config, python3-numpy, openssl, iproute2, nftables")

@@ -31,3 +31,7 @@ target_include_directories(bpe_dashboard_server PUBLIC ${CMAKE_CURRENT_SOURCE_DI
                            PRIVATE ${BPE_HTTPLIB_INCLUDE})
 target_link_libraries(bpe_dashboard_server PUBLIC bpe::dashboard_page PRIVATE ${BPE_HTTPLIB_LIBRARY} Threads::Threads
                       bpe::warnings)
+
+# Installed: bpe::dashboard_page (bpe::report links it) and its headers.
+bpe_install_library(TARGET bpe_dashboard_page EXPORT_NAME dashboard_page)
+bpe_install_headers(${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -15,7 +15,7 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 
 # The module links the static libraries into a shared object: they need position-independent code.
-set_target_properties(bpe_core bpe_scenario bpe_runtime bpe_report
+set_target_properties(bpe_core bpe_scenario bpe_runtime bpe_report bpe_dashboard_page
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 pybind11_add_module(bpe_python MODULE bpe_module.cpp)

@@ -14,3 +14,6 @@ target_link_libraries(bpe-record PRIVATE bpe::record bpe::dds bpe::warnings)
 
 add_executable(bpe-bag bag_main.cpp)
 target_link_libraries(bpe-bag PRIVATE bpe::record CLI11::CLI11 bpe::warnings)
+
+# Installed: the recorder (started by bpe-launch) and bpe-bag (bag info / play, replay, compare).
+bpe_install_programs(bpe-record bpe-bag)

@@ -41,7 +41,10 @@ head -1 "$work/out/timeseries.csv" | grep -q '^t,err_p,err_v,track_p,track_v,' |
 [ "$(wc -l <"$work/out/timeseries.csv")" -eq 102 ] || { echo "expected 101 rows"; exit 1; }
 # The installed command: version, help (the commands only), exit codes, sim through it.
 [ "$("$usr/bin/bpe" --version)" = "bpe $version" ] || { echo "bpe --version"; exit 1; }
-"$usr/bin/bpe" help | grep -q '^  ./bpe sim SCENARIO' || { echo "bpe help"; exit 1; }
+"$usr/bin/bpe" help | grep -q '^  bpe sim SCENARIO' || { echo "bpe help"; exit 1; }
+if "$usr/bin/bpe" help | grep -q -e '\./bpe' -e '^  bpe \(test\|build\|package\)'; then
+  echo "the installed help names the source tree's commands"; exit 1
+fi
 if "$usr/bin/bpe" help | grep -q 'set -euo'; then echo "help shows the script"; exit 1; fi
 rc=0; "$usr/bin/bpe" frobnicate 2>/dev/null || rc=$?
 [ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
