@@ -6,6 +6,7 @@ FROM debian:12 AS build
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build libeigen3-dev libspectra-dev libspdlog-dev \
       libyaml-cpp-dev libcli11-dev nlohmann-json3-dev cyclonedds-dev cyclonedds-tools \
+      libsqlite3-dev libcpp-httplib-dev libjs-chart.js libjs-three \
     && rm -rf /var/lib/apt/lists/*
 COPY . /src
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBPE_BUILD_TESTS=OFF \
@@ -15,7 +16,7 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBPE_BUILD_TEST
 # The runtime stage: the libraries the programs load, nothing else.
 FROM debian:12
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libspdlog1.10 libfmt9 libyaml-cpp0.7 libddsc0debian \
+      libspdlog1.10 libfmt9 libyaml-cpp0.7 libddsc0debian libcpp-httplib0.11 libsqlite3-0 \
     && rm -rf /var/lib/apt/lists/*
 COPY --from=build /build/bin/ /usr/local/bin/
 COPY deploy/container-entry.sh /usr/local/bin/bpe-entry

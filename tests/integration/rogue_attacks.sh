@@ -34,10 +34,14 @@ rss() {
   pid=$(sed -n "s/^ *started $1: pid \([0-9]*\)$/\1/p" "$WORK/out/logs/launcher.log" 2>/dev/null)
   [ -n "$pid" ] && awk -v f="${2:-VmRSS}:" '$1 == f {print $2}' "/proc/$pid/status" 2>/dev/null
 }
-# Once the world and the monitor run: VmRSS before the flood; after it, the peak (VmHWM) seen
-# while the flood is written and the processes run (the run may end before the flood does).
+# Once the world and the monitor run and the rogue has stolen headers from the run (the world
+# has refused its first INT64_MAX command: the attacks on genuine data have begun; the flood,
+# written in one go, holds the rogue's other attacks back until it is done): VmRSS before the
+# flood; after it, the peak (VmHWM) seen while the flood is written and the processes run (the
+# run may end before the flood does).
 for _ in $(seq 300); do
-  [ -n "$(rss world)" ] && [ -n "$(rss monitor)" ] && break
+  [ -n "$(rss world)" ] && [ -n "$(rss monitor)" ] &&
+    grep -q "tick out of range" "$WORK/out/logs/world.log" 2>/dev/null && break
   sleep 0.1
 done
 world0=$(rss world); mon0=$(rss monitor)
