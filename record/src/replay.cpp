@@ -6,6 +6,8 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
@@ -13,33 +15,17 @@
 #include "bpe/runtime/in_memory_bus.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/recorder.hpp"
+#include "bpe/scenario/yaml_reader.hpp"
 
 namespace bpe::record {
 namespace {
 
+/// bpe::yaml::set_dotted, its errors said to be --set's.
 void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value) {
-  YAML::Node cur = root;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t dot = key.find('.', start);
-    const std::string part =
-        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw std::invalid_argument("--set: '" + key + "' is not a dotted key");
-    if (dot == std::string::npos) {
-      cur[part] = YAML::Clone(value);
-      return;
-    }
-    const YAML::Node& view = cur;
-    const YAML::Node child = view[part];
-    if (!child || child.IsNull()) {
-      cur[part] = YAML::Node(YAML::NodeType::Map);
-    } else if (!child.IsMap()) {
-      throw std::invalid_argument("--set: '" + key.substr(0, dot) +
-                                  "' is not a map in the scenario, so '" + key + "' cannot be set");
-    }
-    YAML::Node next = cur[part];
-    cur.reset(next);
-    start = dot + 1;
+  try {
+    yaml::set_dotted(root, key, value);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--set: ") + e.what());
   }
 }
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace bpe::yaml {
 
@@ -198,6 +199,32 @@ std::string read_text(const std::string& path, Reader::Thrower thrower, const st
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value) {
+  YAML::Node cur = root;  // shares root's referent; reset() moves it down the tree
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw std::invalid_argument("'" + key + "' is not a dotted key");
+    if (dot == std::string::npos) {
+      cur[part] = YAML::Clone(value);
+      return;
+    }
+    const YAML::Node& view = cur;
+    const YAML::Node child = view[part];
+    if (!child || child.IsNull()) {
+      cur[part] = YAML::Node(YAML::NodeType::Map);
+    } else if (!child.IsMap()) {
+      throw std::invalid_argument("'" + key.substr(0, dot) + "' is not a map in the scenario, " +
+                                  "so '" + key + "' cannot be set");
+    }
+    YAML::Node next = cur[part];
+    cur.reset(next);
+    start = dot + 1;
+  }
 }
 
 }  // namespace bpe::yaml

@@ -4,14 +4,14 @@
 
 #include "bpe/suite/runs.hpp"
 
-#include "bpe/suite/expect.hpp"
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "bpe/suite/expect.hpp"
 
 namespace bpe::suite {
 
@@ -116,8 +116,10 @@ void check_expectations_apply(const SuiteSpec& suite, const CaseSpec& c, const C
   if (x.delivery_ratio_tol) {
     for (const FaultSpec& f : s.faults) {
       if (f.kind != FaultKind::kLoss) {
-        fail("delivery_ratio_tol compares delivery with the configured loss: the run may have "
-             "loss faults only (fault at line " + std::to_string(f.line) + " is not a loss)");
+        fail(
+            "delivery_ratio_tol compares delivery with the configured loss: the run may have "
+            "loss faults only (fault at line " +
+            std::to_string(f.line) + " is not a loss)");
       }
     }
   }
@@ -171,34 +173,10 @@ YAML::Node substitute_words(const YAML::Node& fault, int n, int leader) {
     out["groups"] = named_groups(groups.Scalar(), n, leader);
   }
   for (auto it = out.begin(); it != out.end(); ++it) {
-    if (it->first.IsScalar() && names_agents(it->first.Scalar())) replace_ids(it->second, n, leader);
+    if (it->first.IsScalar() && names_agents(it->first.Scalar()))
+      replace_ids(it->second, n, leader);
   }
   return out;
-}
-
-void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value) {
-  YAML::Node cur = root;  // shares root's referent; reset() moves it down the tree
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos
-                                                                        : dot - start);
-    if (dot == std::string::npos) {
-      cur[part] = YAML::Clone(value);
-      return;
-    }
-    const YAML::Node& view = cur;
-    const YAML::Node child = view[part];
-    if (!child || child.IsNull()) {
-      cur[part] = YAML::Node(YAML::NodeType::Map);
-    } else if (!child.IsMap()) {
-      throw std::invalid_argument("'" + key.substr(0, dot) + "' is not a map in the scenario, " +
-                                  "so '" + key + "' cannot be set");
-    }
-    YAML::Node next = cur[part];
-    cur.reset(next);
-    start = dot + 1;
-  }
 }
 
 CaseChange change_for(const CaseSpec& c, const BaseScenario& base) {
@@ -273,7 +251,8 @@ std::vector<RunSpec> expand(const SuiteSpec& suite, const std::vector<BaseScenar
   for (const CaseSpec& c : suite.cases) {
     for (const ScenarioOverride& o : c.per_scenario) {
       bool found = false;
-      for (const BaseScenario& b : bases) found = found || o.scenario == b.name || o.scenario == b.stem;
+      for (const BaseScenario& b : bases)
+        found = found || o.scenario == b.name || o.scenario == b.stem;
       if (!found) {
         std::string names;
         for (const BaseScenario& b : bases) names += (names.empty() ? "" : ", ") + b.name;
@@ -287,8 +266,8 @@ std::vector<RunSpec> expand(const SuiteSpec& suite, const std::vector<BaseScenar
   std::vector<RunSpec> runs;
   for (std::size_t ci = 0; ci < suite.cases.size(); ++ci) {
     const CaseSpec& c = suite.cases[ci];
-    const bool skipped = !c.modes.empty() &&
-                         std::find(c.modes.begin(), c.modes.end(), mode) == c.modes.end();
+    const bool skipped =
+        !c.modes.empty() && std::find(c.modes.begin(), c.modes.end(), mode) == c.modes.end();
     for (std::size_t si = 0; si < bases.size(); ++si) {
       const BaseScenario& b = bases[si];
       const CaseChange change = change_for(c, b);

@@ -126,6 +126,12 @@ class MapView {
   std::vector<Entry> entries_;
 };
 
+/// Sets the dotted key a.b.c of a scenario's (or any) YAML document `root` to a clone of
+/// `value`, creating the maps on the way (the suites' `set:` and `./bpe replay --set`).
+/// @throws std::invalid_argument for an empty part of the key, or naming the part of the key
+/// that is not a map.
+void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value);
+
 /// The whole text of a file; throws through `thrower` with `what` when it cannot be read.
 std::string read_text(const std::string& path, Reader::Thrower thrower, const std::string& what);
 

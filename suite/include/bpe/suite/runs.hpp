@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bpe/scenario/scenario.hpp"
+#include "bpe/scenario/yaml_reader.hpp"
 #include "bpe/suite/suite.hpp"
 
 namespace bpe::suite {
@@ -44,12 +45,12 @@ struct RunSpec {
   int sweep_index = -1;  ///< index in the case's sweep values; -1 without a sweep
   std::string sweep_key, sweep_value;
   Mode mode = Mode::kSim;
-  bool skipped = false;      ///< the case does not run in this mode
+  bool skipped = false;       ///< the case does not run in this mode
   bool is_reference = false;  ///< the run is the fault-free reference run itself (no change)
-  std::string yaml;          ///< the run's scenario file (empty when skipped)
-  Scenario scenario;         ///< yaml loaded (default when skipped)
-  std::string dir;           ///< case/scenario/seed-S[-KEY=VALUE], relative to the output folder
-  Expectations expect;       ///< the case's, or its per_scenario entry's for this scenario
+  std::string yaml;           ///< the run's scenario file (empty when skipped)
+  Scenario scenario;          ///< yaml loaded (default when skipped)
+  std::string dir;            ///< case/scenario/seed-S[-KEY=VALUE], relative to the output folder
+  Expectations expect;        ///< the case's, or its per_scenario entry's for this scenario
   bool expect_fail = false;
 };
 
@@ -63,9 +64,8 @@ std::vector<BaseScenario> load_scenarios(const SuiteSpec& suite);
 /// leader is 0-based; files number agents from 1.
 YAML::Node substitute_words(const YAML::Node& fault, int n, int leader);
 
-/// Sets the dotted key a.b.c of root to a clone of value, creating the maps on the way.
-/// @throws std::invalid_argument naming the part of the key that is not a map.
-void set_dotted(YAML::Node& root, const std::string& key, const YAML::Node& value);
+/// Sets the dotted key a.b.c of root (scenario/yaml_reader.hpp).
+using bpe::yaml::set_dotted;
 
 /// The case's faults, settings and expectations for one scenario (its per_scenario entry
 /// applied).
@@ -81,7 +81,8 @@ struct FaultLines {
 /// duration set, and its faults (the scenario's own, then the case's with the words replaced)
 /// written one per line at the end, so that a loader error can be traced to the suite's line.
 std::string run_yaml(const BaseScenario& base, const CaseChange& change, const Setting* sweep,
-                     std::uint64_t seed, std::optional<double> duration, FaultLines* lines = nullptr);
+                     std::uint64_t seed, std::optional<double> duration,
+                     FaultLines* lines = nullptr);
 
 /// Every run of the suite in `mode`: cases in file order, then scenarios, sweep values, seeds.
 /// Each run's scenario is loaded; a case whose scenario does not load, a per_scenario naming no
@@ -93,8 +94,7 @@ std::vector<RunSpec> expand(const SuiteSpec& suite, const std::vector<BaseScenar
                             Mode mode);
 
 /// The folder of a run: case/scenario/seed-S or case/scenario/seed-S-KEY=VALUE.
-std::string run_dir(const std::string& case_name, const std::string& scenario,
-                    std::uint64_t seed, const std::string& sweep_key,
-                    const std::string& sweep_value);
+std::string run_dir(const std::string& case_name, const std::string& scenario, std::uint64_t seed,
+                    const std::string& sweep_key, const std::string& sweep_value);
 
 }  // namespace bpe::suite
