@@ -61,8 +61,8 @@ inline constexpr int kMaxAgentPanels = 12;
 struct RunInfo {
   IntegratorStats integrator;  ///< continuous model
   std::uint64_t messages = 0;  ///< samples on the bus (sampled model)
-  /// The sampled positions (Recorder::trajectory, a PathRecord): trajectories.png and formation.html are
-  /// written when given.
+  /// The sampled positions (Recorder::trajectory, a PathRecord): trajectories.png and
+  /// formation.html are written when given.
   const PathRecord* trajectory = nullptr;
   std::string mode;       ///< "in process", "lockstep", "realtime" (formation.html's settings)
   std::string page_head;  ///< JSON text of formation.html's network tables (distributed runs)

@@ -35,7 +35,7 @@ struct SimResult {
   std::vector<Row> rows;
   std::vector<StateSample> states;  ///< only with SimOptions::keep_states
   RunSummary summary;
-  PathRecord trajectory;  ///< sampled positions (Recorder::trajectory)
+  PathRecord trajectory;       ///< sampled positions (Recorder::trajectory)
   IntegratorStats integrator;  ///< continuous model only
   std::uint64_t ticks = 0;     ///< output rows / sampled ticks
   std::uint64_t messages = 0;  ///< samples published on the in-memory bus (sampled model)
