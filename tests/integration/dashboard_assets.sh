@@ -9,14 +9,7 @@ command -v curl >/dev/null || skip "curl is not installed"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 start_bg run "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 2 --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --dashboard 0 --dashboard-linger 60 --timeout 60
-port=""
-for _ in $(seq 1 200); do
-  port=$(grep -o 'dashboard: http://127.0.0.1:[0-9]*' "$WORK/run.out" | head -1 | sed 's/.*://')
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$WORK/run.out"; fail "the monitor printed no dashboard address"; }
-URL="http://127.0.0.1:$port"
+URL=$(dashboard_url "$WORK/run.out") || exit 1
 curl -sf --max-time 10 "$URL/" > "$WORK/page.html" || fail "GET / failed"
 python3 - "$WORK/page.html" > "$WORK/refs.txt" <<'PY' || fail "the page refers to a file elsewhere"
 import re, sys

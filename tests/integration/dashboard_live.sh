@@ -15,14 +15,7 @@ mkdir -p "$SHOTS"
 
 start_bg run "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 50 --duration 8 --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --dashboard 0 --dashboard-linger 120 --timeout 60
-port=""
-for _ in $(seq 1 200); do
-  port=$(grep -o 'dashboard: http://127.0.0.1:[0-9]*' "$WORK/run.out" | head -1 | sed 's/.*://')
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$WORK/run.out"; fail "the monitor printed no dashboard address"; }
-URL="http://127.0.0.1:$port"
+URL=$(dashboard_url "$WORK/run.out") || exit 1
 state() { curl -sf --max-time 5 "$URL/api/state" > "$WORK/state$1.json" || fail "GET /api/state failed"; }
 # progress t and curve points of a state file
 progress() {

@@ -105,3 +105,16 @@ ok = j["totals"]["rejected"] > 0 and sum(1 for v in kinds.values() if v) >= min_
 sys.exit(0 if ok and not missing else 1)
 PY
 }
+
+# dashboard_url LOG: the dashboard address the monitor prints into LOG (waits up to 20 s; fails
+# when none comes).
+dashboard_url() {
+  local port=""
+  for _ in $(seq 1 200); do
+    port=$(grep -o 'dashboard: http://127.0.0.1:[0-9]*' "$1" | head -1 | sed 's/.*://')
+    [ -n "$port" ] && break
+    sleep 0.1
+  done
+  [ -n "$port" ] || { cat "$1" >&2; fail "the monitor printed no dashboard address"; }
+  echo "http://127.0.0.1:$port"
+}
