@@ -491,8 +491,10 @@ CheckResult Validator::check(const ClockMsg& m) {
   }
   if (!time_ok(m.tick, m.t)) return reject(RejectKind::kBadTime, s);
   if (window(m.tick, false) != Verdict::kAccept) return reject(RejectKind::kOutOfWindow, s);
-  // A finish only at the end of the receiver's own run (a forged one ends nothing early).
-  if (boundary_ && own_ >= 0 && m.state == kClockFinished && m.tick - own_ > kFinishSlack) {
+  // A finish only at the end of the receiver's own run (a forged one ends nothing early), so
+  // never before the receiver has a tick of its own: a forged finish sent before the run starts
+  // would otherwise end it at tick 0.
+  if (boundary_ && m.state == kClockFinished && (own_ < 0 || m.tick - own_ > kFinishSlack)) {
     return reject(RejectKind::kOutOfWindow, s);
   }
   RejectKind kind{};

@@ -55,7 +55,8 @@ grep -q "FAILED" "$OUT" && fail "a process is reported FAILED"
 # The restarted incarnation joined the run under way (its log follows the first one's).
 grep -q "restarted by schedule at t = " "$WORK/out/logs/agent-3.log" ||
   fail "agent-3.log has no restart marker"
-sed -n '/restarted by schedule/,$p' "$WORK/out/logs/agent-3.log" | grep -q "joined the run at tick" ||
+after_restart=$(sed -n '/restarted by schedule/,$p' "$WORK/out/logs/agent-3.log")
+grep -q "joined the run at tick" <<<"$after_restart" ||
   fail "the restarted agent 3 did not join the run under way"
 
 python3 - "$WORK/out" <<'PY' || fail "the run did not converge, or the monitor missed the crash"

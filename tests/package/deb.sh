@@ -41,11 +41,14 @@ head -1 "$work/out/timeseries.csv" | grep -q '^t,err_p,err_v,track_p,track_v,' |
 [ "$(wc -l <"$work/out/timeseries.csv")" -eq 102 ] || { echo "expected 101 rows"; exit 1; }
 # The installed command: version, help (the commands only), exit codes, sim through it.
 [ "$("$usr/bin/bpe" --version)" = "bpe $version" ] || { echo "bpe --version"; exit 1; }
-"$usr/bin/bpe" help | grep -q '^  bpe sim SCENARIO' || { echo "bpe help"; exit 1; }
-if "$usr/bin/bpe" help | grep -q -e '\./bpe' -e '^  bpe \(test\|build\|package\)'; then
+# The help is read whole first: with pipefail, `bpe help | grep -q` fails whenever grep stops
+# reading before bpe has written everything (SIGPIPE).
+help=$("$usr/bin/bpe" help)
+grep -q '^  bpe sim SCENARIO' <<<"$help" || { echo "bpe help: $help"; exit 1; }
+if grep -q -e '\./bpe' -e '^  bpe \(test\|build\|package\)' <<<"$help"; then
   echo "the installed help names the source tree's commands"; exit 1
 fi
-if "$usr/bin/bpe" help | grep -q 'set -euo'; then echo "help shows the script"; exit 1; fi
+if grep -q 'set -euo' <<<"$help"; then echo "help shows the script"; exit 1; fi
 rc=0; "$usr/bin/bpe" frobnicate 2>/dev/null || rc=$?
 [ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
 rc=0; "$usr/bin/bpe" sim "$usr/share/bpe/scenarios/paper-closed-loop.yaml" --rate -5 \

@@ -153,6 +153,20 @@ TEST_F(BoundaryTest, TicksOutsideTheWindowOfTheOwnTick) {
   EXPECT_EQ(v_.check(clock(3, K + 1, kClockFinished)).verdict, Verdict::kAccept);
 }
 
+// A forged finish sent before the run starts (the receiver has no tick of its own yet) ends
+// nothing: before, it was accepted, and under load it reached the agents and the monitor before
+// their first tick (every vehicle stopped, the world declared them dead: 0 rows).
+TEST_F(BoundaryTest, AFinishBeforeTheReceiversFirstTickIsRejected) {
+  const std::int64_t K = v_.last_tick();
+  ASSERT_LT(v_.own_tick(), 0);
+  EXPECT_EQ(rejected_as(clock(1, K + 1, kClockFinished)), RejectKind::kOutOfWindow);
+  v_.advance(0);
+  EXPECT_EQ(rejected_as(clock(2, K + 1, kClockFinished)), RejectKind::kOutOfWindow);
+  EXPECT_EQ(v_.check(clock(3, 0, kClockRunning)).verdict, Verdict::kAccept);
+  v_.advance(K + 1 - Validator::kFinishSlack);
+  EXPECT_EQ(v_.check(clock(4, K + 1, kClockFinished)).verdict, Verdict::kAccept);
+}
+
 TEST_F(BoundaryTest, TablesStayBoundedWhateverIsReceived) {
   const std::size_t before = v_.table_size();
   for (std::int32_t id = 0; id < 100000; ++id) {
