@@ -13,7 +13,8 @@ add_library(bpe_suite STATIC
 add_library(bpe::suite ALIAS bpe_suite)
 target_include_directories(bpe_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bpe_suite PUBLIC bpe::runtime bpe::scenario yaml-cpp
-                      PRIVATE bpe::report nlohmann_json::nlohmann_json Threads::Threads bpe::warnings)
+                      PRIVATE bpe::report bpe::dashboard_page nlohmann_json::nlohmann_json
+                              Threads::Threads bpe::warnings)
 target_compile_features(bpe_suite PUBLIC cxx_std_20)
 
 add_executable(bpe-suite main.cpp)

@@ -224,6 +224,7 @@ int main(int argc, char** argv) {
   report.runs = &runs;
   report.records = &records;
   report.mode = mode;
+  report.out_dir = opt.out_dir;
 
   const fs::path out = opt.out_dir;
   try {

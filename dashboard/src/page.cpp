@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -10,8 +12,14 @@ namespace bpe::dashboard {
 
 namespace {
 
+/// A value of the page's curves and positions, to kPageDigits significant digits (null if not
+/// finite): what a curve or a vehicle on screen can show. The JSON of a run's page is then about
+/// half as long as with a double's 17 digits; the run's CSV files keep every digit.
 nlohmann::json number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+  if (!std::isfinite(x)) return nullptr;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", kPageDigits, x);
+  return std::strtod(buf, nullptr);
 }
 
 std::string_view asset_bytes(std::string_view path) {
@@ -44,6 +52,11 @@ std::string replace_marker(std::string page, const std::string& marker, const st
 }
 
 const char* const kScriptsMarker = "<!--BPE:SCRIPTS-->";
+
+/// A script's file name (/assets/three.min.js: three.min.js).
+std::string script_name(const Asset& a) {
+  return std::string(a.path.substr(a.path.rfind('/') + 1));
+}
 
 }  // namespace
 
@@ -153,7 +166,7 @@ nlohmann::json RunStore::since(Cursor& c) const {
   const std::size_t p0 = std::min(c.positions, pos_t_.size());
   nlohmann::json pt = nlohmann::json::array(), ps = nlohmann::json::array();
   for (std::size_t k = p0; k < pos_t_.size(); ++k) {
-    pt.push_back(pos_t_[k]);
+    pt.push_back(number(pos_t_[k]));
     nlohmann::json a = nlohmann::json::array();
     for (double x : pos_[k]) a.push_back(number(x));
     ps.push_back(std::move(a));
@@ -223,17 +236,34 @@ std::string live_page() {
   return replace_marker(std::string(asset_bytes("/")), kScriptsMarker, scripts);
 }
 
-std::string static_page(const nlohmann::json& data) {
+std::string static_page(const nlohmann::json& data, const std::string& scripts_url) {
   std::string scripts = "<script>window.BPE_DATA = " + script_safe(data.dump()) + ";</script>\n";
   for (const Asset& a : assets()) {
-    if (a.path.ends_with(".js")) scripts += "<script>\n" + script_safe(a.bytes) + "\n</script>\n";
+    if (!a.path.ends_with(".js")) continue;
+    if (scripts_url.empty()) {
+      scripts += "<script>\n" + script_safe(a.bytes) + "\n</script>\n";
+    } else {
+      scripts += "<script src=\"" + scripts_url + "/" + script_name(a) + "\"></script>\n";
+    }
   }
   return replace_marker(std::string(asset_bytes("/")), kScriptsMarker, scripts);
 }
 
+void write_page_scripts(const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  for (const Asset& a : assets()) {
+    if (!a.path.ends_with(".js")) continue;
+    const std::string path = dir + "/" + script_name(a);
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f.write(a.bytes.data(), static_cast<std::streamsize>(a.bytes.size()));
+    if (!f.flush()) throw std::runtime_error("cannot write " + path);
+  }
+}
+
 void write_formation_html(const std::string& path, const Scenario& s, const std::vector<Row>& rows,
                           const PathRecord& trajectory, const RunSummary& summary,
-                          nlohmann::json settings, const nlohmann::json& head) {
+                          nlohmann::json settings, const nlohmann::json& head,
+                          const std::string& scripts_url) {
   RunStore store(s, std::move(settings));
   const std::size_t stride =
       std::max<std::size_t>(1, (rows.size() + kSeriesPoints - 1) / kSeriesPoints);
@@ -253,7 +283,7 @@ void write_formation_html(const std::string& path, const Scenario& s, const std:
   h["warnings"] = summary.warnings;
   store.set_head(std::move(h));
   store.set_progress(rows.empty() ? 0.0 : rows.back().t, true, ".");
-  const std::string text = static_page(store.full());
+  const std::string text = static_page(store.full(), scripts_url);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);

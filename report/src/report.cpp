@@ -519,7 +519,7 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
     const nlohmann::json head =
         info.page_head.empty() ? nlohmann::json(nullptr) : nlohmann::json::parse(info.page_head);
     dashboard::write_formation_html((dir / "formation.html").string(), s, rows, *info.trajectory,
-                                    summary, settings, head);
+                                    summary, settings, head, info.page_scripts);
     r.files.push_back((dir / "formation.html").string());
   }
   if (!opt.plots) return r;

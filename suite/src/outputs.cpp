@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -93,7 +94,8 @@ std::string cell(const SuiteRun& run, const Group& g, Figure which) {
     std::vector<double> cfg;
     for (std::size_t k : g.runs) {
       const RunRecord& rec = (*run.records)[k];
-      if (rec.figures && rec.figures->delivery_expected) cfg.push_back(*rec.figures->delivery_expected);
+      if (rec.figures && rec.figures->delivery_expected)
+        cfg.push_back(*rec.figures->delivery_expected);
     }
     const auto c = stat_of(cfg);
     return fmt(s->median) + (c ? " (cfg " + fmt(c->median) + ")" : std::string());
@@ -152,7 +154,8 @@ nlohmann::ordered_json figures_json(const Figures& f) {
   j["rms_err_p"] = f.rms_err_p;
   j["peak_err_p"] = f.peak_err_p;
   j["track_p_final"] = f.track_p_final;
-  nlohmann::ordered_json rec = nlohmann::ordered_json::array(), det = nlohmann::ordered_json::array();
+  nlohmann::ordered_json rec = nlohmann::ordered_json::array(),
+                         det = nlohmann::ordered_json::array();
   for (double x : f.reconverge_s) rec.push_back(nullable(x));
   for (double x : f.detect_s) det.push_back(nullable(x));
   j["reconverge_s"] = rec;
@@ -203,6 +206,48 @@ bool any_sweep(const SuiteRun& run) {
     if (c.sweep) return true;
   }
   return false;
+}
+
+/// The files of run k a user opens (its formation page, its recording) that exist, relative to
+/// the suite's output folder.
+struct Viewable {
+  std::string page, bag;  ///< empty when absent
+};
+Viewable viewable(const SuiteRun& run, std::size_t k) {
+  Viewable v;
+  if (run.out_dir.empty()) return v;
+  const std::string& dir = (*run.runs)[k].dir;
+  const std::filesystem::path base = std::filesystem::path(run.out_dir) / dir;
+  if (std::filesystem::exists(base / "formation.html")) v.page = dir + "/formation.html";
+  if (std::filesystem::exists(base / "run.db3")) v.bag = dir + "/run.db3";
+  return v;
+}
+
+/// Markdown links to the pages and recordings of a group's runs ("seed 1 (bag) · seed 2").
+std::string md_outputs(const SuiteRun& run, const Group& g) {
+  std::string out;
+  for (std::size_t k : g.runs) {
+    const Viewable v = viewable(run, k);
+    if (v.page.empty() && v.bag.empty()) continue;
+    if (!out.empty()) out += " · ";
+    const std::string seed = "seed " + std::to_string((*run.runs)[k].seed);
+    out += v.page.empty() ? seed : "[" + seed + "](" + v.page + ")";
+    if (!v.bag.empty()) out += " ([bag](" + v.bag + "))";
+  }
+  return out.empty() ? "-" : out;
+}
+
+std::string html_outputs(const SuiteRun& run, const Group& g) {
+  std::string out;
+  for (std::size_t k : g.runs) {
+    const Viewable v = viewable(run, k);
+    if (v.page.empty() && v.bag.empty()) continue;
+    if (!out.empty()) out += " &middot; ";
+    const std::string seed = "seed " + std::to_string((*run.runs)[k].seed);
+    out += v.page.empty() ? seed : "<a href=\"" + html_escape(v.page) + "\">" + seed + "</a>";
+    if (!v.bag.empty()) out += " (<a href=\"" + html_escape(v.bag) + "\">bag</a>)";
+  }
+  return out;
 }
 
 std::string case_title(const SuiteRun& run, const Group& g) {
@@ -267,14 +312,19 @@ std::string report_json(const SuiteRun& run) {
     c["scenario"] = (*run.bases)[r.scenario_index].name;
     c["seed"] = r.seed;
     c["mode"] = to_string(r.mode);
-    c["sweep_key"] = r.sweep_key.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.sweep_key);
-    c["sweep_value"] =
-        r.sweep_key.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.sweep_value);
+    c["sweep_key"] =
+        r.sweep_key.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.sweep_key);
+    c["sweep_value"] = r.sweep_key.empty() ? nlohmann::ordered_json(nullptr)
+                                           : nlohmann::ordered_json(r.sweep_value);
     c["verdict"] = to_string(rec.verdict);
     c["figures"] = rec.figures ? figures_json(*rec.figures) : nlohmann::ordered_json(nullptr);
     c["failed_expectations"] = rec.failed;
     if (!rec.error.empty()) c["error"] = rec.error;
     c["dir"] = r.dir;
+    const Viewable v = viewable(run, k);
+    c["page"] = v.page.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v.page);
+    c["recording"] =
+        v.bag.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v.bag);
     c["seconds"] = rec.seconds;
     cases.push_back(std::move(c));
   }
@@ -295,16 +345,16 @@ std::string report_md(const SuiteRun& run) {
   const bool sweeps = any_sweep(run);
   md << "| case | scenario |" << (sweeps ? " sweep |" : "") << " runs |";
   for (const Column& c : kColumns) md << " " << c.title << " |";
-  md << "\n|---|---|" << (sweeps ? "---|" : "") << "---|";
+  md << " outputs |\n|---|---|" << (sweeps ? "---|" : "") << "---|";
   for (std::size_t k = 0; k < std::size(kColumns); ++k) md << "---|";
-  md << "\n";
+  md << "---|\n";
   for (const Group& g : group_runs(*run.runs)) {
     md << "| " << md_cell(case_title(run, g)) << " | " << (*run.bases)[g.scenario_index].name
        << " |";
     if (sweeps) md << " " << md_cell(sweep_label(run, g)) << " |";
     md << " " << verdict_counts(run, g) << " |";
     for (const Column& c : kColumns) md << " " << cell(run, g, c.figure) << " |";
-    md << "\n";
+    md << " " << md_outputs(run, g) << " |\n";
   }
   const std::vector<std::size_t> failed = failures(run);
   md << "\n## Failures\n\n";
@@ -327,17 +377,18 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
     << "th{background:#eee}\ntr.bad td{background:#fde2e1}\n"
     << ".plot{display:inline-block;width:48%;min-width:420px;vertical-align:top}\n"
     << ".plot svg{width:100%;height:auto}\n</style>\n</head>\n<body>\n";
-  h << "<h1>Suite " << html_escape(run.suite->name) << "</h1>\n<p>Mode "
-    << to_string(run.mode) << ", " << run.runs->size() << " runs, started "
-    << html_escape(run.started) << ", " << fmt(run.seconds) << " s. Totals: " << t.pass
-    << " pass, " << t.fail << " fail, " << t.error << " error, " << t.expected_fail
-    << " expected-fail, " << t.unexpected_pass << " unexpected-pass, " << t.skipped
-    << " skipped.</p>\n<p>Figures: median over the seeds, the worst (largest) in parentheses.</p>\n";
+  h << "<h1>Suite " << html_escape(run.suite->name) << "</h1>\n<p>Mode " << to_string(run.mode)
+    << ", " << run.runs->size() << " runs, started " << html_escape(run.started) << ", "
+    << fmt(run.seconds) << " s. Totals: " << t.pass << " pass, " << t.fail << " fail, " << t.error
+    << " error, " << t.expected_fail << " expected-fail, " << t.unexpected_pass
+    << " unexpected-pass, " << t.skipped
+    << " skipped.</p>\n<p>Figures: median over the seeds, the worst (largest) in "
+       "parentheses.</p>\n";
   const bool sweeps = any_sweep(run);
   h << "<table>\n<tr><th>case</th><th>scenario</th>" << (sweeps ? "<th>sweep</th>" : "")
     << "<th>runs</th>";
   for (const Column& c : kColumns) h << "<th>" << c.title << "</th>";
-  h << "</tr>\n";
+  h << "<th>outputs</th></tr>\n";
   for (const Group& g : group_runs(*run.runs)) {
     bool bad = false;
     for (std::size_t k : g.runs) {
@@ -349,7 +400,7 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
     if (sweeps) h << "<td>" << html_escape(sweep_label(run, g)) << "</td>";
     h << "<td>" << verdict_counts(run, g) << "</td>";
     for (const Column& c : kColumns) h << "<td>" << html_escape(cell(run, g, c.figure)) << "</td>";
-    h << "</tr>\n";
+    h << "<td>" << html_outputs(run, g) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Failures</h2>\n";
   const std::vector<std::size_t> failed = failures(run);

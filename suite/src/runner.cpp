@@ -21,6 +21,7 @@
 #include <thread>
 #include <utility>
 
+#include "bpe/dashboard/page.hpp"
 #include "bpe/report/report.hpp"
 #include "bpe/runtime/fault_metrics.hpp"
 #include "bpe/runtime/simulator.hpp"
@@ -91,6 +92,15 @@ Scenario reference_scenario(const BaseScenario& b, std::uint64_t seed) {
 
 // ---- in process --------------------------------------------------------------------------
 
+/// "../" once per component of a relative folder (case/scenario/seed-1: "../../../").
+std::string relative_up(const std::string& dir) {
+  std::string up;
+  for (const auto& part : fs::path(dir)) {
+    if (!part.empty() && part != ".") up += "../";
+  }
+  return up;
+}
+
 RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOptions& opt) {
   RunRecord rec;
   SimResult own;
@@ -112,6 +122,10 @@ RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOpt
   report::RunInfo info;
   info.integrator = res->integrator;
   info.messages = res->messages;
+  // formation.html of the case, its scripts shared by the suite (kScriptsDir, run_suite).
+  info.trajectory = &res->trajectory;
+  info.mode = "in process";
+  info.page_scripts = relative_up(r.dir) + kScriptsDir;
   report::write_report(dir.string(), r.scenario, res->rows, summary, info, ro);
   judge(rec, r, res->rows, rms_of(res->summary), neighbour_links(summary, r.scenario.n()));
   return rec;
@@ -367,6 +381,8 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
     finish(k);
   }
   if (opt.mode == Mode::kSim) {
+    // The scripts of every case's formation.html, once for the suite.
+    dashboard::write_page_scripts((fs::path(opt.out_dir) / kScriptsDir).string());
     // Worker processes rather than threads: a run that aborts the simulator costs only itself.
     const auto log_path = [&](std::size_t k) {
       const fs::path dir = fs::path(opt.out_dir) / runs[k].dir;

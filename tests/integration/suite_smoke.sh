@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # bpe-suite end to end on suites/smoke.yaml in sim mode: exit 0, the three reports written,
 # report.json with one entry per run (4 cases: 3 x 2 seeds + a 2-value sweep x 2 seeds = 10), each
-# run's folder with its timeseries.csv and summary.json. Then the exit codes of the other
+# run's folder with its timeseries.csv, summary.json and formation.html (linked from report.md,
+# report.html and report.json, its scripts in the suite's scripts/ folder). Then the exit codes of the other
 # outcomes: a violated expectation (1), an expect_fail case that passes (1), a bad suite file (2,
 # FILE:LINE); and the reports without gnuplot. In process only: no DDS.
 set -u
@@ -24,7 +25,7 @@ for f in report.json report.md report.html; do
   [ -s "$WORK/out/$f" ] || fail "$f missing"
 done
 python3 - "$WORK/out" <<'PY' || fail "report.json is not what the smoke suite gives"
-import json, os, sys
+import json, os, re, sys
 out = sys.argv[1]
 j = json.load(open(os.path.join(out, "report.json")))
 runs = j["cases"]
@@ -38,6 +39,16 @@ for r in runs:
     for f in ("timeseries.csv", "summary.json", "scenario.yaml"):
         assert os.path.isfile(os.path.join(d, f)), f"{d}/{f} missing"
     assert r["figures"]["final_err_p"] <= 1.1, r
+    # Each case's formation page, linked from the reports, loading the suite's one copy of the
+    # scripts (in process: no recording).
+    assert r["page"] == r["dir"] + "/formation.html" and r["recording"] is None, r
+    page = open(os.path.join(out, r["page"])).read()
+    srcs = re.findall(r'<script src="([^"]+)"', page)
+    assert len(srcs) == 3, srcs
+    for s in srcs:
+        assert os.path.isfile(os.path.normpath(os.path.join(d, s))), f"{r['page']}: no {s}"
+    for report in ("report.md", "report.html"):
+        assert r["page"] in open(os.path.join(out, report)).read(), f"{report} lacks {r['page']}"
 sweep = [r for r in runs if r["name"] == "loss-sweep"]
 assert sorted({r["sweep_value"] for r in sweep}) == ["0", "0.5"], sweep
 part = [r for r in runs if r["name"] == "partition-1s"]
@@ -46,6 +57,16 @@ print("report.json: 10 runs, 4 cases, all pass")
 PY
 if command -v gnuplot >/dev/null; then
   grep -q "<svg" "$WORK/out/report.html" || fail "gnuplot is installed but report.html has no plot"
+fi
+# The page of a case draws its vehicles from a file:// URL (where chromium is installed).
+if command -v chromium >/dev/null; then
+  page="$WORK/out/partition-1s/paper-closed-loop/seed-1/formation.html"
+  timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage \
+    --user-data-dir="$WORK/chromium" --virtual-time-budget=3000 --dump-dom "file://$page" \
+    >"$WORK/page.html" 2>"$WORK/chromium.err" || fail "chromium could not load $page"
+  grep -q 'id="vehicles" data-count="4"' "$WORK/page.html" || fail "a case's formation.html draws no vehicles"
+else
+  echo "chromium not installed: the case pages' drawing is not checked"
 fi
 
 # A violated expectation: exit 1, and report.md lists it.

@@ -30,7 +30,8 @@ bpe_add_test(NAME test_runtime_faults
 # The neighbour-sample inbox is internal to the nodes (runtime/src).
 target_include_directories(test_runtime_faults PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 bpe_add_test(NAME test_report
-  SOURCES ${_rt_dir}/test_report.cpp LIBS ${_rt_libs} bpe::report nlohmann_json::nlohmann_json
+  SOURCES ${_rt_dir}/test_report.cpp LIBS ${_rt_libs} bpe::report bpe::dashboard_page
+          nlohmann_json::nlohmann_json
   LABELS unit report)
 foreach(_t test_runtime_network_emulator test_runtime_validation test_runtime_bus
            test_runtime_lockstep test_runtime_late_sensing test_sim_convergence test_sim_time_models test_sim_determinism

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bpe/dashboard/page.hpp"
 #include "bpe/report/report.hpp"
 #include "bpe/runtime/simulator.hpp"
 #include "test_runtime_support.hpp"
@@ -220,6 +221,52 @@ TEST(Report, LargeFormationsGetAgentsCsvInsteadOfPerAgentColumns) {
   report::write_report(dir.string(), s, rows, RunSummary{}, {}, opt);
   EXPECT_EQ(read_csv(dir / "timeseries.csv")[1].size(), 5u + 4u * n);
   EXPECT_FALSE(fs::exists(dir / "agents.csv"));
+}
+
+// formation.html with its scripts inlined (a run's page) or loaded from a shared folder (the
+// pages of a suite's cases): the same data, and every script it names is written there.
+TEST(FormationPage, ScriptsInlinedOrLoadedFromASharedFolder) {
+  const nlohmann::json data = {{"x", 1}};
+  const std::string inlined = dashboard::static_page(data);
+  const std::string shared = dashboard::static_page(data, "../../scripts");
+  EXPECT_EQ(inlined.find("<script src="), std::string::npos);
+  EXPECT_NE(inlined.find("window.BPE_DATA = {\"x\":1}"), std::string::npos);
+  EXPECT_NE(shared.find("window.BPE_DATA = {\"x\":1}"), std::string::npos);
+  EXPECT_LT(shared.size() * 4, inlined.size());  // the libraries are not in it
+  const fs::path dir = fs::temp_directory_path() / "bpe-test-page-scripts";
+  fs::remove_all(dir);
+  dashboard::write_page_scripts(dir.string());
+  std::size_t named = 0;
+  for (std::size_t at = shared.find("<script src=\"../../scripts/"); at != std::string::npos;
+       at = shared.find("<script src=\"../../scripts/", at + 1)) {
+    const std::size_t from = at + std::string("<script src=\"../../scripts/").size();
+    const std::string file = shared.substr(from, shared.find('"', from) - from);
+    EXPECT_GT(fs::file_size(dir / file), 0u) << file;
+    ++named;
+  }
+  std::size_t scripts = 0;
+  for (const dashboard::Asset& a : dashboard::assets()) scripts += a.path.ends_with(".js") ? 1 : 0;
+  EXPECT_EQ(named, scripts);
+  EXPECT_EQ(static_cast<std::size_t>(
+                std::distance(fs::directory_iterator(dir), fs::directory_iterator())),
+            scripts);
+  fs::remove_all(dir);
+}
+
+// The page's numbers carry kPageDigits significant digits (the CSV files keep all of them).
+TEST(FormationPage, NumbersRoundedToThePagesDigits) {
+  const Scenario s = test::shipped_scenario("paper-closed-loop");
+  dashboard::RunStore store(s, nlohmann::json::object());
+  Row r = decay_rows(s.n(), 100.0, 0.0).front();
+  r.t = 1.0 / 3.0;
+  r.err_p = 123.456789012;
+  r.err_v = std::nan("");
+  store.add_row(r);
+  const nlohmann::json j = store.full();
+  EXPECT_EQ(j["series"]["t"][0].get<double>(), 0.333333);
+  EXPECT_EQ(j["series"]["err_p"][0].get<double>(), 123.457);
+  EXPECT_TRUE(j["series"]["err_v"][0].is_null());
+  EXPECT_EQ(j["series"]["err_p"][0].dump(), "123.457");
 }
 
 }  // namespace

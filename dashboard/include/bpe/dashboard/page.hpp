@@ -33,6 +33,8 @@ struct Asset {
 /// Every asset of the page, the page itself ("/") first.
 const std::vector<Asset>& assets();
 
+/// Significant digits of the numbers the page is sent (curves, positions).
+inline constexpr int kPageDigits = 6;
 /// Series points kept at most (per run): the curves are decimated to this many.
 inline constexpr std::size_t kSeriesPoints = 1000;
 /// Per-vehicle curves up to this many vehicles.
@@ -88,13 +90,21 @@ nlohmann::json head_json(const std::map<std::int32_t, StatusMsg>& last_status,
 /// The page served live: its scripts by URL (/assets/...), its data from /api/state and
 /// /api/events.
 std::string live_page();
-/// The page with the data and every script inlined (formation.html).
-std::string static_page(const nlohmann::json& data);
+/// The page with the data and every script inlined (formation.html), about 1.4 MB; or, with
+/// `scripts_url` (a relative URL such as "../../../scripts"), with the data inlined and the
+/// scripts loaded from there (the many pages of a suite share one copy: write_page_scripts).
+std::string static_page(const nlohmann::json& data, const std::string& scripts_url = "");
+
+/// Writes the page's scripts (three.min.js, chart.min.js, formation.js) into dir (created).
+/// @throws std::runtime_error if a file cannot be written.
+void write_page_scripts(const std::string& dir);
 
 /// formation.html of a finished run, from its rows and sampled positions (and, for a
 /// distributed run, the head: network tables). Written to a temporary name and renamed.
+/// `scripts_url`: see static_page.
 void write_formation_html(const std::string& path, const Scenario& s, const std::vector<Row>& rows,
                           const PathRecord& trajectory, const RunSummary& summary,
-                          nlohmann::json settings, const nlohmann::json& head = nullptr);
+                          nlohmann::json settings, const nlohmann::json& head = nullptr,
+                          const std::string& scripts_url = "");
 
 }  // namespace bpe::dashboard

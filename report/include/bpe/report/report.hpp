@@ -66,6 +66,9 @@ struct RunInfo {
   const PathRecord* trajectory = nullptr;
   std::string mode;       ///< "in process", "lockstep", "realtime" (formation.html's settings)
   std::string page_head;  ///< JSON text of formation.html's network tables (distributed runs)
+  /// formation.html's scripts: inlined when empty, else loaded from this relative URL (a suite's
+  /// cases share one copy, dashboard::write_page_scripts).
+  std::string page_scripts;
 };
 
 /// Vehicles drawn in trajectories.png at most (the first ones).

@@ -27,8 +27,8 @@ namespace bpe::suite {
 /// Reception counts of one neighbour link (agent -> agent, 0-based), as its receiver reported.
 struct LinkCount {
   int from = -1, to = -1;
-  std::uint64_t received = 0;   ///< samples that arrived (before emulated loss)
-  std::uint64_t delivered = 0;  ///< samples handed to the node
+  std::uint64_t received = 0;        ///< samples that arrived (before emulated loss)
+  std::uint64_t delivered = 0;       ///< samples handed to the node
   std::vector<WindowCount> windows;  ///< per fault of the schedule (may be empty)
 };
 
@@ -41,7 +41,8 @@ struct Delivery {
 /// The neighbour links' delivery against the configured loss, for a run whose faults are all
 /// `loss` faults (nullopt otherwise, or when nothing was sent):
 ///  - with loss faults: over the links each fault applies to, the samples stamped in its window:
-///    sum delivered / sum sent, against sum sent x (1 - base loss of the link) x (1 - p) / sum sent;
+///    sum delivered / sum sent, against sum sent x (1 - base loss of the link) x (1 - p) / sum
+///    sent;
 ///  - without faults: over every neighbour link, delivered / received, against
 ///    sum received x (1 - loss of the link) / sum received.
 std::optional<Delivery> delivery(const Scenario& s, const std::vector<LinkCount>& links);

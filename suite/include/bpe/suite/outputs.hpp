@@ -5,6 +5,9 @@
 //   report.md     one row per case x scenario (x sweep value): verdict counts over the seeds and
 //                 the median and worst of each figure; then every failure
 //   report.html   the same table and every plot, inline SVG, in one self-contained file
+//                 (both tables link each run's formation.html and, in the distributed modes, its
+//                 recording run.db3; report.json names them per run: `page`, `recording`)
+//   scripts/      in process: the scripts shared by every case's formation.html
 //   plots/        plots.gp, its data files and the SVG files (one gnuplot run for the suite):
 //                 per case x scenario err_p against time (median over seeds, min-max band, fault
 //                 windows shaded); per sweep case x scenario final and RMS err_p against the value
@@ -26,7 +29,8 @@ struct SuiteRun {
   const std::vector<RunSpec>* runs = nullptr;
   const std::vector<RunRecord>* records = nullptr;
   Mode mode = Mode::kSim;
-  std::string started;  ///< UTC, ISO 8601
+  std::string out_dir;   ///< the runs' folders are in it (links to their pages and recordings)
+  std::string started;   ///< UTC, ISO 8601
   double seconds = 0.0;  ///< wall time of the runs
 };
 
@@ -47,8 +51,8 @@ struct Plot {
 };
 
 struct PlotResult {
-  std::vector<Plot> plots;             ///< those gnuplot wrote
-  std::vector<std::string> warnings;   ///< gnuplot missing or failing
+  std::vector<Plot> plots;            ///< those gnuplot wrote
+  std::vector<std::string> warnings;  ///< gnuplot missing or failing
 };
 
 /// Writes plots/ (data, plots.gp) and runs gnuplot once; no plots (a warning) without gnuplot.

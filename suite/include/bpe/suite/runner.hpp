@@ -23,19 +23,23 @@ namespace bpe::suite {
 
 struct RunRecord {
   Verdict verdict = Verdict::kSkipped;
-  std::optional<Figures> figures;    ///< unset for skipped and failed-to-run runs
-  std::vector<std::string> failed;   ///< violated expectations
-  std::string error;                 ///< why the run could not be judged (verdict error)
+  std::optional<Figures> figures;   ///< unset for skipped and failed-to-run runs
+  std::vector<std::string> failed;  ///< violated expectations
+  std::string error;                ///< why the run could not be judged (verdict error)
   std::vector<FaultWindowMetrics> windows;
-  std::vector<double> t, err_p;      ///< the err_p series, for the plots
-  double seconds = 0.0;              ///< wall time of the run
+  std::vector<double> t, err_p;  ///< the err_p series, for the plots
+  double seconds = 0.0;          ///< wall time of the run
 };
+
+/// In-process modes: the folder (in the output folder) of the scripts that every case's
+/// formation.html loads (one copy for the suite instead of 1.4 MB inlined in each page).
+inline constexpr const char* kScriptsDir = "scripts";
 
 struct RunnerOptions {
   Mode mode = Mode::kSim;
   int jobs = 1;
-  std::string out_dir;      ///< runs go to out_dir/RunSpec::dir
-  std::string launcher;     ///< bpe-launch (distributed modes)
+  std::string out_dir;   ///< runs go to out_dir/RunSpec::dir
+  std::string launcher;  ///< bpe-launch (distributed modes)
   double reconverge_factor = 1.5;
 };
 

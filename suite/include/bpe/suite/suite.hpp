@@ -82,8 +82,8 @@ struct CaseSpec {
   Change change;
   std::optional<Sweep> sweep;
   Expectations expect;
-  bool expect_fail = false;   ///< the case is expected to violate its expectations
-  std::vector<Mode> modes;    ///< modes it runs in; empty: every mode
+  bool expect_fail = false;  ///< the case is expected to violate its expectations
+  std::vector<Mode> modes;   ///< modes it runs in; empty: every mode
   std::vector<ScenarioOverride> per_scenario;
   int line = 0;
   int expect_line = 0;
