@@ -546,8 +546,17 @@ int main(int argc, char** argv) {
     }
     add("monitor", -1, "bpe-monitor", monitor_args, !quiet);
     // The recorder (docs/recording.md) starts before the vehicles and the world, so that it has
-    // matched them by the run's first tick. Not with --secure: the permissions name no recorder.
-    if (!no_record && !secure) add("record", -1, "bpe-record", {"--out", out_dir.string()}, false);
+    // matched them by the run's first tick. With --secure it needs an identity of its own
+    // (make-credentials.sh makes one); credentials made without it: the run is not recorded.
+    bool record = !no_record;
+    if (record && secure && !manifest.empty() &&
+        (" " + manifest["processes"] + " ").find(" record ") == std::string::npos) {
+      lg.err("bpe-launch: warning: the credentials of " + security_dir +
+             " have no identity for the recorder (made before it had one): the run is not "
+             "recorded; make them again with deploy/security/make-credentials.sh to record it");
+      record = false;
+    }
+    if (record) add("record", -1, "bpe-record", {"--out", out_dir.string()}, false);
     add("leader", s.leader, "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
     for (int i = 0; i < n; ++i) {
       if (i != s.leader)

@@ -23,6 +23,7 @@
 #include "bpe/dds/fingerprint.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/dds/qos.hpp"
+#include "bpe/dds/security.hpp"
 #include "bpe/record/bag.hpp"
 #include "bpe/runtime/simulator.hpp"
 
@@ -63,11 +64,6 @@ const dds_topic_descriptor_t* descriptor_of(int k) {
 std::int64_t now_ns() { return dds_time(); }
 
 int run(const bpe::dds::ProcessOptions& o) {
-  if (o.secure) {
-    throw std::runtime_error(
-        "bpe-record does not record a secure run (the permissions of deploy/security name no "
-        "recorder); run without --secure or without the recorder (--no-record)");
-  }
   bpe::Scenario s = bpe::dds::load_scenario_with_overrides(o);
   s.time_model = bpe::TimeModel::kSampled;
   const std::uint64_t fp = bpe::dds::fingerprint_of(s, o);
@@ -90,6 +86,7 @@ int run(const bpe::dds::ProcessOptions& o) {
   bag.commit();
 
   const bpe::dds::QosProfile profile = bpe::dds::profile_for(o.mode);
+  bpe::dds::open_secure_domain(o.domain);  // with --secure only: its identity, record
   Entity participant(dds_create_participant(o.domain, nullptr, nullptr),
                      "dds_create_participant(domain " + std::to_string(o.domain) +
                          ") — check CYCLONEDDS_URI and the interface it names");

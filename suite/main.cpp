@@ -150,6 +150,9 @@ int main(int argc, char** argv) {
   app.add_option("--case", only, "run only this case (repeatable; default: every case)");
   app.add_option("--gnuplot", gnuplot, "gnuplot program (default: gnuplot on PATH)");
   app.add_flag("--quiet", quiet, "no progress lines");
+  bool no_pages = false;
+  app.add_flag("--no-pages", no_pages,
+               "in process: no formation.html per run (faster, smaller; the reports link none)");
   CLI11_PARSE(app, argc, argv);
 
   bpe::suite::SuiteSpec suite;
@@ -182,6 +185,7 @@ int main(int argc, char** argv) {
   opt.jobs = jobs.value_or(mode == bpe::suite::Mode::kRealtime ? 1 : cores);
   opt.out_dir = out_dir.empty() ? "out/suite-" + suite.name : out_dir;
   opt.reconverge_factor = suite.reconverge_factor;
+  opt.pages = !no_pages;
   if (mode != bpe::suite::Mode::kSim) {
     const fs::path launcher = self_dir() / "bpe-launch";
     if (!fs::exists(launcher)) {

@@ -150,7 +150,7 @@ double wall_seconds() {
 void enable_process_security(const ProcessOptions& o, const std::string& log_name) {
   if (o.security_dir.empty()) throw std::runtime_error("--secure needs --security-dir DIR");
   std::string identity = log_name;
-  if (log_name != "world" && log_name != "monitor") {
+  if (log_name != "world" && log_name != "monitor" && log_name != "record") {
     // A vehicle: agent-N, N from --id (the leader process without --id: the scenario's leader).
     identity = "agent-" + std::to_string(o.id > 0 ? o.id : load_scenario(o.scenario).leader + 1);
   }

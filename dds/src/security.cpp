@@ -53,7 +53,7 @@ std::string plugin(const std::optional<std::string>& dir, const std::string& nam
 }  // namespace
 
 std::string security_identity_name(const std::string& role, int agent_1based) {
-  if (role == "world" || role == "monitor") return role;
+  if (role == "world" || role == "monitor" || role == "record") return role;
   return "agent-" + std::to_string(agent_1based);
 }
 

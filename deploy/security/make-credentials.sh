@@ -7,7 +7,8 @@
 # Writes into DIR:
 #   ca_cert.pem, ca_key.pem         the run's CA (identity and permissions CA; keep the key private)
 #   governance.xml, governance.p7s  what is protected on domain D (signed by the CA)
-#   NAME/cert.pem, NAME/key.pem     one identity per process, NAME = world, monitor, agent-1..N
+#   NAME/cert.pem, NAME/key.pem     one identity per process, NAME = world, monitor, record,
+#                                   agent-1..N
 #   NAME/permissions.xml, .p7s      what NAME may publish and subscribe to (signed by the CA)
 #   credentials.txt                 partition, domain and process names they were made for
 #
@@ -17,6 +18,7 @@
 #   world     publishes bpe_sensing (P.sensing.*), bpe_truth and bpe_clock (P), its status;
 #             reads bpe_command (P) and every status
 #   monitor   publishes its status; reads bpe_truth, bpe_clock (P), every estimate and status
+#   record    publishes nothing; reads every topic in every partition of the run (bpe-record)
 #   agent-i   publishes bpe_estimate only in P.estimate.(i-1), bpe_command (P), its status in
 #             P.status.(i-1); reads its own sensing P.sensing.(i-1), estimates, clock, status
 #   the leader, with --centralized (it hosts the central estimator): also every estimate
@@ -183,7 +185,11 @@ identity monitor "$(
   rule subscribe bpe_clock "$P"
   rule subscribe bpe_estimate "$P.estimate.*"
   rule subscribe bpe_status "$P.status.*")"
-names="world monitor"
+# The recorder's one subscriber is in every partition of the run (record/main.cpp): each of its
+# readers needs a grant naming all of them. It publishes nothing.
+identity record "$(
+  rule subscribe "$TOPICS" "$P" "$P.sensing.*" "$P.estimate.*" "$P.status.*")"
+names="world monitor record"
 for ((a = 1; a <= AGENTS; a++)); do
   i=$((a - 1))
   if [ "$a" -eq "$LEADER" ] && [ "$CENTRAL" -eq 1 ]; then
@@ -219,4 +225,4 @@ centralized $CENTRAL
 valid_until $NOT_AFTER
 processes $names
 TXT
-echo "make-credentials.sh: $AGENTS agent(s) + world + monitor, partition $P, domain $DOMAIN, in $OUT"
+echo "make-credentials.sh: $AGENTS agent(s) + world + monitor + record, partition $P, domain $DOMAIN, in $OUT"

@@ -123,9 +123,11 @@ RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOpt
   info.integrator = res->integrator;
   info.messages = res->messages;
   // formation.html of the case, its scripts shared by the suite (kScriptsDir, run_suite).
-  info.trajectory = &res->trajectory;
-  info.mode = "in process";
-  info.page_scripts = relative_up(r.dir) + kScriptsDir;
+  if (opt.pages) {
+    info.trajectory = &res->trajectory;
+    info.mode = "in process";
+    info.page_scripts = relative_up(r.dir) + kScriptsDir;
+  }
   report::write_report(dir.string(), r.scenario, res->rows, summary, info, ro);
   judge(rec, r, res->rows, rms_of(res->summary), neighbour_links(summary, r.scenario.n()));
   return rec;
@@ -382,7 +384,7 @@ std::vector<RunRecord> run_suite(const std::vector<BaseScenario>& bases,
   }
   if (opt.mode == Mode::kSim) {
     // The scripts of every case's formation.html, once for the suite.
-    dashboard::write_page_scripts((fs::path(opt.out_dir) / kScriptsDir).string());
+    if (opt.pages) dashboard::write_page_scripts((fs::path(opt.out_dir) / kScriptsDir).string());
     // Worker processes rather than threads: a run that aborts the simulator costs only itself.
     const auto log_path = [&](std::size_t k) {
       const fs::path dir = fs::path(opt.out_dir) / runs[k].dir;

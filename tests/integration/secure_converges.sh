@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # DDS Security (bpe-launch --secure): the paper's closed loop in lockstep with every process
 # authenticated, access controlled and encrypted converges, and gives the same timeseries.csv,
-# byte for byte, as a plain lockstep run and as bpe-sim. The cost is printed (ticks/s).
+# byte for byte, as a plain lockstep run and as bpe-sim; its recorder (an identity of its own)
+# recorded it whole. The cost is printed (ticks/s).
 DOMAIN=${1:-49}
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/secure_lib.sh"
@@ -18,10 +19,16 @@ run_launch secure 120 "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
 [ "$BG_RC" -eq 0 ] || { cat "$WORK/secure.out"; fail "secure run: bpe-launch exited $BG_RC"; }
 grep -q "^partition ${PARTITION}_secure$" "$WORK/secure/security/credentials.txt" ||
   fail "no credentials made for the run in $WORK/secure/security"
-for p in world monitor leader agent-2 agent-3 agent-4; do
+for p in world monitor record leader agent-2 agent-3 agent-4; do
   grep -q "DDS Security on: identity" "$WORK/secure/logs/$p.log" ||
     { tail -5 "$WORK/secure/logs/$p.log"; fail "$p did not run with DDS Security"; }
 done
+# The recorder, with an identity of its own, recorded the secure run whole.
+"$BIN/bpe-bag" info "$WORK/secure/run.db3" >"$WORK/bag.out" 2>&1 ||
+  { cat "$WORK/bag.out"; fail "bpe-bag info failed on the secure run's recording"; }
+grep -q "^samples: *[1-9][0-9]* stored, 0 not stored" "$WORK/bag.out" &&
+  ! grep -q "INCOMPLETE" "$WORK/bag.out" ||
+  { cat "$WORK/bag.out"; fail "the secure run's recording is not complete"; }
 cmp "$WORK/plain/timeseries.csv" "$WORK/secure/timeseries.csv" ||
   fail "secure and plain lockstep runs differ"
 cmp "$WORK/sim/timeseries.csv" "$WORK/secure/timeseries.csv" || fail "secure run differs from bpe-sim"

@@ -81,12 +81,16 @@ cases:
     expect_fail: true
 YAML
 # Without gnuplot (a program that does not exist) the reports are written without plots.
+# --no-pages: no formation.html, none linked.
 "$BIN/bpe-suite" "$WORK/tight.yaml" --out "$WORK/tight" --quiet --gnuplot "$WORK/no/gnuplot" \
-  >"$WORK/tight.out" 2>&1
+  --no-pages >"$WORK/tight.out" 2>&1
 rc=$?
 [ "$rc" -eq 1 ] || { cat "$WORK/tight.out"; fail "a violated expectation gave exit $rc, expected 1"; }
 grep -q "final_err_p .* > 1e-06" "$WORK/tight/report.md" || fail "report.md does not list the violation"
 grep -q "unexpected-pass" "$WORK/tight/report.md" || fail "report.md does not list the unexpected pass"
+[ -z "$(find "$WORK/tight" -name formation.html)" ] && [ ! -e "$WORK/tight/scripts" ] ||
+  fail "--no-pages wrote pages"
+grep -q '"page": null' "$WORK/tight/report.json" || fail "--no-pages: report.json names a page"
 grep -q "gnuplot not found" "$WORK/tight.out" || { cat "$WORK/tight.out"; fail "no word on the missing gnuplot"; }
 [ -s "$WORK/tight/report.html" ] || fail "report.html missing without gnuplot"
 if grep -q "<svg" "$WORK/tight/report.html"; then fail "plots without gnuplot?"; fi

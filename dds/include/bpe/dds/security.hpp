@@ -4,8 +4,8 @@
 // (DDS:Crypto:AES-GCM-GMAC) for the participant of a bpe process.
 //
 // The credentials of a run are made by deploy/security/make-credentials.sh: one CA, a signed
-// governance document, and per process (world, monitor, agent-N) an identity certificate, its
-// private key and signed permissions. enable_security() creates the process's DDS domain with
+// governance document, and per process (world, monitor, record, agent-N) an identity certificate,
+// its private key and signed permissions. enable_security() creates the process's DDS domain with
 // Cyclone's <Security> configuration section added to CYCLONEDDS_URI, so that the participant
 // the bus creates on that domain afterwards authenticates, is access controlled and encrypts
 // (Cyclone applies a domain's security configuration to every participant of the domain).
@@ -34,7 +34,8 @@ struct SecurityFiles {
   std::string permissions;     ///< NAME/permissions.p7s
 };
 
-/// The identity name of a process: "world", "monitor", or "agent-N" (N 1-based, as in files).
+/// The identity name of a process: "world", "monitor", "record", or "agent-N" (N 1-based, as in
+/// files).
 std::string security_identity_name(const std::string& role, int agent_1based = 0);
 
 /// The files of identity `name` under `dir` (make-credentials.sh's layout).

@@ -41,6 +41,8 @@ struct RunnerOptions {
   std::string out_dir;   ///< runs go to out_dir/RunSpec::dir
   std::string launcher;  ///< bpe-launch (distributed modes)
   double reconverge_factor = 1.5;
+  /// In process: each run's formation.html (about 40% of a suite's CPU time and output).
+  bool pages = true;
 };
 
 /// Called once per run as it finishes (from any worker thread, one call at a time).
