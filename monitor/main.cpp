@@ -3,6 +3,7 @@
 // summary.json as bpe-sim; the StatusMsg of every process gives network.json (per-link delivery,
 // latency percentiles, age of information, rejected samples, lost processes). While running it
 // prints one live status line: time, error norms, drops, rejects.
+#include <poll.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -40,11 +41,44 @@ using bpe::dds::RunMode;
 constexpr double kLinePeriod = 0.5;       // s between live status lines
 constexpr double kHeartbeatPeriod = 0.5;  // s
 constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after the finish clock
+/// Real time: at most this long (and half --start-timeout) for this monitor's readers to match
+/// the run's writers before it announces itself (the world starts once every process has).
+constexpr double kMatchTimeout = 10.0;  // s
 constexpr std::chrono::milliseconds kBatchPeriod{5};
 /// A process without a heartbeat this long is lost (twice the status deadline).
 constexpr double kSilentTimeout = 4.0;  // s
 
 using bpe::dds::process_name;
+
+/// Seconds the exit may take once the outputs are written (or the start has failed), besides
+/// --dashboard-linger: the final status's flush (at most 1 s), the final line, the dashboard
+/// server's shutdown, the DDS participant's deletion and the static destructors.
+constexpr double kExitGrace = 5.0;
+
+/// Ends the process with `code` at the latest `seconds` from now, whatever the rest of its exit
+/// does. Safe because everything the run leaves is out by then: the output files are written
+/// and closed, the logs flushed; what _exit skips (destructors, stdio buffers, the participant's
+/// deletion, which peers see as a lease expiry after the final status) loses nothing. The note
+/// goes to stderr only if it cannot block there.
+void bound_exit(int code, double seconds) {
+  spdlog::default_logger()->flush();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::thread([code, seconds] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    char note[160];
+    const int len = std::snprintf(note, sizeof note,
+                                  "bpe-monitor: the exit took longer than %.1f s; ended with "
+                                  "exit code %d\n",
+                                  seconds, code);
+    pollfd p{STDERR_FILENO, POLLOUT, 0};
+    if (len > 0 && ::poll(&p, 1, 0) == 1 && (p.revents & POLLOUT) != 0) {
+      [[maybe_unused]] const ssize_t w =
+          ::write(STDERR_FILENO, note, static_cast<std::size_t>(len));
+    }
+    ::_exit(code);
+  }).detach();
+}
 
 /// --dashboard PORT (-1: none), --bind ADDRESS, --dashboard-linger SECONDS.
 struct DashboardOptions {
@@ -227,6 +261,38 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     std::fflush(stdout);
   };
 
+  // Real time: the data topics are volatile, so a sample written before this monitor's reader
+  // has matched its writer never reaches it. The world starts the run once it has heard every
+  // process's status: this monitor sends its first only once its readers have matched the
+  // world's truth and clock writers and every estimate writer of the run (decentralized: one
+  // per agent; centralized: every agent's own and the estimator's of every other agent), or
+  // after kMatchTimeout.
+  const int estimate_writers =
+      s.observer == bpe::ObserverKind::kCentralized ? 2 * s.n() - 1 : s.n();
+  auto unmatched_writers = [&] {
+    struct Need {
+      bpe::dds::TopicKind kind;
+      int want;
+      const char* topic;
+    };
+    const Need needs[] = {{bpe::dds::TopicKind::kTruth, 1, "truth"},
+                          {bpe::dds::TopicKind::kClock, 1, "clock"},
+                          {bpe::dds::TopicKind::kEstimate, estimate_writers, "estimate"}};
+    std::string text;
+    for (const Need& need : needs) {
+      const int have = bus.matched_writers(need.kind);
+      if (have >= need.want) continue;
+      text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " +
+              std::to_string(need.want) + " " + need.topic + " writers";
+    }
+    return text;
+  };
+  auto matched_all = [&] { return unmatched_writers().empty(); };
+  bool matched = o.mode != RunMode::kRealtime;
+  // (Half the start timeout at most: the world must still hear this monitor in time.)
+  const double match_wait = std::min(kMatchTimeout, 0.5 * o.start_timeout);
+  const double match_deadline = bpe::dds::wall_seconds() + match_wait;
+
   bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout + 10.0;
   double finish_wall = -1.0;
@@ -250,7 +316,16 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
       if (run_start_wall < 0) run_start_wall = now_wall;
       core.check_silence(watched, now_wall, run_start_wall, kSilentTimeout);
     }
-    if (core.heartbeat_due())
+    if (!matched && (started || matched_all() || now_wall > match_deadline)) {
+      if (!started && !matched_all()) {
+        spdlog::warn(
+            "after {:.0f} s this monitor's readers have matched {}; announcing it anyway "
+            "(the first samples of those may be missed)",
+            match_wait, unmatched_writers());
+      }
+      matched = true;
+    }
+    if (matched && core.heartbeat_due())
       bus.publish(status(started ? bpe::kStateRunning : bpe::kStateStarting));
     if (started && line.due()) live_line(false);
     // Real time: a tick still incomplete 0.5 s behind the world's clock is completed with the
@@ -272,10 +347,13 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
       bus.publish(status(bpe::kStateFailed));
+      bound_exit(2, kExitGrace);
       return 2;
     }
-    // Without the world nothing more is recorded: a lost world ends the recording too.
-    if (finished || (started && core.lost(bpe::kWorldId))) {
+    // The world has finished: its finish clock, or its final status (published right after
+    // it; a finish clock that never came left this loop waiting until it was stopped, exit
+    // 130). Without the world nothing more is recorded: a lost world ends the recording too.
+    if (finished || (started && (core.done(bpe::kWorldId) || core.lost(bpe::kWorldId)))) {
       if (finish_wall < 0) finish_wall = bpe::dds::wall_seconds();
       const bool complete = static_cast<std::int64_t>(recorder.rows().size()) >= K + 1;
       if (complete || bpe::dds::wall_seconds() - finish_wall > kDrainTimeout) break;
@@ -314,13 +392,26 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   bpe::monitor::RunVerdict verdict;
   verdict.fingerprint = core.fingerprint();
   const auto rows = static_cast<std::int64_t>(recorder.rows().size());
+  verdict.expected_rows = K + 1;
+  verdict.rows = rows;
   if (rows < K + 1) {
+    // Short of the end, or with ticks missing on the way (no truth, no estimate yet of an
+    // agent): the verdict names them.
     char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "the recording stops at t = %.3f s of %.3f s (%lld of %lld rows)",
-                  rows > 0 ? recorder.rows().back().t : 0.0, static_cast<double>(K) * h,
-                  static_cast<long long>(rows), static_cast<long long>(K + 1));
-    verdict.incomplete.push_back(buf);
+    const bool stops = rows == 0 || recorder.rows().back().tick < K;
+    if (stops) {
+      std::snprintf(buf, sizeof buf,
+                    "the recording stops at t = %.3f s of %.3f s (%lld of %lld rows",
+                    rows > 0 ? recorder.rows().back().t : 0.0, static_cast<double>(K) * h,
+                    static_cast<long long>(rows), static_cast<long long>(K + 1));
+    } else {
+      std::snprintf(buf, sizeof buf, "the recording misses %lld of %lld rows (",
+                    static_cast<long long>(K + 1 - rows), static_cast<long long>(K + 1));
+    }
+    const std::string missing = bpe::missing_text(summary.missing, summary.missing_rows);
+    verdict.incomplete.push_back(std::string(buf) +
+                                 (missing.empty() ? "" : (stops ? "; missing " : "missing ")) +
+                                 missing + ")");
   }
   for (std::int32_t id : core.unexpected_losses()) {
     verdict.incomplete.push_back(process_name(id) + " was lost (no scheduled fault)");
@@ -363,6 +454,11 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
                                    o.mode == RunMode::kLockstep, summary, verdict);
   spdlog::info("outputs written in {:.3f} s", bpe::dds::wall_seconds() - t_outputs);
+  const bool complete = verdict.incomplete.empty();
+  const int code = interrupted ? 130 : complete ? 0 : 1;
+  // What is left (the linger, the final status and its flush, the final line, the dashboard
+  // server's shutdown, the participant's deletion) ends within a bound, whatever blocks.
+  bound_exit(code, dash.linger + kExitGrace);
   if (store) {
     feed_dashboard(true, fs::absolute(out).string());
     if (dash.linger > 0.0) {
@@ -374,7 +470,6 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
       }
     }
   }
-  const bool complete = verdict.incomplete.empty();
   bus.publish(status(interrupted || !complete ? bpe::kStateFailed : bpe::kStateDone));
   bus.flush(std::chrono::milliseconds(1000));
   std::string refused;
@@ -386,21 +481,23 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   }
   if (!o.quiet) {
     std::printf(
-        "monitor: %zu rows (%llu completed late), %zu lost process(es), rejected samples %s%s%s; "
-        "outputs in %s\n",
+        "monitor: %zu rows (%llu completed late%s), %zu lost process(es), rejected samples "
+        "%s%s%s; outputs in %s\n",
         recorder.rows().size(), static_cast<unsigned long long>(summary.incomplete_rows),
+        summary.missing_rows > 0
+            ? (", " + std::to_string(summary.missing_rows) + " missing").c_str()
+            : "",
         lost.size(), bpe::monitor::rejected_text(verdict).c_str(),
         refused.empty() ? "" : ", refused processes: ", refused.c_str(), out.string().c_str());
     std::fflush(stdout);
   }
-  if (interrupted) return 130;
-  if (!complete) {
+  if (!interrupted && !complete) {
     std::string list;
     for (const std::string& r : verdict.incomplete) list += (list.empty() ? "" : "; ") + r;
     spdlog::error("run incomplete: {}", list);
-    return 1;
   }
-  return 0;
+  spdlog::default_logger()->flush();
+  return code;
 }
 
 }  // namespace

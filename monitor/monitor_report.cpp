@@ -209,6 +209,17 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
                        {"incarnation", inc},
                        {"fingerprint", dds::fingerprint_hex(r.fingerprint)}});
   }
+  // The rows: how many the run has, how many were completed late with the newest estimates,
+  // and the ticks without a row (and why).
+  nlohmann::json missing = nlohmann::json::array();
+  for (const MissingTicks& m : summary.missing) {
+    missing.push_back({{"from", m.from}, {"to", m.to}, {"why", m.why}});
+  }
+  j["rows"] = {{"expected", verdict.expected_rows},
+               {"recorded", verdict.rows},
+               {"completed_late", summary.incomplete_rows},
+               {"missing", summary.missing_rows},
+               {"missing_ticks", std::move(missing)}};
   j["verdict"] = {{"complete", verdict.incomplete.empty()},
                   {"incomplete", verdict.incomplete},
                   {"fingerprint", dds::fingerprint_hex(verdict.fingerprint)},

@@ -30,6 +30,7 @@ struct RunVerdict {
   std::uint64_t refused_count = 0;
   std::uint64_t rejected = 0;  ///< samples rejected by every process, the monitor too
   std::vector<std::uint64_t> rejected_by_kind;  ///< the same by RejectKind
+  std::int64_t expected_rows = 0, rows = 0;     ///< K + 1, and the rows recorded
 };
 
 /// "12 (bad_tick 10, unknown_sender 2)" or "0".

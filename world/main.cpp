@@ -33,6 +33,8 @@ constexpr double kEndOfTick = 0.9;
 constexpr std::int64_t kLockstepClockEvery = 50;
 /// Lockstep: the truth samples leave in one batch every this many ticks (DdsBus batch_records).
 constexpr std::int64_t kRecordBatch = 16;
+/// Real time: once every process is up, at most this long for the run's readers to be matched.
+constexpr double kMatchTimeout = 10.0;  // s
 
 using bpe::dds::process_name;
 
@@ -124,6 +126,29 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     core.on_status(m, [&] { return world.check(m); });  // rejects counted in the world's status
   };
 
+  // The readers this world's writers must have matched before tick 0 (real time): the monitor's
+  // truth reader; the clock readers of every vehicle process and of the monitor; the sensing
+  // readers, one per agent, plus the central estimator's of every other agent's.
+  auto unmatched_readers = [&] {
+    struct Need {
+      bpe::dds::TopicKind kind;
+      int want;
+      const char* topic;
+    };
+    const Need needs[] = {{bpe::dds::TopicKind::kTruth, 1, "truth"},
+                          {bpe::dds::TopicKind::kClock, n + 1, "clock"},
+                          {bpe::dds::TopicKind::kSensing, centralized ? 2 * n - 1 : n, "sensing"}};
+    std::string text;
+    for (const Need& need : needs) {
+      const int have = bus.matched_readers(need.kind);
+      if (have >= need.want) continue;
+      text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " +
+              std::to_string(need.want) + " " + need.topic + " readers";
+    }
+    return text.empty() ? text : "its writers have matched only " + text;
+  };
+  double all_up = -1.0;  // when every process's status was first in
+
   // ---- Start: every process of the run must be up before tick 0.
   const double start_deadline = bpe::dds::wall_seconds() + o.start_timeout;
   for (;;) {
@@ -143,7 +168,23 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       }
       missing.push_back(what);
     }
-    if (missing.empty()) break;
+    if (missing.empty()) {
+      // Real time: the data topics are volatile, so what this process writes before a reader
+      // is matched never reaches it (the monitor missed tick 0's truth, a vehicle the first
+      // clocks). Every process is up: wait (bounded) for the readers of the run, too.
+      const std::string unmatched = o.mode == RunMode::kRealtime ? unmatched_readers() : "";
+      if (unmatched.empty()) break;
+      if (all_up < 0) all_up = bpe::dds::wall_seconds();
+      if (bpe::dds::wall_seconds() - all_up > kMatchTimeout ||
+          bpe::dds::wall_seconds() > start_deadline) {
+        spdlog::warn(
+            "every process is up, but after {:.1f} s {}; starting anyway (their first samples "
+            "may be missed)",
+            bpe::dds::wall_seconds() - all_up, unmatched);
+        break;
+      }
+      continue;
+    }
     if (bpe::dds::wall_seconds() > start_deadline) {
       std::string list;
       for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;

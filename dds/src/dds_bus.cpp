@@ -227,7 +227,7 @@ class DdsBus::Impl {
     const std::string what = std::string(topic_name(kind)) + " reader";
     ReaderSlot slot{kind, make_group(false, participant.get(), parts, what + " subscriber"), {},
                     {},   per_agent(kind) && set.all && kind != TopicKind::kStatus,          {}};
-    Qos q = reader_qos(kind, options.profile);
+    Qos q = reader_qos(kind, options.profile, options.keep_whole_run);
     slot.reader = Entity(
         dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(), q.get(), nullptr),
         "dds_create_reader(" + std::string(topic_name(kind)) + ")");

@@ -69,9 +69,9 @@ Qos writer_qos(TopicKind kind, QosProfile profile) {
   return q;
 }
 
-Qos reader_qos(TopicKind kind, QosProfile profile) {
+Qos reader_qos(TopicKind kind, QosProfile profile, bool keep_all) {
   Qos q = topic_qos(kind, profile);
-  if (kind != TopicKind::kStatus && profile == QosProfile::kLockstep) {
+  if (kind != TopicKind::kStatus && (profile == QosProfile::kLockstep || keep_all)) {
     // Keep every sample until the node takes it: a reader that falls behind slows nobody and
     // loses nothing, up to the resource limits: past them the reader refuses (does not
     // acknowledge) further samples, and the reliable writer repeats them once it has taken some.

@@ -22,11 +22,12 @@ Recorder::Recorder(const Scenario& scenario)
       held_v_hat_(Vec::Zero(scenario.d * scenario.n())),
       held_run_(scenario.n(), 0),
       lost_(scenario.n(), 0),
-      newest_own_(scenario.n(), -1) {
+      newest_own_(scenario.n(), -1),
+      last_tick_(std::llround(scenario.duration * scenario.rate_hz)) {
   trajectory_.n = n_;
   trajectory_.d = d_;
-  const auto K = static_cast<std::int64_t>(std::llround(scenario.duration * scenario.rate_hz));
-  trajectory_.stride = std::max<std::int64_t>(1, (K + kTrajectorySamples - 1) / kTrajectorySamples);
+  trajectory_.stride =
+      std::max<std::int64_t>(1, (last_tick_ + kTrajectorySamples - 1) / kTrajectorySamples);
 }
 
 bool Recorder::down_at(int agent, std::int64_t k) const {
@@ -68,6 +69,7 @@ void Recorder::on_truth(const TruthMsg& m) {
       m.p_star.size() != dn || m.v_star.size() != dn) {
     return;
   }
+  fed_ = true;
   Pending* pd = pending(m.tick);
   if (pd == nullptr) return;
   const auto len = static_cast<Eigen::Index>(dn);
@@ -92,6 +94,7 @@ void Recorder::on_estimate(const EstimateMsg& m) {
   if (!from_right || m.agent < 0 || m.agent >= n_ || m.p_hat.size() != d || m.v_hat.size() != d) {
     return;
   }
+  fed_ = true;
   if (m.tick >= newest_tick_[m.agent]) {
     newest_tick_[m.agent] = m.tick;
     newest_p_hat_.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.p_hat.data(), d_);
@@ -254,23 +257,53 @@ MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& 
   return m;
 }
 
+std::string missing_text(const std::vector<MissingTicks>& missing, std::uint64_t missing_rows) {
+  std::string text;
+  std::uint64_t listed = 0;
+  for (const MissingTicks& m : missing) {
+    text += text.empty() ? "" : ", ";
+    text += m.from == m.to ? "tick " + std::to_string(m.from)
+                           : "ticks " + std::to_string(m.from) + ".." + std::to_string(m.to);
+    text += " (" + m.why + ")";
+    listed += static_cast<std::uint64_t>(m.to - m.from + 1);
+  }
+  if (missing_rows > listed) {
+    text += (text.empty() ? "" : ", and ") + std::to_string(missing_rows - listed) + " more rows";
+  }
+  return text;
+}
+
+void Recorder::note_missing(std::int64_t from, std::int64_t to, std::string why) {
+  missing_rows_ += static_cast<std::uint64_t>(to - from + 1);
+  if (!missing_.empty() && missing_.back().to + 1 == from && missing_.back().why == why) {
+    missing_.back().to = to;
+  } else if (missing_.size() < kMaxMissingEntries) {
+    missing_.push_back({from, to, std::move(why)});
+  }
+}
+
 void Recorder::complete_front() {
   Pending& pd = window_.front();
   const std::int64_t k = next_tick_;
   ++next_tick_;
-  bool all_known = pd.has_truth;
-  for (int i = 0; i < n_ && all_known; ++i) {
+  // Without the truth, or without any estimate of an agent yet, there is nothing to make the row
+  // of: the tick is missing (and the verdict says why).
+  std::string why;
+  if (!pd.has_truth) why = "no truth";
+  for (int i = 0; i < n_ && why.empty(); ++i) {
     if (pd.have[i]) continue;
     if (newest_tick_[i] < 0) {
-      all_known = false;
+      why = "no estimate of agent " + std::to_string(i + 1) + " yet";
       break;
     }
     pd.p_hat.segment(d_ * i, d_) = newest_p_hat_.segment(d_ * i, d_);
     pd.v_hat.segment(d_ * i, d_) = newest_v_hat_.segment(d_ * i, d_);
   }
-  if (all_known) {
+  if (why.empty()) {
     if (pd.count < n_) ++incomplete_;
     emit(k, pd);
+  } else {
+    note_missing(k, k, std::move(why));
   }
   spare_.push_back(std::move(window_.front()));
   window_.pop_front();
@@ -284,6 +317,9 @@ void Recorder::complete_before(std::int64_t tick) {
 RunSummary Recorder::finish() {
   // Complete pending ticks with the newest estimate of each agent that is missing.
   while (!window_.empty()) complete_front();
+  // Ticks of which nothing came, after the last one something came of (a recording fed by
+  // samples only: add() has no ticks to miss).
+  if (fed_ && next_tick_ <= last_tick_) note_missing(next_tick_, last_tick_, "no sample");
   // The trajectory ends at the last row.
   if (!rows_.empty() && (rows_.size() - 1) % static_cast<std::size_t>(trajectory_.stride) != 0) {
     trajectory_.t.push_back(last_t_);
@@ -299,10 +335,16 @@ RunSummary Recorder::finish() {
   s.metrics.push_back(summarize_metric(rows_, "track_v", &Row::track_v));
   for (const auto& [id, n] : nodes_) s.nodes.push_back(n);
   s.incomplete_rows = incomplete_;
+  s.missing = missing_;
+  s.missing_rows = missing_rows_;
   s.events = events_;
   if (incomplete_ > 0) {
     s.warnings.push_back(std::to_string(incomplete_) +
                          " rows were completed with stale estimates (samples missing)");
+  }
+  if (missing_rows_ > 0) {
+    s.warnings.push_back(std::to_string(missing_rows_) +
+                         " ticks have no row: " + missing_text(missing_, missing_rows_));
   }
   if (rows_.empty()) s.warnings.push_back("no rows recorded");
   return s;

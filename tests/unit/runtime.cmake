@@ -48,6 +48,10 @@ bpe_add_test(NAME test_runtime_replay
   SOURCES ${_rt_dir}/test_runtime_replay.cpp LIBS ${_rt_libs} LABELS unit runtime)
 target_include_directories(test_runtime_replay PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 target_compile_definitions(test_runtime_replay PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Recorder as the monitor feeds it (late rows, missing ticks) and the monitor's reader QoS.
+bpe_add_test(NAME test_recorder
+  SOURCES ${_rt_dir}/test_recorder.cpp LIBS ${_rt_libs} bpe::dds LABELS unit runtime)
+target_compile_definitions(test_recorder PRIVATE BPE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bpe_add_test(NAME test_process_core
   SOURCES ${_rt_dir}/test_process_core.cpp LIBS bpe::dds LABELS unit runtime)
 # Online excitation health: windowed PE levels from bearings, the online BPE level, warnings.

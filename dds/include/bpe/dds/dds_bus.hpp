@@ -56,7 +56,8 @@ struct DdsBusOptions {
   /// sample as too old. Otherwise a sample older than the nodes' replay histories is ignored;
   /// for a process that publishes no ticks of its own, its tick is the newest truth taken, which
   /// can run far ahead of the estimates of the same ticks still queued behind it when the
-  /// process was starved of CPU.
+  /// process was starved of CPU. Its data readers keep every sample until taken, in real time
+  /// too (reader_qos keep_all).
   bool keep_whole_run = false;
 
   // What this process reads.

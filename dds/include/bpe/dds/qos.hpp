@@ -35,6 +35,10 @@ inline constexpr std::chrono::milliseconds kStatusDeadline{2000};
 /// QoS of the topic entity (the reader and writer QoS start from it).
 Qos topic_qos(TopicKind kind, QosProfile profile);
 Qos writer_qos(TopicKind kind, QosProfile profile);
-Qos reader_qos(TopicKind kind, QosProfile profile);
+/// `keep_all`: a data reader keeps every sample until it is taken (KEEP_ALL, up to
+/// kLockstepReaderPerInstance per instance) in real time too: the monitor's, whose recording
+/// needs every tick (with KEEP_LAST kRealtimeDepth a monitor starved of CPU for a few ticks lost
+/// the oldest truths to the newest).
+Qos reader_qos(TopicKind kind, QosProfile profile, bool keep_all = false);
 
 }  // namespace bpe::dds

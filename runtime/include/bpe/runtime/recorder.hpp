@@ -87,10 +87,24 @@ inline constexpr std::int64_t kTrajectorySamples = 600;
 /// A vehicle whose newest estimate is this much older than the truth is declared lost.
 inline constexpr double kLostAfter = 0.2;  // s
 
+/// Ticks of which no row could be made (consecutive ticks of one reason in one entry): their
+/// truth never came, an agent had published no estimate yet when the tick was completed, or no
+/// sample of them came at all (after the last one received).
+struct MissingTicks {
+  std::int64_t from = 0, to = 0;  ///< inclusive
+  std::string why;                ///< "no truth", "no estimate of agent 3 yet", "no sample"
+};
+/// At most this many MissingTicks entries are kept (later ones are only counted).
+inline constexpr std::size_t kMaxMissingEntries = 64;
+
 struct RunSummary {
   std::vector<MetricSummary> metrics;  ///< err_p, err_v, track_p, track_v in this order
   std::vector<NodeStats> nodes;        ///< ascending sender; empty if no status was recorded
-  std::uint64_t incomplete_rows = 0;   ///< rows completed at finish() with stale estimates
+  /// Rows completed with the newest estimates of the agents whose own estimate of the tick was
+  /// missing (by complete_before() or finish(): "completed late").
+  std::uint64_t incomplete_rows = 0;
+  std::vector<MissingTicks> missing;  ///< ticks without a row, in tick order
+  std::uint64_t missing_rows = 0;     ///< how many (all of them, also past kMaxMissingEntries)
   std::vector<std::string> warnings;
   std::vector<ProcessEvent> events;        ///< lost / back, in time order
   std::vector<FaultWindowMetrics> faults;  ///< per fault window (filled by the caller that has
@@ -129,8 +143,12 @@ class Recorder {
   /// estimate never comes, e.g. an overrun tick, would hold every later row until the end).
   void complete_before(std::int64_t tick);
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
-  /// then computes the summary. Call once at the end.
+  /// then computes the summary. A tick that cannot be completed (no truth, or an agent without
+  /// any estimate yet) has no row and is listed in RunSummary::missing, and so are the ticks up
+  /// to the scenario's last of which nothing came (once any sample came). Call once at the end.
   RunSummary finish();
+  /// The ticks without a row so far (complete_before(), finish()).
+  const std::vector<MissingTicks>& missing() const { return missing_; }
 
  private:
   /// What is known of one tick so far.
@@ -145,6 +163,7 @@ class Recorder {
   void try_emit();
   void complete_front();
   void emit(std::int64_t k, Pending& pd);
+  void note_missing(std::int64_t from, std::int64_t to, std::string why);
 
   bool down_at(int agent, std::int64_t k) const;
 
@@ -169,7 +188,14 @@ class Recorder {
   std::vector<char> lost_;
   std::vector<ProcessEvent> events_;
   std::vector<std::int64_t> newest_own_;  ///< centralized: newest tick of each agent's own message
+  std::int64_t last_tick_;                ///< of the scenario (K)
+  bool fed_ = false;                      ///< a sample came (on_truth / on_estimate)
+  std::vector<MissingTicks> missing_;
+  std::uint64_t missing_rows_ = 0;
 };
+
+/// "tick 0 (no truth), ticks 5..9 (no sample)"; "and N more rows" past the entries kept.
+std::string missing_text(const std::vector<MissingTicks>& missing, std::uint64_t missing_rows);
 
 /// Summary of one metric over rows (exposed for tests and reports).
 MetricSummary summarize_metric(const std::vector<Row>& rows, const std::string& name,
