@@ -35,6 +35,7 @@ import os
 if os.environ["RC"] == "1":
     ok = ok and c["world"]["code"] == 1 and c["monitor"]["code"] == 1
     ok = ok and all("agent 3" in r or "world reported a failure" in r or "recording stops" in r
+                    or "recording misses" in r
                     for r in n["verdict"]["incomplete"])
 else:
     ok = ok and c["world"]["code"] == 0 and c["monitor"]["code"] == 0 and n["verdict"]["complete"]
