@@ -25,6 +25,12 @@ namespace {
 
 constexpr int kTakeBatch = 64;
 
+/// Status samples (valid or not) taken per take_all, at most: a flood of forged statuses (1e5
+/// sender ids, each an instance of its own) is worked off over many polls instead of holding one
+/// poll, and with it the tick it waits for, until the last is taken. Genuine statuses are one per
+/// process and second (n + 3 processes, n <= kMaxAgents): one poll takes them all.
+constexpr int kStatusesPerTake = 4 * kTakeBatch;
+
 int index(TopicKind kind) { return static_cast<int>(kind); }
 
 const dds_topic_descriptor_t* descriptor(TopicKind kind) {
@@ -338,6 +344,8 @@ class DdsBus::Impl {
     std::vector<Msg> received;
     std::array<void*, kTakeBatch> samples{};
     std::array<dds_sample_info_t, kTakeBatch> infos{};
+    // Statuses come after the tick's data (take_all) and are taken kStatusesPerTake at most.
+    int budget = std::is_same_v<Msg, StatusMsg> ? kStatusesPerTake : -1;
     for (;;) {
       samples[0] = nullptr;  // loaned buffers
       const dds_return_t n =
@@ -371,6 +379,7 @@ class DdsBus::Impl {
         check(dds_return_loan(slot.reader.get(), samples.data(), n), "dds_return_loan");
       }
       if (n < kTakeBatch) break;
+      if (budget > 0 && (budget -= n) <= 0) break;  // the rest at the next poll
     }
     counters[index(slot.kind)].taken += received.size();
     // dds_take returns samples grouped by instance, not in the order they were written; the
@@ -413,6 +422,11 @@ class DdsBus::Impl {
     CheckResult r;
     if (!fits(c)) {
       r = boundary->refuse(RejectKind::kWrongLength, c.header.sender);
+    } else if (kStatus && !boundary->is_known(c.header.sender)) {
+      // An unknown sender, as check() would find, without converting the sample first: a flood
+      // of forged ids costs a count per sample, no allocation (and never reaches the
+      // fingerprint, which is judged on known senders only).
+      r = boundary->refuse(RejectKind::kUnknownSender, c.header.sender);
     } else {
       from_wire(c, m);
       if (!not_refused(m.header)) return false;

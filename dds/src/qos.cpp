@@ -40,11 +40,14 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
   dds_qset_destination_order(p, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
   if (kind == TopicKind::kStatus) {
     // Heartbeats: the latest per process, also for a monitor that starts late; a process that
-    // dies loses its liveliness within the lease, a silent one misses the deadline.
+    // dies loses its liveliness within the lease. A silent one is found by the processes
+    // themselves (ProcessCore::check_silence), not by a DDS deadline: with Cyclone 0.10.2 a
+    // deadline keeps a timer per instance in every reader, for ever: 1e5 forged sender ids cost
+    // each reader about 5% of a core after the flood, and their instances were never released
+    // when the forging writer left (docs/qos.md, "Status topic").
     dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_liveliness(p, DDS_LIVELINESS_AUTOMATIC, ns(kStatusLease));
-    dds_qset_deadline(p, ns(kStatusDeadline));
     return q;
   }
   if (profile == QosProfile::kLockstep) {

@@ -35,8 +35,10 @@ bpe_add_script_test(distributed.realtime_converges realtime_converges.sh 32 150)
 bpe_add_script_test(distributed.lossy_link_converges lossy_converges.sh 33 150)
 bpe_add_script_test(distributed.rogue_samples_rejected rogue_rejected.sh 34 150)
 # Every attack class of a rogue participant at once (forged and absurd clocks, INT64_MAX ticks,
-# absurd times, seq jumps, replays under fresh incarnations, a status flood with memory measured).
+# absurd times, seq jumps, replays under fresh incarnations; the status flood: rogue_flood.sh).
 bpe_add_script_test(distributed.rogue_attacks_rejected rogue_attacks.sh 41 240)
+# 1e5 forged status ids written while a lockstep run goes: the run completes, rejects counted.
+bpe_add_script_test(distributed.rogue_status_flood rogue_flood.sh 85 200)
 bpe_add_script_test(distributed.loopback_only_namespace netns_loopback_only.sh 35 150)
 bpe_add_script_test(distributed.killed_agent_reported killed_agent.sh 36 150)
 bpe_add_script_test(distributed.lan_lossy_namespaces lan_lossy_namespaces.sh 37 240)

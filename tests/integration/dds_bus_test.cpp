@@ -1,6 +1,7 @@
 // DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
 // partition only, a reader that matched late gets the writer's whole history, and a deleted
-// status writer is reported as lost.
+// status writer is reported as lost; a flood of forged status ids is taken a bounded number per
+// poll, counted as unknown senders, and does not hold back a genuine status.
 #include "bpe/dds/dds_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -16,7 +17,9 @@
 #include <vector>
 
 #include "bpe/dds/convert.hpp"
+#include "bpe/dds/entity.hpp"
 #include "bpe/dds/program.hpp"
+#include "bpe/scenario/scenario.hpp"
 
 namespace bpe::dds {
 namespace {
@@ -179,6 +182,82 @@ TEST(DdsBus, ReportsALostStatusWriter) {
     lost = watcher.take_lost();
   }
   EXPECT_EQ(lost, std::vector<std::int32_t>{5});
+}
+
+// 3000 statuses of distinct forged sender ids (one raw writer, as bpe-rogue's flood), then one of
+// the world: the boundary counts every forged one as an unknown sender, never more than two
+// takes' worth (2 x 256) in one poll, and the world's status still comes through.
+TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
+  use_loopback();
+  const char* src = std::getenv("BPE_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
+  DdsBusOptions o;
+  o.domain = test_domain();
+  o.partition = unique_partition("flood");
+  o.scenario = &scen;
+  o.self = kMonitorId;
+  o.read_status = AgentSet::every();
+  DdsBus reader(o);
+
+  Entity participant(dds_create_participant(o.domain, nullptr, nullptr), "participant");
+  Qos tq = topic_qos(TopicKind::kStatus, o.profile);
+  Entity topic(dds_create_topic(participant.get(), Wire<StatusMsg>::descriptor(),
+                                topic_name(TopicKind::kStatus), tq.get(), nullptr),
+               "topic");
+  Qos pq;
+  const std::string part = o.partition + ".status.0";
+  const char* names[] = {part.c_str()};
+  dds_qset_partition(pq.get(), 1, names);
+  Entity pub(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+  Qos wq = writer_qos(TopicKind::kStatus, o.profile);
+  Entity writer(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer");
+  dds_publication_matched_status_t st{};
+  for (int k = 0; k < kMaxPolls && st.current_count == 0; ++k) {
+    std::this_thread::sleep_for(kPollStep);
+    dds_get_publication_matched_status(writer.get(), &st);
+  }
+  ASSERT_EQ(st.current_count, 1U);
+  constexpr int kForged = 3000;
+  StatusMsg m;
+  m.role = kRoleAgent;
+  m.state = kStateRunning;
+  m.tick = 1;
+  m.rejected_by_kind.assign(kRejectKinds, 0);
+  for (int q = 0; q < kForged; ++q) {
+    m.header = {5000 + q, 1, 1};
+    const Wire<StatusMsg> wire(m);
+    ASSERT_GE(dds_write(writer.get(), wire.sample()), 0);
+  }
+  ASSERT_EQ(dds_wait_for_acks(writer.get(), DDS_SECS(10)), DDS_RETCODE_OK);
+  DdsBusOptions wo;
+  wo.domain = o.domain;
+  wo.partition = o.partition;
+  wo.write_status = {kWorldId};
+  DdsBus world(wo);
+  StatusMsg w;
+  w.header = {kWorldId, 7, 0};
+  w.role = kRoleWorld;
+  w.state = kStateRunning;
+  w.rejected_by_kind.assign(kRejectKinds, 0);
+  world.publish(w);
+  ASSERT_TRUE(world.flush(std::chrono::seconds(10)));
+
+  int worlds = 0;
+  BusHandlers h;
+  h.on_status = [&](const StatusMsg& s) { worlds += (s.header.sender == kWorldId); };
+  std::uint64_t before = 0, most = 0;
+  const auto unknown = static_cast<int>(RejectKind::kUnknownSender);
+  for (int k = 0; k < kMaxPolls && (worlds == 0 || before < kForged); ++k) {
+    reader.poll(h, kPollStep);
+    const std::uint64_t now = reader.boundary()->by_kind()[unknown];
+    most = std::max(most, now - before);
+    before = now;
+  }
+  EXPECT_EQ(worlds, 1);
+  EXPECT_EQ(reader.boundary()->by_kind()[unknown], static_cast<std::uint64_t>(kForged));
+  EXPECT_LE(most, 512U);
+  EXPECT_GT(most, 0U);
 }
 
 }  // namespace

@@ -119,7 +119,18 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     writers.emplace_back(dds_create_writer(pubs.back().get(), topic.get(), wq.get(), nullptr),
                          "writer (oversize)");
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
+  // Discovery: every writer matched by a reader of the run (at most 20 s), so that the samples
+  // are sent to the run's processes and not only kept for late joiners.
+  for (int k = 0; k < 200; ++k) {
+    int unmatched = 0;
+    for (const Entity& w : writers) {
+      dds_publication_matched_status_t st{};
+      dds_get_publication_matched_status(w.get(), &st);
+      if (st.current_count == 0) ++unmatched;
+    }
+    if (unmatched == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   std::vector<double> big(1000, 0.5);  // past kMaxDim (3) and kMaxDegree (255), a few kB
   std::vector<rogue_idl_EdgeEstimate> edges(300);
   for (auto& e : edges) {
@@ -144,8 +155,15 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     dds_get_publication_matched_status(writers[static_cast<std::size_t>(i)].get(), &st);
     matched = std::max(matched, static_cast<int>(st.current_count));
   }
-  spdlog::info("oversize written: {} estimates of 1000-entry vectors ({} readers matched)", written,
-               matched);
+  // The readers drop them (deserialization fails): whether that acknowledges them too.
+  int acked = 0;
+  for (const Entity& w : writers) {
+    if (dds_wait_for_acks(w.get(), DDS_SECS(5)) == DDS_RETCODE_OK) ++acked;
+  }
+  spdlog::info(
+      "oversize written: {} estimates of 1000-entry vectors ({} readers matched), {} of {} "
+      "writers acknowledged by every reader",
+      written, matched, acked, n);
 }
 
 }  // namespace

@@ -13,7 +13,9 @@
 // sequences against the IDL bounds, then a Validator in boundary mode, runtime/validation.hpp),
 // before the bus reorders, holds or hands anything over. A rejected sample is counted by kind,
 // logged once per kind and dropped; the counts are added to the statuses the process publishes
-// as options.self. The nodes check what passes again (their own validators).
+// as options.self. The nodes check what passes again (their own validators). Statuses are taken
+// after the tick's data and at most 256 per take (a flood of forged sender ids is worked off over
+// many polls); an unknown status sender is refused before the sample is converted.
 
 #include <chrono>
 #include <cstdint>

@@ -29,8 +29,6 @@ inline constexpr int kLockstepReaderPerInstance = 16384;
 inline constexpr std::chrono::milliseconds kStatusPeriod{200};
 /// Liveliness lease of the status writers (automatic): a process silent this long is lost.
 inline constexpr std::chrono::milliseconds kStatusLease{1500};
-/// Deadline on the status topic: a heartbeat missing this long is reported.
-inline constexpr std::chrono::milliseconds kStatusDeadline{2000};
 
 /// QoS of the topic entity (the reader and writer QoS start from it).
 Qos topic_qos(TopicKind kind, QosProfile profile);
