@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
@@ -248,12 +249,19 @@ TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
   h.on_status = [&](const StatusMsg& s) { worlds += (s.header.sender == kWorldId); };
   std::uint64_t before = 0, most = 0;
   const auto unknown = static_cast<int>(RejectKind::kUnknownSender);
+  double busy = 0.0;  // seconds of the polls that took forged statuses (printed, not asserted)
   for (int k = 0; k < kMaxPolls && (worlds == 0 || before < kForged); ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
     reader.poll(h, kPollStep);
     const std::uint64_t now = reader.boundary()->by_kind()[unknown];
+    if (now > before) {
+      busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     most = std::max(most, now - before);
     before = now;
   }
+  std::printf("%d forged statuses taken in %.1f ms of polls (%.2f us each), at most %llu a poll\n",
+              kForged, busy * 1e3, busy * 1e6 / kForged, static_cast<unsigned long long>(most));
   EXPECT_EQ(worlds, 1);
   EXPECT_EQ(reader.boundary()->by_kind()[unknown], static_cast<std::uint64_t>(kForged));
   EXPECT_LE(most, 512U);
