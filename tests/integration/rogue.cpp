@@ -10,7 +10,8 @@
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
 //   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
 //              and the genuine one
-//   flood      once, --flood-at seconds after the start (or once --flood-file exists):
+//   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
+//              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
 //              sender ids (one writer); prints "flood done" when written
 //   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
@@ -190,6 +191,9 @@ int main(int argc, char** argv) {
   std::string flood_file;
   app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
   app.add_option("--flood-ids", flood_ids, "distinct sender ids of the status flood");
+  std::int64_t flood_tick = -1;
+  app.add_option("--flood-tick", flood_tick,
+                 "flood once the world's clock has reached this tick (instead of --flood-at)");
   app.add_option("--mode", mode, "QoS profile of the run: lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   CLI11_PARSE(app, argc, argv);
@@ -259,9 +263,11 @@ int main(int argc, char** argv) {
       if (have_clock) forged.insert(clock.header.seq + 1);
       const double since =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const bool flood_now =
-          flood_file.empty() ? since >= flood_at : std::filesystem::exists(flood_file);
+      const bool flood_now = flood_tick >= 0      ? have_clock && clock.tick >= flood_tick
+                             : flood_file.empty() ? since >= flood_at
+                                                  : std::filesystem::exists(flood_file);
       if (has("flood") && !flooded && flood_now) {
+        if (have_clock) spdlog::info("flood at the world's tick {}", clock.tick);
         flood(domain, partition, bo.profile, flood_ids);
         flooded = true;
       }

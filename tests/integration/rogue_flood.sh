@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A flood of 1e5 forged statuses (distinct sender ids, one writer: `bpe-rogue --attacks flood`)
 # written into agent 1's status partition while a lockstep run of the paper's closed loop goes
-# (60 s at 100 Hz, a few seconds of wall time). Every reader of that partition (the world, the
+# (60 s at 100 Hz, a few seconds of wall time), from the world's tick 100 on (--flood-tick: the
+# rogue reads the clock; the logs of the run are written too late to tell). Every reader of that partition (the world, the
 # monitor, the recorder, agent 1's neighbours) gets a DDS instance per forged id.
 # Beside it a second rogue writes 40 oversize estimates (1000-entry vectors, the unbounded type of
 # rogue.idl under bpe.idl's type name: `--attacks oversize`) to every agent's estimate partition,
@@ -15,7 +16,7 @@ source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks flood \
-  --flood-ids 100000 --flood-file "$WORK/flood"
+  --flood-ids 100000 --flood-tick 100
 start_bg oversize "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --mode lockstep --attacks oversize --flood-at 2
 start_bg launch "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 60 --seed 3 \
@@ -28,21 +29,18 @@ rss() {
   pid=$(sed -n "s/^ *started $1: pid \([0-9]*\)$/\1/p" "$WORK/out/logs/launcher.log" 2>/dev/null)
   [ -n "$pid" ] && awk -v f="${2:-VmRSS}:" '$1 == f {print $2}' "/proc/$pid/status" 2>/dev/null
 }
-# The flood starts 1 s after the world (its log is written at exit: the launcher's is not), the
-# first ticks under way.
-for _ in $(seq 600); do
-  [ -n "$(rss world)" ] && break
-  sleep 0.1
-done
-[ -n "$(rss world)" ] || fail "the world did not start"
-sleep 1
-world0=$(rss world)
-touch "$WORK/flood"
-world1=$world0
+# The world's VmRSS before the flood (which starts at its tick 100, --flood-tick), its peak after.
+world0=""
+world1=""
 while kill -0 "${BG_PID[launch]}" 2>/dev/null; do
-  w=$(rss world VmHWM)
-  [ -n "$w" ] && world1=$w
-  sleep 0.2
+  if grep -q "flood at" "$WORK/rogue.out"; then
+    w=$(rss world VmHWM)
+    [ -n "$w" ] && world1=$w
+  else
+    w=$(rss world)
+    [ -n "$w" ] && world0=$w
+  fi
+  sleep 0.1
 done
 wait_bg launch 170
 [ "$BG_RC" -eq 0 ] || { tail -30 "$WORK/launch.out"; fail "bpe-launch exited $BG_RC"; }
@@ -54,6 +52,7 @@ grep "oversize written" "$WORK/oversize.out" | grep -qv "(0 readers matched)" ||
 grep -h "oversize written" "$WORK/oversize.out"
 echo "world VmRSS ${world0:-?} kB before the flood, peak ${world1:-?} kB"
 grep -h "finished after" "$WORK/out/logs/world.log"
+grep -h "flood at\|flood done" "$WORK/rogue.out"
 require_rejects "$WORK/out/network.json" 1 "unknown sender" ||
   fail "the forged statuses were not counted as unknown senders"
 echo OK
