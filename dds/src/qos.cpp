@@ -40,8 +40,9 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
   dds_qset_destination_order(p, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
   if (kind == TopicKind::kStatus) {
     // Heartbeats: the latest per process, also for a monitor that starts late; a process that
-    // dies loses its liveliness within the lease. A silent one is found by the processes
-    // themselves (ProcessCore::check_silence), not by a DDS deadline: with Cyclone 0.10.2 a
+    // dies loses its liveliness within the lease, a silent one is found by the processes (the
+    // monitor's ProcessCore::check_silence, the world's --dead-timeout). No DDS deadline (its
+    // missed status was never read by any process): with Cyclone 0.10.2 a
     // deadline keeps a timer per instance in every reader, for ever: 1e5 forged sender ids cost
     // each reader about 5% of a core after the flood, and their instances were never released
     // when the forging writer left (docs/qos.md, "Status topic").

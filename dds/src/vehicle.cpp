@@ -25,7 +25,7 @@ namespace bpe::dds {
 namespace {
 
 constexpr std::chrono::milliseconds kPoll{5};
-constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
+constexpr double kHeartbeatPeriod = 1.0;  // s (the monitor finds a peer silent after 4 s)
 /// Lockstep, after a peer is lost: how long a tick whose sensing is in waits for the rest.
 constexpr double kDegradedGrace = 0.2;  // s
 /// Lockstep: a tick that waits this long is logged with what it waits for.

@@ -109,7 +109,7 @@ class Validator {
   static constexpr std::uint64_t kSeqSlack = 64;
   static constexpr int kRetired = 4;
   static constexpr double kSilenceSeconds = 0.5;
-  /// The same for statuses, heartbeats of 1 s with a deadline of 2 s.
+  /// The same for statuses, heartbeats of 1 s (silent past 2 s).
   static constexpr double kStatusSilenceSeconds = 2.5;
   /// Boundary mode: lookahead of the tick window in seconds of run time (plus 2 ticks).
   static constexpr double kLookaheadSeconds = 0.5;
