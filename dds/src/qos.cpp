@@ -44,7 +44,7 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
     // monitor's ProcessCore::check_silence, the world's --dead-timeout). No DDS deadline (its
     // missed status was never read by any process): with Cyclone 0.10.2 a
     // deadline keeps a timer per instance in every reader, for ever: 1e5 forged sender ids cost
-    // each reader about 5% of a core after the flood, and their instances were never released
+    // each reader 5-9% of a core after the flood, and their instances were never released
     // when the forging writer left (docs/qos.md, "Status topic").
     dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, 1);
