@@ -10,7 +10,8 @@
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
 //   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
 //              and the genuine one
-//   flood      once, --flood-at seconds after the start (or once --flood-file exists):
+//   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
+//              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
 //              sender ids (one writer); prints "flood done" when written
 //   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
@@ -119,7 +120,18 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     writers.emplace_back(dds_create_writer(pubs.back().get(), topic.get(), wq.get(), nullptr),
                          "writer (oversize)");
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
+  // Discovery: every writer matched by a reader of the run (at most 20 s), so that the samples
+  // are sent to the run's processes and not only kept for late joiners.
+  for (int k = 0; k < 200; ++k) {
+    int unmatched = 0;
+    for (const Entity& w : writers) {
+      dds_publication_matched_status_t st{};
+      dds_get_publication_matched_status(w.get(), &st);
+      if (st.current_count == 0) ++unmatched;
+    }
+    if (unmatched == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   std::vector<double> big(1000, 0.5);  // past kMaxDim (3) and kMaxDegree (255), a few kB
   std::vector<rogue_idl_EdgeEstimate> edges(300);
   for (auto& e : edges) {
@@ -144,8 +156,15 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
     dds_get_publication_matched_status(writers[static_cast<std::size_t>(i)].get(), &st);
     matched = std::max(matched, static_cast<int>(st.current_count));
   }
-  spdlog::info("oversize written: {} estimates of 1000-entry vectors ({} readers matched)", written,
-               matched);
+  // The readers drop them (deserialization fails): whether that acknowledges them too.
+  int acked = 0;
+  for (const Entity& w : writers) {
+    if (dds_wait_for_acks(w.get(), DDS_SECS(5)) == DDS_RETCODE_OK) ++acked;
+  }
+  spdlog::info(
+      "oversize written: {} estimates of 1000-entry vectors ({} readers matched), {} of {} "
+      "writers acknowledged by every reader",
+      written, matched, acked, n);
 }
 
 }  // namespace
@@ -172,6 +191,9 @@ int main(int argc, char** argv) {
   std::string flood_file;
   app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
   app.add_option("--flood-ids", flood_ids, "distinct sender ids of the status flood");
+  std::int64_t flood_tick = -1;
+  app.add_option("--flood-tick", flood_tick,
+                 "flood once the world's clock has reached this tick (instead of --flood-at)");
   app.add_option("--mode", mode, "QoS profile of the run: lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   CLI11_PARSE(app, argc, argv);
@@ -241,9 +263,11 @@ int main(int argc, char** argv) {
       if (have_clock) forged.insert(clock.header.seq + 1);
       const double since =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const bool flood_now =
-          flood_file.empty() ? since >= flood_at : std::filesystem::exists(flood_file);
+      const bool flood_now = flood_tick >= 0      ? have_clock && clock.tick >= flood_tick
+                             : flood_file.empty() ? since >= flood_at
+                                                  : std::filesystem::exists(flood_file);
       if (has("flood") && !flooded && flood_now) {
+        if (have_clock) spdlog::info("flood at the world's tick {}", clock.tick);
         flood(domain, partition, bo.profile, flood_ids);
         flooded = true;
       }
