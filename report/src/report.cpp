@@ -264,11 +264,39 @@ std::string trajectory_csv(const PathRecord& tr, int shown) {
   return out;
 }
 
-// The part 'paths' of plots.gp: trajectories.png from trajectories.csv, one colour per vehicle;
+// plots-paths.csv, the data of trajectories.png: per drawn vehicle and path kind (true,
+// estimated, desired when `controlled`), in the order of the plot, one data set (two blank lines
+// apart) of rows x, y[, z] in 7 significant digits (a pixel is about 1/1000 of the plot). Each
+// path's plot element reads its own data set (`index`): before, every element read
+// trajectories.csv whole (128 to 192 passes over a 5 MB file for 64 vehicles: 2.8 s of gnuplot).
+std::string paths_plot_data(const PathRecord& tr, int shown, bool controlled) {
+  std::string out;
+  char buf[32];
+  const int kinds = controlled ? 3 : 2;
+  out.reserve(static_cast<std::size_t>(kinds * shown) * tr.t.size() * (11 * tr.d + 1));
+  for (int i = 0; i < shown; ++i) {
+    for (int w = 0; w < kinds; ++w) {
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        const Vec& x = w == 0 ? tr.p[k] : (w == 1 ? tr.p_hat[k] : tr.p_star[k]);
+        for (int c = 0; c < tr.d; ++c) {
+          if (c > 0) out += ',';
+          const auto res =
+              std::to_chars(buf, buf + sizeof buf, x[tr.d * i + c], std::chars_format::general, 7);
+          out.append(buf, res.ptr);
+        }
+        out += '\n';
+      }
+      out += "\n\n";
+    }
+  }
+  return out;
+}
+
+// The part 'paths' of plots.gp: trajectories.png from plots-paths.csv, one colour per vehicle;
 // true solid, estimate dashed, desired dotted; 3-D in a perspective view (splot).
 std::string trajectory_script(const fs::path& dir, const Scenario& s, int shown, bool controlled) {
-  const std::string csv = gp_string((dir / "trajectories.csv").string());
-  const int d = s.d, per = 3 * d;  // columns per vehicle
+  const std::string csv = gp_string((dir / "plots-paths.csv").string());
+  const int d = s.d;
   std::ostringstream g;
   g << "if (part eq 'all' || part eq 'norms' || part eq 'paths') {\n"
     << "reset\nset datafile separator ','\nset key outside right top\nset grid\n"
@@ -286,21 +314,15 @@ std::string trajectory_script(const fs::path& dir, const Scenario& s, int shown,
     g << "set view 60,30\nset view equal xy\nset xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\n"
       << "set ticslevel 0\nsplot ";
   }
-  bool first = true;
+  const std::string cols = d == 3 ? "1:2:3" : "1:2";
+  const int kinds = controlled ? 3 : 2;
   for (int i = 0; i < shown; ++i) {
-    const int base = 2 + per * i;
-    for (int w = 0; w < 3; ++w) {
-      if (w == 2 && !controlled) continue;  // observer-only: the desired path is the true one
-      const int c = base + d * w;
-      std::ostringstream using_;  // (a std::string sum: GCC 12's -Wrestrict false alarm)
-      using_ << c << ':' << c + 1;
-      if (d == 3) using_ << ':' << c + 2;
+    for (int w = 0; w < kinds; ++w) {
       const char* dash = w == 0 ? "1" : (w == 1 ? "2" : "3");
-      const std::string lw = w == 0 ? "2" : "1.5";
-      g << (first ? "" : ", \\\n     ") << csv << " using " << using_.str() << " with lines lc "
-        << (i % 8) + 1 << " dt " << dash << " lw " << lw << " title "
+      const char* lw = w == 0 ? "2" : "1.5";
+      g << (i == 0 && w == 0 ? "" : ", \\\n     ") << csv << " index " << i * kinds + w << " using "
+        << cols << " with lines lc " << (i % 8) + 1 << " dt " << dash << " lw " << lw << " title "
         << gp_string(w == 0 ? "vehicle " + std::to_string(i + 1) : "");
-      first = false;
     }
   }
   g << "\nset output\n}\n";
@@ -526,11 +548,14 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
   const int traj_shown = info.trajectory != nullptr && !info.trajectory->t.empty()
                              ? std::min(s.n(), kMaxTrajectoryAgents)
                              : 0;
+  const bool controlled = s.motion == MotionKind::kControlled;
   if (traj_shown > 0) {
     write_atomically(dir / "trajectories.csv", trajectory_csv(*info.trajectory, traj_shown));
     r.files.push_back((dir / "trajectories.csv").string());
+    write_atomically(dir / "plots-paths.csv",
+                     paths_plot_data(*info.trajectory, traj_shown, controlled));
+    r.files.push_back((dir / "plots-paths.csv").string());
   }
-  const bool controlled = s.motion == MotionKind::kControlled;
   const std::vector<int> agents = plotted_agents(rows, s.n());
   write_atomically(dir / "plots.csv", plot_data(rows, {}, kPlotBuckets));
   r.files.push_back((dir / "plots.csv").string());

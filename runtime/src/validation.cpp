@@ -119,8 +119,7 @@ Validator::Validator(const Scenario& scenario, std::int32_t self, double scale)
       K_(std::max<std::int64_t>(1, std::llround(scenario.duration * scenario.rate_hz))),
       h_(1.0 / scenario.rate_hz),
       by_sender_(static_cast<std::size_t>(scenario.n() + kProcesses + 1), 0),
-      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)),
-      life_(static_cast<std::size_t>(scenario.n() + kProcesses)) {
+      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
   const double limit = kMagnitudeFactor * scale;
   max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
   max_seq_jump_ = std::max(kMinSeqJump,
@@ -135,8 +134,20 @@ void Validator::set_boundary(std::int64_t history) {
   // restarted process's previous incarnation is neither lost nor silent (a restart emulated
   // inside a lockstep process keeps its participant).
   const NetworkEmulator net(*scenario_);
-  restarts_.assign(life_.size(), {});
-  restarts_used_.assign(life_.size() * kTopics, 0);
+  const auto slots = static_cast<std::size_t>(n_ + kProcesses);
+  if (window_seq_.empty()) {  // the sequences checked so far carry over
+    window_seq_.assign(slots * kTopics, Seq{});
+    for (std::size_t q = 0; q < last_seq_.size(); ++q) {
+      window_seq_[q].seen = last_seq_[q].seen;
+      window_seq_[q].incarnation = last_seq_[q].incarnation;
+      window_seq_[q].seq = last_seq_[q].seq;
+    }
+    last_seq_.clear();
+    last_seq_.shrink_to_fit();
+    life_.assign(slots, Life{});
+  }
+  restarts_.assign(slots, {});
+  restarts_used_.assign(slots * kTopics, 0);
   for (int i = 0; i < n_; ++i) restarts_[slot(i)] = net.restarts(i);
   if (scenario_->observer == ObserverKind::kCentralized && known(kEstimatorId)) {
     restarts_[slot(kEstimatorId)] = net.restarts(scenario_->leader);
@@ -144,7 +155,7 @@ void Validator::set_boundary(std::int64_t history) {
 }
 
 void Validator::note_lost(std::int32_t sender) {
-  if (known(sender)) life_[slot(sender)].lost = (1U << kTopics) - 1;  // every topic
+  if (boundary_ && known(sender)) life_[slot(sender)].lost = (1U << kTopics) - 1;  // every topic
 }
 
 Verdict Validator::window(std::int64_t tick, bool past_applies) const {
@@ -202,7 +213,7 @@ CheckResult Validator::reject(RejectKind kind, std::int32_t sender) {
 
 bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Header& h,
                                      std::int64_t tick, RejectKind& kind) {
-  Seq& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
+  Seq& s = window_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
   Life& life = life_[slot(sender)];
   auto start = [&] {
     s = Seq{};
@@ -312,7 +323,7 @@ bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, std
                             RejectKind& kind) {
   if (boundary_) return boundary_sequence_ok(sender, topic, h, tick, kind);
   // Only known senders get here: agents 0..n-1, then the processes.
-  Seq& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
+  Last& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
   if (!s.seen || s.incarnation != h.incarnation) {  // a restarted sender starts afresh
     s = {true, h.incarnation, h.seq};
     return true;

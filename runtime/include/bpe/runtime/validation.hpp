@@ -134,7 +134,8 @@ class Validator {
   /// Boundary mode: the receiver's wall clock in seconds (for kSilenceSeconds).
   void set_now(double seconds) { now_ = seconds; }
   /// Boundary mode: every writer of `sender` was lost (its liveliness expired or it exited): its
-  /// next sample may come under a new incarnation.
+  /// next sample may come under a new incarnation. Outside boundary mode it changes nothing (an
+  /// incarnation change is always accepted there).
   void note_lost(std::int32_t sender);
   /// An agent of the scenario or a process with a fixed id.
   bool is_known(std::int32_t id) const { return known(id); }
@@ -189,7 +190,10 @@ class Validator {
   const std::array<std::uint64_t, kRejectKinds>& by_kind() const { return by_kind_; }
   /// Entries of the tables keyed by sender (rejection counters and sequence state): fixed by the
   /// scenario at construction, whatever is received.
-  std::size_t table_size() const { return by_sender_.size() + last_seq_.size() + life_.size(); }
+  /// (Boundary mode's tables are allocated by set_boundary.)
+  std::size_t table_size() const {
+    return by_sender_.size() + last_seq_.size() + window_seq_.size() + life_.size();
+  }
 
  private:
   CheckResult reject(RejectKind kind, std::int32_t sender);
@@ -225,20 +229,28 @@ class Validator {
   std::uint64_t total_ = 0;
   std::vector<std::uint64_t> by_sender_;  ///< per slot()
   /// Per (sender slot, topic): incarnation and last seq; slots: agents, then the processes.
-  struct Seq {
+  /// 16 bytes an entry: a process of 1000 agents holds 1000 validators of (n + 4) x 6 entries.
+  struct Last {
     bool seen = false;
     std::uint32_t incarnation = 0;
     std::uint64_t seq = 0;  ///< the newest accepted
-    // Boundary mode:
+  };
+  std::vector<Last> last_seq_;  ///< outside boundary mode
+  /// The same in boundary mode (allocated by set_boundary), with the anti-replay window.
+  struct Seq {
+    bool seen = false;
+    std::uint32_t incarnation = 0;
+    std::uint64_t seq = 0;                              ///< the newest accepted
     std::array<std::uint64_t, kSeqWindow / 64> bits{};  ///< bit q: seq - q seen
     std::uint64_t base_seq = 0;                         ///< seq when base_own was taken
     std::int64_t base_own = -1;  ///< the receiver's own tick then (-1: not known yet)
     std::int64_t last_tick = -1;
     double last_time = 0.0;
   };
-  std::vector<Seq> last_seq_;
-  /// Per sender slot (boundary mode): incarnations replaced, newest last, and per topic (bit)
-  /// whether the sender was lost since that topic last changed incarnation.
+  std::vector<Seq> window_seq_;
+  /// Per sender slot (boundary mode, allocated by set_boundary): incarnations replaced, newest
+  /// last, and per topic (bit) whether the sender was lost since that topic last changed
+  /// incarnation.
   struct Life {
     std::array<std::uint32_t, kRetired> retired{};
     int count = 0;
