@@ -119,7 +119,12 @@ Validator::Validator(const Scenario& scenario, std::int32_t self, double scale)
       K_(std::max<std::int64_t>(1, std::llround(scenario.duration * scenario.rate_hz))),
       h_(1.0 / scenario.rate_hz),
       by_sender_(static_cast<std::size_t>(scenario.n() + kProcesses + 1), 0),
-      last_seq_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
+      seq_entries_(static_cast<std::size_t>((scenario.n() + kProcesses) * kTopics)) {
+  if (is_agent(self)) {
+    near_ = scenario.graph.neighbors(self);  // ascending
+    near_.insert(std::upper_bound(near_.begin(), near_.end(), self), self);
+    near_seq_.resize((near_.size() + kProcesses) * kTopics);
+  }
   const double limit = kMagnitudeFactor * scale;
   max_abs_ = std::isfinite(limit) ? limit : std::numeric_limits<double>::max();
   max_seq_jump_ = std::max(kMinSeqJump,
@@ -137,13 +142,16 @@ void Validator::set_boundary(std::int64_t history) {
   const auto slots = static_cast<std::size_t>(n_ + kProcesses);
   if (window_seq_.empty()) {  // the sequences checked so far carry over
     window_seq_.assign(slots * kTopics, Seq{});
-    for (std::size_t q = 0; q < last_seq_.size(); ++q) {
-      window_seq_[q].seen = last_seq_[q].seen;
-      window_seq_[q].incarnation = last_seq_[q].incarnation;
-      window_seq_[q].seq = last_seq_[q].seq;
+    for (std::size_t q = 0; q < slots * kTopics; ++q) {
+      if (const Last* l = last(q / kTopics, static_cast<int>(q % kTopics), false)) {
+        window_seq_[q].seen = l->seen;
+        window_seq_[q].incarnation = l->incarnation;
+        window_seq_[q].seq = l->seq;
+      }
     }
-    last_seq_.clear();
-    last_seq_.shrink_to_fit();
+    near_.clear();
+    near_seq_ = {};
+    last_seq_ = {};
     life_.assign(slots, Life{});
   }
   restarts_.assign(slots, {});
@@ -319,11 +327,28 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
   return true;
 }
 
+Validator::Last* Validator::last(std::size_t slot, int topic, bool create) {
+  const auto n = static_cast<std::size_t>(n_);
+  const auto tp = static_cast<std::size_t>(topic);
+  if (!near_seq_.empty()) {
+    if (slot >= n) return &near_seq_[(near_.size() + slot - n) * kTopics + tp];
+    const auto it = std::lower_bound(near_.begin(), near_.end(), static_cast<std::int32_t>(slot));
+    if (it != near_.end() && *it == static_cast<std::int32_t>(slot)) {
+      return &near_seq_[static_cast<std::size_t>(it - near_.begin()) * kTopics + tp];
+    }
+  }
+  if (last_seq_.empty()) {
+    if (!create) return nullptr;
+    last_seq_.resize(seq_entries_);
+  }
+  return &last_seq_[slot * kTopics + tp];
+}
+
 bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, std::int64_t tick,
                             RejectKind& kind) {
   if (boundary_) return boundary_sequence_ok(sender, topic, h, tick, kind);
   // Only known senders get here: agents 0..n-1, then the processes.
-  Last& s = last_seq_[slot(sender) * kTopics + static_cast<std::size_t>(topic)];
+  Last& s = *last(slot(sender), topic, true);
   if (!s.seen || s.incarnation != h.incarnation) {  // a restarted sender starts afresh
     s = {true, h.incarnation, h.seq};
     return true;

@@ -412,6 +412,30 @@ TEST_F(ValidationTest, SequenceJumpWithAStolenIncarnationRejectedGenuineNextAcce
   EXPECT_EQ(v.check(good_status(2, kRoleAgent, 4)).verdict, Verdict::kAccept);
 }
 
+// An agent receiver keeps its neighbours' and the processes' sequences in a small table and any
+// other sender's in a second one allocated on its first sample: each (sender, topic) still has
+// its own sequence.
+TEST_F(ValidationTest, SequencesOfNeighboursOthersAndProcessesKeptApart) {
+  Validator v(s_, kSelf);
+  const std::size_t before = v.table_size();
+  EXPECT_EQ(v.check(good_estimate(0, 5)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_estimate(2, 5)).verdict, Verdict::kAccept);
+  expect_reject(v, good_estimate(0, 5), RejectKind::kStaleSequence);
+  EXPECT_EQ(v.check(good_estimate(2, 6)).verdict, Verdict::kAccept);
+  // Agent 3 is no neighbour of agent 1: its commands take the other table.
+  EXPECT_EQ(v.check(good_command(3, 4, 7)).verdict, Verdict::kAccept);
+  expect_reject(v, good_command(3, 4, 7), RejectKind::kStaleSequence);
+  EXPECT_EQ(v.check(good_command(3, 4, 8)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_command(0, 4, 7)).verdict, Verdict::kAccept);  // another sender
+  expect_reject(v, good_command(0, 4, 6), RejectKind::kStaleSequence);
+  EXPECT_EQ(v.check(good_command(kSelf, 4, 1)).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(good_status(3, kRoleAgent, 7)).verdict, Verdict::kAccept);  // another topic
+  EXPECT_EQ(v.check(good_clock(3, 9)).verdict, Verdict::kAccept);
+  expect_reject(v, good_clock(4, 9), RejectKind::kStaleSequence);
+  EXPECT_EQ(v.check(good_sensing(9)).verdict, Verdict::kAccept);  // the world, another topic
+  EXPECT_EQ(v.table_size(), before);
+}
+
 TEST_F(ValidationTest, StatusFloodOfForgedSendersLeavesTablesBounded) {
   Validator v(s_, kWorldId);
   const std::size_t before = v.table_size();

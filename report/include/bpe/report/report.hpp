@@ -17,10 +17,12 @@
 //   trajectories.png, trajectories.csv (when RunInfo::trajectory is given): the true (solid),
 //                   estimated (dashed) and desired (dotted) paths of the first
 //                   kMaxTrajectoryAgents vehicles, in the plane (2-D) or in a perspective view
-//                   (3-D), from trajectories.csv (the sampled positions, PathRecord).
+//                   (3-D), from trajectories.csv (the sampled positions, PathRecord); gnuplot reads
+//                   plots-paths.csv, the same positions one data set per path.
 //   formation.html  (when RunInfo::trajectory is given): the formation page of
 //                   bpe::dashboard with the run's data and scripts inlined (opens without a
-//                   server), written even without plots.
+//                   server), written even without plots; at most about kPagePositions
+//                   positions (large formations: fewer instants).
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
 //                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp, plots.csv
 //                   and plots-agents.csv, copies of the plotted columns cut to at most 2 rows
@@ -70,6 +72,11 @@ struct RunInfo {
 
 /// Vehicles drawn in trajectories.png at most (the first ones).
 inline constexpr int kMaxTrajectoryAgents = 64;
+/// formation.html keeps at most about this many positions (vehicles x sampled instants): above,
+/// every q-th sampled instant (and the last). Up to 166 vehicles it has every instant of the
+/// PathRecord (about 600); 1000 vehicles get every 6th (about 100 instants over the run, a
+/// 17 MB page instead of 87 MB).
+inline constexpr std::size_t kPagePositions = 100000;
 
 struct ReportResult {
   std::vector<std::string> files;     ///< paths written

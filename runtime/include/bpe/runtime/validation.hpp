@@ -190,10 +190,9 @@ class Validator {
   const std::array<std::uint64_t, kRejectKinds>& by_kind() const { return by_kind_; }
   /// Entries of the tables keyed by sender (rejection counters and sequence state): fixed by the
   /// scenario at construction, whatever is received.
-  /// (Boundary mode's tables are allocated by set_boundary.)
-  std::size_t table_size() const {
-    return by_sender_.size() + last_seq_.size() + window_seq_.size() + life_.size();
-  }
+  /// (The sequence state counts (n + 4) x 6 entries, one per known sender and topic, however it
+  /// is held; boundary mode's incarnation table is allocated by set_boundary.)
+  std::size_t table_size() const { return by_sender_.size() + seq_entries_ + life_.size(); }
 
  private:
   CheckResult reject(RejectKind kind, std::int32_t sender);
@@ -235,7 +234,18 @@ class Validator {
     std::uint32_t incarnation = 0;
     std::uint64_t seq = 0;  ///< the newest accepted
   };
-  std::vector<Last> last_seq_;  ///< outside boundary mode
+  /// Outside boundary mode. An agent receiver keeps its neighbours', its own and the processes'
+  /// entries in near_seq_ (near_: those agents, ascending; then the processes), a few hundred
+  /// bytes that stay in cache (1000 dense tables of 96 KB made every accepted sample a cache and
+  /// TLB miss); last_seq_ holds every other sender's (slot order), allocated on the first sample
+  /// of one. A receiver that is no agent uses last_seq_ only.
+  std::vector<std::int32_t> near_;
+  std::vector<Last> near_seq_;
+  std::vector<Last> last_seq_;
+  std::size_t seq_entries_ = 0;  ///< (n + kProcesses) x topics
+  /// The entry of (slot, topic) outside boundary mode; `create`: allocate last_seq_ if needed
+  /// (else nullptr when it is not allocated).
+  Last* last(std::size_t slot, int topic, bool create);
   /// The same in boundary mode (allocated by set_boundary), with the anti-replay window.
   struct Seq {
     bool seen = false;
