@@ -134,7 +134,8 @@ class Validator {
   /// Boundary mode: the receiver's wall clock in seconds (for kSilenceSeconds).
   void set_now(double seconds) { now_ = seconds; }
   /// Boundary mode: every writer of `sender` was lost (its liveliness expired or it exited): its
-  /// next sample may come under a new incarnation.
+  /// next sample may come under a new incarnation. Outside boundary mode it changes nothing (an
+  /// incarnation change is always accepted there).
   void note_lost(std::int32_t sender);
   /// An agent of the scenario or a process with a fixed id.
   bool is_known(std::int32_t id) const { return known(id); }
@@ -189,7 +190,9 @@ class Validator {
   const std::array<std::uint64_t, kRejectKinds>& by_kind() const { return by_kind_; }
   /// Entries of the tables keyed by sender (rejection counters and sequence state): fixed by the
   /// scenario at construction, whatever is received.
-  std::size_t table_size() const { return by_sender_.size() + last_seq_.size() + life_.size(); }
+  /// (The sequence state counts (n + 4) x 6 entries, one per known sender and topic, however it
+  /// is held; boundary mode's incarnation table is allocated by set_boundary.)
+  std::size_t table_size() const { return by_sender_.size() + seq_entries_ + life_.size(); }
 
  private:
   CheckResult reject(RejectKind kind, std::int32_t sender);
@@ -225,20 +228,39 @@ class Validator {
   std::uint64_t total_ = 0;
   std::vector<std::uint64_t> by_sender_;  ///< per slot()
   /// Per (sender slot, topic): incarnation and last seq; slots: agents, then the processes.
-  struct Seq {
+  /// 16 bytes an entry: a process of 1000 agents holds 1000 validators of (n + 4) x 6 entries.
+  struct Last {
     bool seen = false;
     std::uint32_t incarnation = 0;
     std::uint64_t seq = 0;  ///< the newest accepted
-    // Boundary mode:
+  };
+  /// Outside boundary mode. An agent receiver keeps its neighbours', its own and the processes'
+  /// entries in near_seq_ (near_: those agents, ascending; then the processes), a few hundred
+  /// bytes that stay in cache (1000 dense tables of 96 KB made every accepted sample a cache and
+  /// TLB miss); last_seq_ holds every other sender's (slot order), allocated on the first sample
+  /// of one. A receiver that is no agent uses last_seq_ only.
+  std::vector<std::int32_t> near_;
+  std::vector<Last> near_seq_;
+  std::vector<Last> last_seq_;
+  std::size_t seq_entries_ = 0;  ///< (n + kProcesses) x topics
+  /// The entry of (slot, topic) outside boundary mode; `create`: allocate last_seq_ if needed
+  /// (else nullptr when it is not allocated).
+  Last* last(std::size_t slot, int topic, bool create);
+  /// The same in boundary mode (allocated by set_boundary), with the anti-replay window.
+  struct Seq {
+    bool seen = false;
+    std::uint32_t incarnation = 0;
+    std::uint64_t seq = 0;                              ///< the newest accepted
     std::array<std::uint64_t, kSeqWindow / 64> bits{};  ///< bit q: seq - q seen
     std::uint64_t base_seq = 0;                         ///< seq when base_own was taken
     std::int64_t base_own = -1;  ///< the receiver's own tick then (-1: not known yet)
     std::int64_t last_tick = -1;
     double last_time = 0.0;
   };
-  std::vector<Seq> last_seq_;
-  /// Per sender slot (boundary mode): incarnations replaced, newest last, and per topic (bit)
-  /// whether the sender was lost since that topic last changed incarnation.
+  std::vector<Seq> window_seq_;
+  /// Per sender slot (boundary mode, allocated by set_boundary): incarnations replaced, newest
+  /// last, and per topic (bit) whether the sender was lost since that topic last changed
+  /// incarnation.
   struct Life {
     std::array<std::uint32_t, kRetired> retired{};
     int count = 0;
