@@ -45,7 +45,8 @@ constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after
 /// the run's writers before it announces itself (the world starts once every process has).
 constexpr double kMatchTimeout = 10.0;  // s
 constexpr std::chrono::milliseconds kBatchPeriod{5};
-/// A process without a heartbeat this long is lost (twice the status deadline).
+/// A process without a heartbeat this long is lost (four heartbeat periods of the world and the
+/// vehicles, 1 s).
 constexpr double kSilentTimeout = 4.0;  // s
 
 using bpe::dds::process_name;

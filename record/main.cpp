@@ -13,7 +13,7 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
-#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -126,7 +126,9 @@ int run(const bpe::dds::ProcessOptions& o) {
   std::uint64_t undecodable = 0;
   bool started = false, finished = false, world_gone = false;
   double last_sample = 0.0;
-  std::map<dds_instance_handle_t, std::int32_t> status_sender;  // status instance -> sender
+  // The world's status instance(s) (the topic is keyed by sender: one per world id), never the
+  // others': a flood of forged sender ids would grow a table of every instance without bound.
+  std::set<dds_instance_handle_t> world_status;
   double finish_wall = -1.0, last_commit = bpe::dds::wall_seconds();
   const double start_deadline = last_commit + o.start_timeout + 10.0;
   bpe::record::StoredSample st;
@@ -146,8 +148,7 @@ int run(const bpe::dds::ProcessOptions& o) {
           if (!info.valid_data && k == static_cast<int>(TopicKind::kStatus) &&
               info.instance_state != DDS_IST_ALIVE) {
             // A status instance lost its writers or its liveliness: the world's ends the run.
-            auto it = status_sender.find(info.instance_handle);
-            if (it != status_sender.end() && it->second == bpe::kWorldId) world_gone = true;
+            if (world_status.count(info.instance_handle) > 0) world_gone = true;
           }
           if (info.valid_data) {
             const std::uint32_t size = ddsi_serdata_size(d);
@@ -160,8 +161,9 @@ int run(const bpe::dds::ProcessOptions& o) {
             if (!m) ++undecodable;
             bag.add(st, m ? &*m : nullptr);
             started = true;
-            if (m && k == static_cast<int>(TopicKind::kStatus)) {
-              status_sender[info.instance_handle] = bpe::record::header_of(*m).sender;
+            if (m && k == static_cast<int>(TopicKind::kStatus) &&
+                bpe::record::header_of(*m).sender == bpe::kWorldId && world_status.size() < 16) {
+              world_status.insert(info.instance_handle);
             }
             last_sample = bpe::dds::wall_seconds();
             if (m && k == static_cast<int>(TopicKind::kClock)) {

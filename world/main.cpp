@@ -26,7 +26,7 @@ namespace {
 
 using bpe::dds::RunMode;
 constexpr std::chrono::milliseconds kPoll{5};
-constexpr double kHeartbeatPeriod = 1.0;  // s (the status deadline is 2 s)
+constexpr double kHeartbeatPeriod = 1.0;  // s (a status sender silent past 2 s may be replaced)
 /// Real time: the fraction of the tick after which the world integrates the tick's interval.
 constexpr double kEndOfTick = 0.9;
 /// Lockstep: one ClockMsg every this many ticks.
