@@ -271,22 +271,11 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   const int estimate_writers =
       s.observer == bpe::ObserverKind::kCentralized ? 2 * s.n() - 1 : s.n();
   auto unmatched_writers = [&] {
-    struct Need {
-      bpe::dds::TopicKind kind;
-      int want;
-      const char* topic;
-    };
-    const Need needs[] = {{bpe::dds::TopicKind::kTruth, 1, "truth"},
-                          {bpe::dds::TopicKind::kClock, 1, "clock"},
-                          {bpe::dds::TopicKind::kEstimate, estimate_writers, "estimate"}};
-    std::string text;
-    for (const Need& need : needs) {
-      const int have = bus.matched_writers(need.kind);
-      if (have >= need.want) continue;
-      text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " +
-              std::to_string(need.want) + " " + need.topic + " writers";
-    }
-    return text;
+    return bpe::dds::unmatched(bus,
+                               {{bpe::dds::TopicKind::kTruth, 1, "truth"},
+                                {bpe::dds::TopicKind::kClock, 1, "clock"},
+                                {bpe::dds::TopicKind::kEstimate, estimate_writers, "estimate"}},
+                               true);
   };
   auto matched_all = [&] { return unmatched_writers().empty(); };
   bool matched = o.mode != RunMode::kRealtime;

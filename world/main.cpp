@@ -130,21 +130,12 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   // truth reader; the clock readers of every vehicle process and of the monitor; the sensing
   // readers, one per agent, plus the central estimator's of every other agent's.
   auto unmatched_readers = [&] {
-    struct Need {
-      bpe::dds::TopicKind kind;
-      int want;
-      const char* topic;
-    };
-    const Need needs[] = {{bpe::dds::TopicKind::kTruth, 1, "truth"},
-                          {bpe::dds::TopicKind::kClock, n + 1, "clock"},
-                          {bpe::dds::TopicKind::kSensing, centralized ? 2 * n - 1 : n, "sensing"}};
-    std::string text;
-    for (const Need& need : needs) {
-      const int have = bus.matched_readers(need.kind);
-      if (have >= need.want) continue;
-      text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " +
-              std::to_string(need.want) + " " + need.topic + " readers";
-    }
+    const std::string text = bpe::dds::unmatched(
+        bus,
+        {{bpe::dds::TopicKind::kTruth, 1, "truth"},
+         {bpe::dds::TopicKind::kClock, n + 1, "clock"},
+         {bpe::dds::TopicKind::kSensing, centralized ? 2 * n - 1 : n, "sensing"}},
+        false);
     return text.empty() ? text : "its writers have matched only " + text;
   };
   double all_up = -1.0;  // when every process's status was first in

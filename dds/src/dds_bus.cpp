@@ -629,6 +629,17 @@ bool DdsBus::flush(std::chrono::milliseconds timeout) {
 int DdsBus::matched_writers(TopicKind kind) const { return impl_->matched(kind, true); }
 int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, false); }
 
+std::string unmatched(const DdsBus& bus, const std::vector<MatchNeed>& needs, bool of_writers) {
+  std::string text;
+  for (const MatchNeed& need : needs) {
+    const int have = of_writers ? bus.matched_writers(need.kind) : bus.matched_readers(need.kind);
+    if (have >= need.want) continue;
+    text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " + std::to_string(need.want) +
+            " " + need.topic + (of_writers ? " writers" : " readers");
+  }
+  return text;
+}
+
 const TopicCounters& DdsBus::counters(TopicKind kind) const { return impl_->counters[index(kind)]; }
 const DdsBusOptions& DdsBus::options() const { return impl_->options; }
 const Validator* DdsBus::boundary() const { return impl_->boundary.get(); }

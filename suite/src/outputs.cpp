@@ -223,31 +223,33 @@ Viewable viewable(const SuiteRun& run, std::size_t k) {
   return v;
 }
 
-/// Markdown links to the pages and recordings of a group's runs ("seed 1 (bag) · seed 2").
-std::string md_outputs(const SuiteRun& run, const Group& g) {
+/// Links to the pages and recordings of a group's runs ("seed 1 (bag) · seed 2"), each made by
+/// `link(text, target)` and separated by `sep`; `none` when no run has either.
+template <class Link>
+std::string outputs_of(const SuiteRun& run, const Group& g, const std::string& sep,
+                       const std::string& none, Link link) {
   std::string out;
   for (std::size_t k : g.runs) {
     const Viewable v = viewable(run, k);
     if (v.page.empty() && v.bag.empty()) continue;
-    if (!out.empty()) out += " · ";
+    if (!out.empty()) out += sep;
     const std::string seed = "seed " + std::to_string((*run.runs)[k].seed);
-    out += v.page.empty() ? seed : "[" + seed + "](" + v.page + ")";
-    if (!v.bag.empty()) out += " ([bag](" + v.bag + "))";
+    out += v.page.empty() ? seed : link(seed, v.page);
+    if (!v.bag.empty()) out += " (" + link("bag", v.bag) + ")";
   }
-  return out.empty() ? "-" : out;
+  return out.empty() ? none : out;
+}
+
+std::string md_outputs(const SuiteRun& run, const Group& g) {
+  return outputs_of(run, g, " · ", "-", [](const std::string& text, const std::string& to) {
+    return "[" + text + "](" + to + ")";
+  });
 }
 
 std::string html_outputs(const SuiteRun& run, const Group& g) {
-  std::string out;
-  for (std::size_t k : g.runs) {
-    const Viewable v = viewable(run, k);
-    if (v.page.empty() && v.bag.empty()) continue;
-    if (!out.empty()) out += " &middot; ";
-    const std::string seed = "seed " + std::to_string((*run.runs)[k].seed);
-    out += v.page.empty() ? seed : "<a href=\"" + html_escape(v.page) + "\">" + seed + "</a>";
-    if (!v.bag.empty()) out += " (<a href=\"" + html_escape(v.bag) + "\">bag</a>)";
-  }
-  return out;
+  return outputs_of(run, g, " &middot; ", "", [](const std::string& text, const std::string& to) {
+    return "<a href=\"" + html_escape(to) + "\">" + text + "</a>";
+  });
 }
 
 std::string case_title(const SuiteRun& run, const Group& g) {

@@ -157,4 +157,16 @@ class DdsBus final : public Bus {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A count of matched endpoints a process waits for before a real-time run starts.
+struct MatchNeed {
+  TopicKind kind;
+  int want;
+  const char* topic;  ///< the topic's word in messages ("truth")
+};
+
+/// The needs not met yet, e.g. "1 of 4 estimate writers, 0 of 1 truth writers" (empty when every
+/// one is): the writers matched by `bus`'s readers (`of_writers`), else the readers matched by its
+/// writers.
+std::string unmatched(const DdsBus& bus, const std::vector<MatchNeed>& needs, bool of_writers);
+
 }  // namespace bpe::dds
