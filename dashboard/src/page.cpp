@@ -270,7 +270,14 @@ void write_formation_html(const std::string& path, const Scenario& s, const std:
   for (std::size_t k = 0; k < rows.size(); ++k) {
     if (k % stride == 0 || k + 1 == rows.size()) store.add_row(rows[k]);
   }
-  for (std::size_t k = 0; k < trajectory.t.size(); ++k) {
+  // Every q-th sampled instant and the last, q the smallest that keeps at most about
+  // kPagePositions positions.
+  const std::size_t instants = trajectory.t.size();
+  const std::size_t per = static_cast<std::size_t>(std::max(s.n(), 1));
+  const std::size_t q =
+      std::max<std::size_t>(1, (instants * per + kPagePositions - 1) / kPagePositions);
+  for (std::size_t k = 0; k < instants; ++k) {
+    if (k % q != 0 && k + 1 != instants) continue;
     store.add_positions(trajectory.t[k], trajectory.p[k], trajectory.p_hat[k],
                         trajectory.p_star[k]);
   }

@@ -329,26 +329,6 @@ std::string trajectory_script(const fs::path& dir, const Scenario& s, int shown,
   return g.str();
 }
 
-// The positions formation.html keeps: every q-th sampled instant and the last, q the smallest
-// that keeps at most about kPagePositions positions; `tr` itself when q is 1.
-const PathRecord& page_positions(const PathRecord& tr, int n, PathRecord& out) {
-  const std::size_t N = tr.t.size();
-  const std::size_t per = static_cast<std::size_t>(std::max(n, 1));
-  const std::size_t q = std::max<std::size_t>(1, (N * per + kPagePositions - 1) / kPagePositions);
-  if (q == 1) return tr;
-  out.n = tr.n;
-  out.d = tr.d;
-  out.stride = tr.stride * static_cast<std::int64_t>(q);
-  for (std::size_t k = 0; k < N; ++k) {
-    if (k % q != 0 && k + 1 != N) continue;
-    out.t.push_back(tr.t[k]);
-    out.p.push_back(tr.p[k]);
-    out.p_hat.push_back(tr.p_hat[k]);
-    out.p_star.push_back(tr.p_star[k]);
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string timeseries_csv(const std::vector<Row>& rows, int n, bool held_column,
@@ -560,10 +540,8 @@ ReportResult write_report(const std::string& dir_name, const Scenario& s,
     if (!info.mode.empty()) settings["mode"] = info.mode;
     const nlohmann::json head =
         info.page_head.empty() ? nlohmann::json(nullptr) : nlohmann::json::parse(info.page_head);
-    PathRecord thinned;
-    dashboard::write_formation_html((dir / "formation.html").string(), s, rows,
-                                    page_positions(*info.trajectory, s.n(), thinned), summary,
-                                    settings, head, info.page_scripts);
+    dashboard::write_formation_html((dir / "formation.html").string(), s, rows, *info.trajectory,
+                                    summary, settings, head, info.page_scripts);
     r.files.push_back((dir / "formation.html").string());
   }
   if (!opt.plots) return r;

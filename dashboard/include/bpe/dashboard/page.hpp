@@ -37,6 +37,11 @@ const std::vector<Asset>& assets();
 inline constexpr int kPageDigits = 6;
 /// Series points kept at most (per run): the curves are decimated to this many.
 inline constexpr std::size_t kSeriesPoints = 1000;
+/// formation.html keeps at most about this many positions (vehicles x sampled instants): above,
+/// every q-th sampled instant (and the last). Up to 166 vehicles it has every instant of the
+/// PathRecord (about 600); 1000 vehicles get every 6th (about 100 instants over the run, a
+/// 17 MB page instead of 87 MB).
+inline constexpr std::size_t kPagePositions = 100000;
 /// Per-vehicle curves up to this many vehicles.
 inline constexpr int kMaxAgentCurves = 64;
 

@@ -21,7 +21,8 @@
 //                   plots-paths.csv, the same positions one data set per path.
 //   formation.html  (when RunInfo::trajectory is given): the formation page of
 //                   bpe::dashboard with the run's data and scripts inlined (opens without a
-//                   server), written even without plots; at most about kPagePositions
+//                   server), written even without plots; at most about
+//                   dashboard::kPagePositions
 //                   positions (large formations: fewer instants).
 //   errors.png, tracking.png (closed loop), agents.png: error norms on a log axis like the
 //                   paper's Figs. 2-4, made by gnuplot (pngcairo) from plots.gp, plots.csv
@@ -75,12 +76,6 @@ struct RunInfo {
 
 /// Vehicles drawn in trajectories.png at most (the first ones).
 inline constexpr int kMaxTrajectoryAgents = 64;
-/// formation.html keeps at most about this many positions (vehicles x sampled instants): above,
-/// every q-th sampled instant (and the last). Up to 166 vehicles it has every instant of the
-/// PathRecord (about 600); 1000 vehicles get every 6th (about 100 instants over the run, a
-/// 17 MB page instead of 87 MB).
-inline constexpr std::size_t kPagePositions = 100000;
-
 struct ReportResult {
   std::vector<std::string> files;     ///< paths written
   std::vector<std::string> warnings;  ///< e.g. gnuplot missing
