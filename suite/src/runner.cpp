@@ -92,15 +92,6 @@ Scenario reference_scenario(const BaseScenario& b, std::uint64_t seed) {
 
 // ---- in process --------------------------------------------------------------------------
 
-/// "../" once per component of a relative folder (case/scenario/seed-1: "../../../").
-std::string relative_up(const std::string& dir) {
-  std::string up;
-  for (const auto& part : fs::path(dir)) {
-    if (!part.empty() && part != ".") up += "../";
-  }
-  return up;
-}
-
 RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOptions& opt) {
   RunRecord rec;
   SimResult own;
@@ -126,7 +117,8 @@ RunRecord run_in_process(const RunSpec& r, const SimResult& ref, const RunnerOpt
   if (opt.pages) {
     info.trajectory = &res->trajectory;
     info.mode = "in process";
-    info.page_scripts = relative_up(r.dir) + kScriptsDir;
+    info.page_scripts =
+        (fs::path(opt.out_dir) / kScriptsDir).lexically_relative(dir).generic_string();
   }
   report::write_report(dir.string(), r.scenario, res->rows, summary, info, ro);
   judge(rec, r, res->rows, rms_of(res->summary), neighbour_links(summary, r.scenario.n()));
