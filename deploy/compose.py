@@ -49,7 +49,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 IMAGE_DEFAULT = "bpe:latest"
-RUNTIME_IMAGE = "bpe-runtime:latest"
+# BPE_RUNTIME_IMAGE: another tag for the image --up makes and runs (the tests: one per build tree).
+RUNTIME_IMAGE = os.environ.get("BPE_RUNTIME_IMAGE") or "bpe-runtime:latest"
 IN_RUN = "/opt/bpe/run"  # the scenario and the configuration, inside each container
 IN_OUT = "/opt/bpe/out"  # the monitor's (and the world's t0) output directory
 # One participant per container: indices 0..3 leave room for a process restarted while its

@@ -8,15 +8,18 @@
 #   deploy/images.sh base           the image debian:12: present, pulled, or made here with
 #                                   debootstrap (minbase, from the host's Debian mirror) and
 #                                   imported; kept in the daemon, made once
-#   deploy/images.sh runtime BIN    bpe-runtime:latest: debian:12, the runtime libraries, and the
-#                                   programs of BIN (bpe-world, -agent, -leader, -monitor)
+#   deploy/images.sh runtime BIN    bpe-runtime:latest (or $BPE_RUNTIME_IMAGE): debian:12, the
+#                                   runtime libraries, and the programs of BIN (bpe-world, -agent,
+#                                   -leader, -monitor)
 #   deploy/images.sh stop-daemon F  stops the daemon `daemon` started if it wrote its pid into F
 #                                   (BPE_DOCKERD_PIDFILE=F): the tests' cleanup
 # Each step does the ones before it. Exit 77: containers cannot run on this machine (no docker,
 # a daemon that cannot be reached or started); other non-zero: a step failed.
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-RUNTIME_IMAGE=bpe-runtime:latest
+# The tests of each build tree set their own tag (tests/containers/CMakeLists.txt), so that two
+# trees testing at once never run each other's programs.
+RUNTIME_IMAGE=${BPE_RUNTIME_IMAGE:-bpe-runtime:latest}
 PROGRAMS=(bpe-world bpe-agent bpe-leader bpe-monitor)
 
 say() { printf 'bpe images: %s\n' "$*" >&2; }

@@ -4,7 +4,12 @@
 # nor can be started. The fixture containers.runtime_image starts the daemon if needed and makes
 # the images (debian:12 once, by debootstrap when it cannot be pulled; bpe-runtime:latest from
 # the programs just built, seconds when cached). Domains 60-64.
-set(_bpe_ct_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+# The runtime image's tag is this build tree's own (a hash of its path): two trees testing at
+# once (a user's and a CI clone's) never run each other's programs under bpe-runtime:latest.
+string(MD5 _bpe_tree_hash "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${_bpe_tree_hash}" 0 12 _bpe_tree_hash)
+set(_bpe_ct_env "BPE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BPE_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+    "BPE_RUNTIME_IMAGE=bpe-runtime:tree-${_bpe_tree_hash}")
 
 function(bpe_add_container_test NAME SCRIPT DOMAIN TIMEOUT)
   add_test(NAME ${NAME} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${SCRIPT} ${DOMAIN})

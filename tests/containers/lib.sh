@@ -4,6 +4,9 @@
 # exit code in $BG_RC, its output in $WORK/NAME.out).
 source "$(dirname "${BASH_SOURCE[0]}")/../integration/lib.sh"
 COMPOSE="$SRC/deploy/compose.py"
+# This build tree's runtime image (set by tests/containers/CMakeLists.txt; images.sh and
+# compose.py read the same variable).
+RUNTIME_IMAGE=${BPE_RUNTIME_IMAGE:-bpe-runtime:latest}
 
 # need_containers: docker, docker-compose and a daemon that answers (started by the fixture
 # containers.runtime_image if it was not running); else the test is skipped.
@@ -11,7 +14,7 @@ need_containers() {
   command -v docker >/dev/null || skip "no docker client"
   command -v docker-compose >/dev/null || skip "no docker-compose"
   docker info >/dev/null 2>&1 || skip "the Docker daemon does not answer"
-  docker image inspect bpe-runtime:latest >/dev/null 2>&1 || skip "no image bpe-runtime:latest"
+  docker image inspect "$RUNTIME_IMAGE" >/dev/null 2>&1 || skip "no image $RUNTIME_IMAGE"
 }
 
 # compose_up NAME TIMEOUT ARGS...: the project name is the test's and NAME, so that what an
