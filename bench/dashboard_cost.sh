@@ -3,6 +3,7 @@
 # with one attached (headless Chromium showing the live page, plus a second client on
 # /api/events), A/B alternated: bench/dashboard_cost.sh [REPEATS] [DURATION_S] [DOMAIN].
 # CLIENTS=curl: two clients on /api/events and no browser (the server's own cost).
+# THREADS=1: also the monitor's CPU by thread (stderr), the largest first.
 # Prints per run the monitor's user+system CPU seconds (from /proc, read when the run is over)
 # and the ratio of the medians. docs/benchmarks-distributed.md has the figures.
 set -u
@@ -43,7 +44,18 @@ one() {  # one run; $1 = with browser (1) or not (0); prints the monitor's CPU s
   local cpu=""
   for _ in $(seq 1 $(( (DUR + 60) * 10 ))); do
     if grep -q 'dashboard: serving the final state' "$log"; then
-      cpu=$(awk -v t="$TICKS" '{print ($14 + $15) / t}' "/proc/$pid/stat"); break
+      cpu=$(awk -v t="$TICKS" '{print ($14 + $15) / t}' "/proc/$pid/stat")
+      # Where it went, by thread (THREADS=1): the main loop is the thread named like the
+      # process; Cyclone's are recv, recvUC, tev, dq.builtins, gc; the server's are unnamed
+      # (they inherit the main thread's name, so they show beside it with their own ids).
+      if [ -n "${THREADS:-}" ]; then
+        for t in /proc/"$pid"/task/*; do
+          awk -v t="$TICKS" -v id="${t##*/}" '{ sub(/^[^(]*\(/, ""); n = $0; sub(/\).*/, "", n);
+            sub(/^[^)]*\) /, ""); printf "    thread %s %-14s %.2f s\n", id, n, ($12 + $13) / t }' \
+            "$t/stat"
+        done | sort -k4 -nr | head -8 >&2
+      fi
+      break
     fi
     sleep 0.1
   done
