@@ -504,6 +504,14 @@ class DdsBus::Impl {
 
   int take_all(const BusHandlers& h) {
     int total = 0;
+    // The truth first: for a process that publishes no ticks of its own (the monitor) it tells
+    // the boundary where the run is, and every other sample is judged against that tick. Taken
+    // after them, a backlog (the process starved of CPU while a lockstep run went on) would be
+    // judged against the tick of the poll before, and its estimates more than the lookahead
+    // ahead of it would be rejected and missing from the recording.
+    for (ReaderSlot& slot : readers) {
+      if (slot.kind == TopicKind::kTruth) total += take<TruthMsg>(slot, h.on_truth);
+    }
     for (ReaderSlot& slot : readers) {
       switch (slot.kind) {
         case TopicKind::kSensing:
@@ -516,8 +524,7 @@ class DdsBus::Impl {
           total += take<CommandMsg>(slot, h.on_command);
           break;
         case TopicKind::kTruth:
-          total += take<TruthMsg>(slot, h.on_truth);
-          break;
+          break;  // above
         case TopicKind::kClock:
           total += take<ClockMsg>(slot, h.on_clock);
           break;

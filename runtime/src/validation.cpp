@@ -133,7 +133,9 @@ Validator::Validator(const Scenario& scenario, std::int32_t self, double scale)
 
 void Validator::set_boundary(std::int64_t history) {
   boundary_ = true;
-  future_ = static_cast<std::int64_t>(std::ceil(kLookaheadSeconds / h_ - 1e-9)) + 2;
+  future_ = std::max(static_cast<std::int64_t>(std::ceil(kLookaheadSeconds / h_ - 1e-9)),
+                     kMinLookaheadTicks) +
+            2;
   past_ = std::max<std::int64_t>(history, 0) + future_;
   // Scheduled restarts: a start the receiver can tell apart from a replay, even while the
   // restarted process's previous incarnation is neither lost nor silent (a restart emulated

@@ -1,7 +1,8 @@
 // DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
 // partition only, a reader that matched late gets the writer's whole history, and a deleted
 // status writer is reported as lost; a flood of forged status ids is taken a bounded number per
-// poll, counted as unknown senders, and does not hold back a genuine status.
+// poll, counted as unknown senders, and does not hold back a genuine status; a backlog is judged
+// against the truth taken with it.
 #include "bpe/dds/dds_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -266,6 +267,81 @@ TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
   EXPECT_EQ(reader.boundary()->by_kind()[unknown], static_cast<std::uint64_t>(kForged));
   EXPECT_LE(most, 512U);
   EXPECT_GT(most, 0U);
+}
+
+// A monitor starved of CPU in lockstep: 200 ticks of truth and of the leader's estimates queue
+// up before its next poll. The truth tells the boundary where the run is, so it is taken first:
+// none of the estimates may be judged against the tick of the poll before ("too far ahead")
+// and lost to the recording.
+TEST(DdsBus, ABacklogIsJudgedAgainstTheTruthTakenWithIt) {
+  use_loopback();
+  const char* src = std::getenv("BPE_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
+  DdsBusOptions o;
+  o.domain = test_domain();
+  o.partition = unique_partition("backlog");
+  o.scenario = &scen;
+  o.self = kMonitorId;
+  o.keep_whole_run = true;
+  o.read_truth = true;
+  o.read_estimate = AgentSet::every();
+  DdsBus monitor(o);
+  DdsBusOptions wo;
+  wo.domain = o.domain;
+  wo.partition = o.partition;
+  wo.write_truth = true;
+  DdsBus world(wo);
+  DdsBusOptions lo = wo;
+  lo.write_truth = false;
+  lo.write_estimate = AgentSet::of({1});
+  DdsBus leader(lo);
+  for (int k = 0; k < kMaxPolls && (monitor.matched_writers(TopicKind::kTruth) < 1 ||
+                                    monitor.matched_writers(TopicKind::kEstimate) < 1);
+       ++k) {
+    std::this_thread::sleep_for(kPollStep);
+  }
+  const auto d = static_cast<std::size_t>(scen.d);
+  const std::size_t dn = d * static_cast<std::size_t>(scen.n());
+  constexpr int kTicks = 200;
+  int truths = 0, estimates = 0;
+  BusHandlers h;
+  h.on_truth = [&](const TruthMsg&) { ++truths; };
+  h.on_estimate = [&](const EstimateMsg&) { ++estimates; };
+  auto publish = [&](int k) {
+    const double t = k / scen.rate_hz;
+    TruthMsg tr;
+    tr.header = {kWorldId, 1, static_cast<std::uint64_t>(k)};
+    tr.tick = k;
+    tr.t = t;
+    tr.p.assign(dn, 0.5);
+    tr.v.assign(dn, 0.0);
+    tr.p_star.assign(dn, 0.5);
+    tr.v_star.assign(dn, 0.0);
+    world.publish(tr);
+    EstimateMsg e;
+    e.header = {1, 1, static_cast<std::uint64_t>(k)};
+    e.agent = 1;
+    e.tick = k;
+    e.t = t;
+    e.p_hat.assign(d, 0.5);
+    e.v_hat.assign(d, 0.0);
+    e.u.assign(d, 0.0);
+    leader.publish(e);
+  };
+  // Tick 0 taken: the monitor knows where the run is. Then it falls behind.
+  publish(0);
+  for (int k = 0; k < kMaxPolls && (truths < 1 || estimates < 1); ++k) monitor.poll(h, kPollStep);
+  ASSERT_EQ(truths, 1);
+  for (int k = 1; k < kTicks; ++k) publish(k);
+  ASSERT_TRUE(world.flush(std::chrono::seconds(10)));
+  ASSERT_TRUE(leader.flush(std::chrono::seconds(10)));
+  for (int k = 0; k < kMaxPolls && (truths < kTicks || estimates < kTicks); ++k) {
+    monitor.poll(h, kPollStep);
+  }
+  EXPECT_EQ(truths, kTicks);
+  EXPECT_EQ(estimates, kTicks);
+  EXPECT_EQ(monitor.boundary()->rejected(), 0U);
 }
 
 }  // namespace

@@ -111,8 +111,14 @@ class Validator {
   static constexpr double kSilenceSeconds = 0.5;
   /// The same for statuses, heartbeats of 1 s (silent past 2 s).
   static constexpr double kStatusSilenceSeconds = 2.5;
-  /// Boundary mode: lookahead of the tick window in seconds of run time (plus 2 ticks).
+  /// Boundary mode: lookahead of the tick window in seconds of run time, at least
+  /// kMinLookaheadTicks (plus 2 ticks).
   static constexpr double kLookaheadSeconds = 0.5;
+  /// The lookahead's floor in ticks: in lockstep the truth and the estimates' copies the monitor
+  /// reads leave in batches of 16 ticks from different processes (world/main.cpp,
+  /// dds/src/vehicle.cpp kRecordBatch), so at low rates an estimate can arrive that many ticks
+  /// before the truth of its tick, which sets the monitor's own tick.
+  static constexpr std::int64_t kMinLookaheadTicks = 40;
   /// Boundary mode: a finished clock (tick K + 1) is accepted only once the receiver's own tick
   /// is at least K + 1 - kFinishSlack (the world may finish before the slowest agent's last
   /// tick, and the monitor's own tick is the newest truth it took).
