@@ -5,7 +5,7 @@
 # byte-identical to the run's, also with other controller gains (the observers predict with the
 # recorded inputs); replaying it into the other observer works and `compare` puts both
 # side by side; a truncated copy is refused with a clear error; `bag play` into another partition
-# gives a monitor started there the run's timeseries.csv.
+# gives a monitor started there the run's timeseries.csv, at the recorded pace and at full speed.
 DOMAIN=${1:-65}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop-lossy.yaml"
@@ -77,13 +77,18 @@ rc=$?
 [ "$rc" -eq 2 ] || { cat "$WORK/cut.out"; fail "bag info on a truncated file exited $rc, expected 2"; }
 grep -q "corrupt or truncated" "$WORK/cut.out" || { cat "$WORK/cut.out"; fail "no clear error"; }
 # bag play: a monitor started against the recording (another partition) sees the run's samples and
-# writes the run's timeseries.csv.
-PLAY_PART="${PARTITION}_play_$RANDOM"
-start_bg monitor "$BIN/bpe-monitor" "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
-  --partition "$PLAY_PART" --out "$WORK/played" --quiet
-"$BIN/bpe-bag" play "$DB" --rate 1 --domain "$DOMAIN" --partition "$PLAY_PART" >"$WORK/play.out" 2>&1 ||
-  { cat "$WORK/play.out"; fail "bag play failed"; }
-wait_bg monitor 30
-cmp "$WORK/run/timeseries.csv" "$WORK/played/timeseries.csv" ||
-  { cat "$WORK/monitor.out"; fail "the monitor of the played recording wrote another timeseries.csv"; }
+# writes the run's timeseries.csv, at the recorded pace and as fast as possible (a monitor that
+# falls behind the played samples must still judge each against the truth that came with it).
+for rate in 1 0; do
+  PLAY_PART="${PARTITION}_play${rate}_$RANDOM"
+  start_bg "monitor$rate" "$BIN/bpe-monitor" "$SCEN" --mode lockstep "${OPTS[@]}" --domain "$DOMAIN" \
+    --partition "$PLAY_PART" --out "$WORK/played$rate" --quiet
+  "$BIN/bpe-bag" play "$DB" --rate "$rate" --domain "$DOMAIN" --partition "$PLAY_PART" \
+    >"$WORK/play$rate.out" 2>&1 || { cat "$WORK/play$rate.out"; fail "bag play --rate $rate failed"; }
+  wait_bg "monitor$rate" 30
+  cmp "$WORK/run/timeseries.csv" "$WORK/played$rate/timeseries.csv" || {
+    cat "$WORK/monitor$rate.out"
+    fail "the monitor of the recording played at --rate $rate wrote another timeseries.csv"
+  }
+done
 echo "OK: recorded $(grep -c . "$WORK/run/timeseries.csv") rows, replay identical"
