@@ -3,7 +3,6 @@
 // summary.json as bpe-sim; the StatusMsg of every process gives network.json (per-link delivery,
 // latency percentiles, age of information, rejected samples, lost processes). While running it
 // prints one live status line: time, error norms, drops, rejects.
-#include <poll.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -41,9 +40,6 @@ using bpe::dds::RunMode;
 constexpr double kLinePeriod = 0.5;       // s between live status lines
 constexpr double kHeartbeatPeriod = 0.5;  // s
 constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after the finish clock
-/// Real time: at most this long (and half --start-timeout) for this monitor's readers to match
-/// the run's writers before it announces itself (the world starts once every process has).
-constexpr double kMatchTimeout = 10.0;  // s
 constexpr std::chrono::milliseconds kBatchPeriod{5};
 /// A process without a heartbeat this long is lost (four heartbeat periods of the world and the
 /// vehicles, 1 s).
@@ -55,31 +51,6 @@ using bpe::dds::process_name;
 /// --dashboard-linger: the final status's flush (at most 1 s), the final line, the dashboard
 /// server's shutdown, the DDS participant's deletion and the static destructors.
 constexpr double kExitGrace = 5.0;
-
-/// Ends the process with `code` at the latest `seconds` from now, whatever the rest of its exit
-/// does. Safe because everything the run leaves is out by then: the output files are written
-/// and closed, the logs flushed; what _exit skips (destructors, stdio buffers, the participant's
-/// deletion, which peers see as a lease expiry after the final status) loses nothing. The note
-/// goes to stderr only if it cannot block there.
-void bound_exit(int code, double seconds) {
-  spdlog::default_logger()->flush();
-  std::fflush(stdout);
-  std::fflush(stderr);
-  std::thread([code, seconds] {
-    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-    char note[160];
-    const int len = std::snprintf(note, sizeof note,
-                                  "bpe-monitor: the exit took longer than %.1f s; ended with "
-                                  "exit code %d\n",
-                                  seconds, code);
-    pollfd p{STDERR_FILENO, POLLOUT, 0};
-    if (len > 0 && ::poll(&p, 1, 0) == 1 && (p.revents & POLLOUT) != 0) {
-      [[maybe_unused]] const ssize_t w =
-          ::write(STDERR_FILENO, note, static_cast<std::size_t>(len));
-    }
-    ::_exit(code);
-  }).detach();
-}
 
 /// --dashboard PORT (-1: none), --bind ADDRESS, --dashboard-linger SECONDS.
 struct DashboardOptions {
@@ -280,7 +251,7 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   auto matched_all = [&] { return unmatched_writers().empty(); };
   bool matched = o.mode != RunMode::kRealtime;
   // (Half the start timeout at most: the world must still hear this monitor in time.)
-  const double match_wait = std::min(kMatchTimeout, 0.5 * o.start_timeout);
+  const double match_wait = std::min(bpe::dds::kMatchTimeout, 0.5 * o.start_timeout);
   const double match_deadline = bpe::dds::wall_seconds() + match_wait;
 
   bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);
@@ -337,7 +308,7 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (!started && bpe::dds::wall_seconds() > start_deadline) {
       spdlog::error("the run did not start within {} s", o.start_timeout + 10.0);
       bus.publish(status(bpe::kStateFailed));
-      bound_exit(2, kExitGrace);
+      bpe::dds::bound_exit("bpe-monitor", 2, kExitGrace);
       return 2;
     }
     // The world has finished: its finish clock, or its final status (published right after
@@ -360,6 +331,8 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (all_final) break;
     bus.poll(handlers, std::chrono::milliseconds(5));
   }
+  // Nothing more is read: what still comes (a rogue's traffic) fills no history meanwhile.
+  bus.stop_reading();
   live_line(true);
   // The excitation of the final statuses.
   for (std::string& w :
@@ -448,7 +421,7 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   const int code = interrupted ? 130 : complete ? 0 : 1;
   // What is left (the linger, the final status and its flush, the final line, the dashboard
   // server's shutdown, the participant's deletion) ends within a bound, whatever blocks.
-  bound_exit(code, dash.linger + kExitGrace);
+  bpe::dds::bound_exit("bpe-monitor", code, dash.linger + kExitGrace);
   if (store) {
     feed_dashboard(true, fs::absolute(out).string());
     if (dash.linger > 0.0) {

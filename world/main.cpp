@@ -33,8 +33,9 @@ constexpr double kEndOfTick = 0.9;
 constexpr std::int64_t kLockstepClockEvery = 50;
 /// Lockstep: the truth samples leave in one batch every this many ticks (DdsBus batch_records).
 constexpr std::int64_t kRecordBatch = 16;
-/// Real time: once every process is up, at most this long for the run's readers to be matched.
-constexpr double kMatchTimeout = 10.0;  // s
+/// Besides the final flush, what the exit may take once the final status is written (the final
+/// line, the participant's deletion, the destructors) before bound_exit ends the process.
+constexpr double kExitGrace = 5.0;  // s
 
 using bpe::dds::process_name;
 
@@ -166,7 +167,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       const std::string unmatched = o.mode == RunMode::kRealtime ? unmatched_readers() : "";
       if (unmatched.empty()) break;
       if (all_up < 0) all_up = bpe::dds::wall_seconds();
-      if (bpe::dds::wall_seconds() - all_up > kMatchTimeout ||
+      if (bpe::dds::wall_seconds() - all_up > bpe::dds::kMatchTimeout ||
           bpe::dds::wall_seconds() > start_deadline) {
         spdlog::warn(
             "every process is up, but after {:.1f} s {}; starting anyway (their first samples "
@@ -185,6 +186,7 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
           "and options",
           o.start_timeout, list);
       publish_status(world.status(bpe::kStateFailed));
+      bpe::dds::bound_exit("bpe-world", 2, 1.0 + kExitGrace);
       bus.flush(std::chrono::milliseconds(1000));
       return 2;
     }
@@ -285,6 +287,11 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   bpe::StatusMsg st = world.status(interrupted || incomplete ? bpe::kStateFailed : bpe::kStateDone);
   st.overruns = overruns;
   publish_status(std::move(st));
+  const int code = interrupted ? 130 : incomplete ? 1 : 0;
+  // The finish and the final status are out: what is left (their flush, the participant's
+  // deletion under whatever traffic still comes, the destructors) ends within a bound.
+  bpe::dds::bound_exit("bpe-world", code, 2.0 + kExitGrace);
+  bus.stop_reading();
   bus.flush(std::chrono::milliseconds(2000));
   int dead = 0;
   for (int i = 0; i < n; ++i) dead += world.live(i) ? 0 : 1;
@@ -294,14 +301,12 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       interrupted ? "interrupted" : "finished", K + 1, elapsed,
       static_cast<double>(K + 1) / std::max(elapsed, 1e-9), overruns, dead, world.rejected(),
       world.late_commands());
-  if (interrupted) return 130;
-  if (incomplete) {
+  if (incomplete && !interrupted) {
     std::string list;
     for (const std::string& d : unexpected_dead) list += (list.empty() ? "" : ", ") + d;
     spdlog::error("run incomplete: declared dead without a scheduled fault: {}", list);
-    return 1;
   }
-  return 0;
+  return code;
 }
 
 }  // namespace

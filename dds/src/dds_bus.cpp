@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -107,8 +109,61 @@ constexpr double kHoldBackRealtime = 0.05;
 constexpr std::size_t kMaxHeld = 4096;
 constexpr std::size_t kMaxSenders = 2 * kMaxAgents + 16;
 
+/// The key filter of one reader (Cyclone's topic filter, on a topic entity of the reader's own):
+/// a sample whose key no process of the run can have (an agent id outside [0, n) on the sensing,
+/// estimate and command topics; a status sender that is no process of the run) is dropped in
+/// Cyclone's delivery, before its reader makes an instance for the key: a rogue that writes
+/// samples under many forged keys grows no reader (a reader's instances are bounded by the run's
+/// ids, and its KEEP_ALL history by kLockstepReaderPerInstance samples each). A filtered sample is
+/// acknowledged as delivered: nothing stalls, unlike with a max_instances resource limit
+/// (docs/qos.md, "Forged keys"). Runs on Cyclone's receive thread; the count is folded into the
+/// boundary's rejects at the next take.
+struct KeyFilter {
+  TopicKind kind;
+  int n = 0;                         ///< the run's agents
+  const Validator* known = nullptr;  ///< statuses: Validator::is_known (pure, thread-safe)
+  std::atomic<std::uint64_t> refused{0};
+  std::atomic<std::int32_t> first{0};  ///< a refused key (for the log line), once refused > 0
+
+  bool accepts(std::int32_t key) const {
+    return kind == TopicKind::kStatus ? known->is_known(key) : key >= 0 && key < n;
+  }
+  static bool accept(const void* sample, void* arg) {
+    auto* f = static_cast<KeyFilter*>(arg);
+    std::int32_t key = 0;
+    switch (f->kind) {
+      case TopicKind::kSensing:
+        key = static_cast<const Wire<SensingMsg>::C*>(sample)->agent;
+        break;
+      case TopicKind::kEstimate:
+        key = static_cast<const Wire<EstimateMsg>::C*>(sample)->agent;
+        break;
+      case TopicKind::kCommand:
+        key = static_cast<const Wire<CommandMsg>::C*>(sample)->agent;
+        break;
+      case TopicKind::kStatus:
+        key = static_cast<const Wire<StatusMsg>::C*>(sample)->header.sender;
+        break;
+      default:
+        return true;
+    }
+    if (f->accepts(key)) return true;
+    if (f->refused.fetch_add(1, std::memory_order_relaxed) == 0) {
+      f->first.store(key, std::memory_order_relaxed);
+    }
+    return false;
+  }
+};
+
+bool keyed(TopicKind kind) {
+  return kind == TopicKind::kSensing || kind == TopicKind::kEstimate ||
+         kind == TopicKind::kCommand || kind == TopicKind::kStatus;
+}
+
 struct ReaderSlot {
   TopicKind kind;
+  std::unique_ptr<KeyFilter> filter;  ///< with a scenario, on keyed topics; outlives the reader
+  Entity topic;                       ///< the filtered topic entity (else the bus's)
   Entity subscriber;
   Entity reader;
   Entity condition;
@@ -231,12 +286,31 @@ class DdsBus::Impl {
       for (int i : set.ids) parts.push_back(agent_partition(kind, std::to_string(i)));
     }
     const std::string what = std::string(topic_name(kind)) + " reader";
-    ReaderSlot slot{kind, make_group(false, participant.get(), parts, what + " subscriber"), {},
-                    {},   per_agent(kind) && set.all && kind != TopicKind::kStatus,          {}};
+    ReaderSlot slot;
+    slot.kind = kind;
+    slot.all = per_agent(kind) && set.all && kind != TopicKind::kStatus;
+    dds_entity_t topic = topics[index(kind)].get();
+    if (boundary && keyed(kind)) {
+      // A topic entity of the reader's own: Cyclone applies a topic's filter to its writers too.
+      slot.filter = std::make_unique<KeyFilter>();
+      slot.filter->kind = kind;
+      slot.filter->n = options.scenario->n();
+      slot.filter->known = boundary.get();
+      Qos tq = topic_qos(kind, options.profile);
+      slot.topic = Entity(dds_create_topic(participant.get(), descriptor(kind), topic_name(kind),
+                                           tq.get(), nullptr),
+                          what + " topic");
+      dds_topic_filter f{};
+      f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+      f.f.sample_arg = &KeyFilter::accept;
+      f.arg = slot.filter.get();
+      check(dds_set_topic_filter_extended(slot.topic.get(), &f), "dds_set_topic_filter_extended");
+      topic = slot.topic.get();
+    }
+    slot.subscriber = make_group(false, participant.get(), parts, what + " subscriber");
     Qos q = reader_qos(kind, options.profile, options.keep_whole_run);
-    slot.reader = Entity(
-        dds_create_reader(slot.subscriber.get(), topics[index(kind)].get(), q.get(), nullptr),
-        "dds_create_reader(" + std::string(topic_name(kind)) + ")");
+    slot.reader = Entity(dds_create_reader(slot.subscriber.get(), topic, q.get(), nullptr),
+                         "dds_create_reader(" + std::string(topic_name(kind)) + ")");
     slot.condition = Entity(dds_create_readcondition(slot.reader.get(), DDS_ANY_STATE),
                             "dds_create_readcondition(" + std::string(topic_name(kind)) + ")");
     check(dds_waitset_attach(waitset.get(), slot.condition.get(), 0), "dds_waitset_attach");
@@ -344,6 +418,7 @@ class DdsBus::Impl {
     std::vector<Msg> received;
     std::array<void*, kTakeBatch> samples{};
     std::array<dds_sample_info_t, kTakeBatch> infos{};
+    if (slot.filter) fold_filtered(*slot.filter);
     // Statuses come after the tick's data (take_all) and are taken kStatusesPerTake at most.
     int budget = std::is_same_v<Msg, StatusMsg> ? kStatusesPerTake : -1;
     for (;;) {
@@ -398,6 +473,27 @@ class DdsBus::Impl {
       for (const Msg& m : received) handler(m);
     }
     return handler ? static_cast<int>(received.size()) : 0;
+  }
+
+  /// The samples a reader's KeyFilter dropped since the last take, counted as the boundary's
+  /// rejects: an unknown sender (statuses) or an agent index out of range (logged once per kind).
+  void fold_filtered(KeyFilter& f) {
+    const std::uint64_t dropped = f.refused.exchange(0, std::memory_order_relaxed);
+    if (dropped == 0) return;
+    const std::int32_t key = f.first.load(std::memory_order_relaxed);
+    const RejectKind kind =
+        f.kind == TopicKind::kStatus ? RejectKind::kUnknownSender : RejectKind::kBadIndex;
+    const std::int32_t sender = f.kind == TopicKind::kStatus ? key : -1;
+    bool first_of_kind = false;
+    for (std::uint64_t q = 0; q < dropped; ++q) {
+      first_of_kind = boundary->refuse(kind, sender).first_of_kind || first_of_kind;
+    }
+    if (first_of_kind) {
+      spdlog::warn(
+          "{}: rejected a {} sample with key {}: {} (dropped before the reader; further ones are "
+          "counted only)",
+          options.name, short_topic(f.kind), key, to_string(kind));
+    }
   }
 
   /// Run membership (set_membership): a status of this run's fingerprint; a sample not of a
@@ -602,27 +698,27 @@ std::vector<std::int32_t> DdsBus::take_lost() { return std::exchange(impl_->lost
 
 void DdsBus::flush_records() { impl_->flush_records(); }
 
+void DdsBus::stop_reading() { impl_->readers.clear(); }
+
 bool DdsBus::flush(std::chrono::milliseconds timeout) {
   impl_->flush_records();
+  // One deadline for every writer: `timeout` bounds the whole flush, not each writer's wait (a
+  // reader that acknowledges nothing would otherwise cost timeout times the writers).
+  const dds_time_t deadline = dds_time() + DDS_MSECS(timeout.count());
   bool all = true;
-  for (auto& map : impl_->writers) {
-    for (auto& [key, slot] : map) {
-      const dds_return_t rc = dds_wait_for_acks(slot.writer.get(), DDS_MSECS(timeout.count()));
-      if (rc == DDS_RETCODE_TIMEOUT) {
-        all = false;
-      } else {
-        check(rc, "dds_wait_for_acks");
-      }
-    }
-  }
-  for (auto& [key, slot] : impl_->record_writers) {
-    const dds_return_t rc = dds_wait_for_acks(slot.writer.get(), DDS_MSECS(timeout.count()));
+  auto wait = [&](const WriterSlot& slot) {
+    const dds_return_t rc =
+        dds_wait_for_acks(slot.writer.get(), std::max<dds_duration_t>(deadline - dds_time(), 0));
     if (rc == DDS_RETCODE_TIMEOUT) {
       all = false;
     } else {
       check(rc, "dds_wait_for_acks");
     }
+  };
+  for (auto& map : impl_->writers) {
+    for (auto& [key, slot] : map) wait(slot);
   }
+  for (auto& [key, slot] : impl_->record_writers) wait(slot);
   return all;
 }
 
@@ -643,6 +739,55 @@ std::string unmatched(const DdsBus& bus, const std::vector<MatchNeed>& needs, bo
 const TopicCounters& DdsBus::counters(TopicKind kind) const { return impl_->counters[index(kind)]; }
 const DdsBusOptions& DdsBus::options() const { return impl_->options; }
 const Validator* DdsBus::boundary() const { return impl_->boundary.get(); }
+
+bool DdsBus::holds_instance(TopicKind kind, std::int32_t key) const {
+  // The instance handle is the domain's for the key (any entity of the process may have made it);
+  // whether the reader holds the instance is what reading it says (an error if not). The key
+  // sample doubles as the read buffer (no loan); what a read puts in it is freed.
+  auto holds = [&](dds_entity_t reader, auto& c, const dds_topic_descriptor_t* desc) {
+    const dds_instance_handle_t ih = dds_lookup_instance(reader, &c);
+    if (ih == DDS_HANDLE_NIL) return false;
+    void* buf = &c;
+    dds_sample_info_t info{};
+    const dds_return_t rc = dds_read_instance(reader, &buf, &info, 1, 1, ih);
+    if (rc > 0) dds_sample_free(&c, desc, DDS_FREE_CONTENTS);
+    return rc >= 0;
+  };
+  for (const ReaderSlot& slot : impl_->readers) {
+    if (slot.kind != kind) continue;
+    bool found = false;
+    switch (kind) {
+      case TopicKind::kSensing: {
+        Wire<SensingMsg>::C c{};
+        c.agent = key;
+        found = holds(slot.reader.get(), c, Wire<SensingMsg>::descriptor());
+        break;
+      }
+      case TopicKind::kEstimate: {
+        Wire<EstimateMsg>::C c{};
+        c.agent = key;
+        found = holds(slot.reader.get(), c, Wire<EstimateMsg>::descriptor());
+        break;
+      }
+      case TopicKind::kCommand: {
+        Wire<CommandMsg>::C c{};
+        c.agent = key;
+        found = holds(slot.reader.get(), c, Wire<CommandMsg>::descriptor());
+        break;
+      }
+      case TopicKind::kStatus: {
+        Wire<StatusMsg>::C c{};
+        c.header.sender = key;
+        found = holds(slot.reader.get(), c, Wire<StatusMsg>::descriptor());
+        break;
+      }
+      default:
+        break;
+    }
+    if (found) return true;
+  }
+  return false;
+}
 
 void DdsBus::set_membership(StatusGate status_gate, RefusedGate refused) {
   impl_->status_gate = std::move(status_gate);

@@ -1,5 +1,6 @@
 #include "bpe/dds/program.hpp"
 
+#include <poll.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -8,11 +9,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "bpe/dds/fingerprint.hpp"
 #include "bpe/dds/security.hpp"
@@ -132,6 +135,25 @@ void setup_logging(const std::string& name, bool quiet) {
   logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   logger->set_level(quiet ? spdlog::level::warn : spdlog::level::info);
   spdlog::set_default_logger(logger);
+}
+
+void bound_exit(const char* program, int code, double seconds) {
+  spdlog::default_logger()->flush();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  char note[200];
+  const int len = std::snprintf(note, sizeof note,
+                                "%s: the exit took longer than %.1f s; ended with exit code %d\n",
+                                program, seconds, code);
+  std::thread([code, seconds, note, len] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    pollfd p{STDERR_FILENO, POLLOUT, 0};
+    if (len > 0 && ::poll(&p, 1, 0) == 1 && (p.revents & POLLOUT) != 0) {
+      [[maybe_unused]] const ssize_t w =
+          ::write(STDERR_FILENO, note, std::min(static_cast<std::size_t>(len), sizeof note - 1));
+    }
+    ::_exit(code);
+  }).detach();
 }
 
 const std::atomic<bool>& install_stop_signals() {

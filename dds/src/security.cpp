@@ -10,6 +10,8 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "bpe/core/markup.hpp"
+
 namespace bpe::dds {
 namespace {
 
@@ -21,29 +23,6 @@ struct SecureDomain {
   dds_entity_t handle = 0;  ///< 0: not open
 };
 std::optional<SecureDomain> g_secure;
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string plugin(const std::optional<std::string>& dir, const std::string& name) {
   if (!dir) return name;  // dlopen by name: lib<name>.so on the library search path
@@ -101,10 +80,10 @@ std::optional<std::string> security_plugin_dir() {
 std::string security_config(std::int32_t domain, const SecurityFiles& f) {
   const std::optional<std::string> dir = security_plugin_dir();
   auto lib = [&](const std::string& name, const std::string& init, const std::string& fini) {
-    return "<Library path=\"" + xml_escape(plugin(dir, name)) + "\" initFunction=\"" + init +
+    return "<Library path=\"" + markup_escape(plugin(dir, name)) + "\" initFunction=\"" + init +
            "\" finalizeFunction=\"" + fini + "\"/>";
   };
-  auto file = [](const std::string& p) { return xml_escape("file:" + p); };
+  auto file = [](const std::string& p) { return markup_escape("file:" + p); };
   return "<Domain Id=\"" + std::to_string(domain) + "\"><Security>" + "<Authentication>" +
          lib("dds_security_auth", "init_authentication", "finalize_authentication") +
          "<IdentityCA>" + file(f.identity_ca) + "</IdentityCA>" + "<IdentityCertificate>" +

@@ -43,6 +43,11 @@ constexpr std::int64_t kRecordBatch = 16;
 /// Seconds past --start-timeout after which a vehicle whose run has not started leaves (the
 /// monitor's margin: the world gives up at --start-timeout).
 constexpr double kStartMargin = 10.0;
+/// At the end: at most this long for the final samples' acknowledgements (DdsBus::flush).
+constexpr double kFinalFlush = 2.0;  // s
+/// Besides kFinalFlush, what the exit may take once the final status is written (the final
+/// line, the participant's deletion, the destructors) before bound_exit ends the process.
+constexpr double kExitGrace = 5.0;  // s
 
 }  // namespace
 
@@ -413,11 +418,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
           clock.now(), clock.now() - clock.true_now());
     }
   }
+  const char* program = leader_process ? "bpe-leader" : "bpe-agent";
   if (foreign_world()) {
     // Meanwhile it went on heartbeating, so every process of that run (the monitor too, which
     // reports it) has matched and refused it.
     publish_status(kStateFailed);
-    bus.flush(std::chrono::milliseconds(2000));
+    bound_exit(program, 3, kFinalFlush + kExitGrace);
+    bus.stop_reading();
+    bus.flush(std::chrono::milliseconds(static_cast<long>(kFinalFlush * 1000)));
     spdlog::error(
         "not part of the world's run: it runs with another fingerprint (see above; this "
         "process: {}); start every process of a run with the same scenario and options",
@@ -425,23 +433,27 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     return 3;
   }
   publish_status(interrupted || world_lost || not_started ? kStateFailed : kStateDone);
-  bus.flush(std::chrono::milliseconds(2000));
+  const int code = not_started ? 2 : world_lost ? 1 : interrupted ? 130 : 0;
+  // The final status is out: what is left (its flush, the participant's deletion under whatever
+  // traffic still comes, the destructors) ends within a bound, whatever blocks.
+  bound_exit(program, code, kFinalFlush + kExitGrace);
+  bus.stop_reading();
+  bus.flush(std::chrono::milliseconds(static_cast<long>(kFinalFlush * 1000)));
   if (not_started) {
     spdlog::error(
         "the run did not start within {} s (--start-timeout + {} s): no clock from the world of "
         "this run; check that the world and every other process of the run are up, with the same "
         "--domain/--partition and CYCLONEDDS_URI",
         o.start_timeout + kStartMargin, kStartMargin);
-    return 2;
-  }
-  if (world_lost) {
+  } else if (world_lost) {
     spdlog::error("the world was lost at tick {} of {}; stopped after --dead-timeout ({} s)",
                   std::min(ka, K + 1), K + 1, o.dead_timeout);
-    return 1;
+  } else {
+    spdlog::info("{} at tick {} of {}, {} overrun, {} rejected",
+                 interrupted ? "interrupted" : "done", std::min(ka, K + 1), K + 1, overruns,
+                 agent.rejected());
   }
-  spdlog::info("{} at tick {} of {}, {} overrun, {} rejected", interrupted ? "interrupted" : "done",
-               std::min(ka, K + 1), K + 1, overruns, agent.rejected());
-  return interrupted ? 130 : 0;
+  return code;
 }
 
 }  // namespace bpe::dds

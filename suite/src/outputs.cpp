@@ -14,6 +14,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "bpe/core/markup.hpp"
 #include "groups.hpp"
 
 namespace bpe::suite {
@@ -166,29 +167,6 @@ nlohmann::ordered_json figures_json(const Figures& f) {
   return j;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 /// Markdown table cells must not contain '|'.
 std::string md_cell(std::string s) {
   std::replace(s.begin(), s.end(), '|', '/');
@@ -248,7 +226,7 @@ std::string md_outputs(const SuiteRun& run, const Group& g) {
 
 std::string html_outputs(const SuiteRun& run, const Group& g) {
   return outputs_of(run, g, " &middot; ", "", [](const std::string& text, const std::string& to) {
-    return "<a href=\"" + html_escape(to) + "\">" + text + "</a>";
+    return "<a href=\"" + markup_escape(to) + "\">" + text + "</a>";
   });
 }
 
@@ -372,15 +350,15 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
   const Totals t = totals_of(*run.records);
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Suite "
-    << html_escape(run.suite->name) << "</title>\n<style>\n"
+    << markup_escape(run.suite->name) << "</title>\n<style>\n"
     << "body{font-family:sans-serif;margin:1.5em;color:#222}\n"
     << "table{border-collapse:collapse;font-size:0.9em}\n"
     << "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:left}\n"
     << "th{background:#eee}\ntr.bad td{background:#fde2e1}\n"
     << ".plot{display:inline-block;width:48%;min-width:420px;vertical-align:top}\n"
     << ".plot svg{width:100%;height:auto}\n</style>\n</head>\n<body>\n";
-  h << "<h1>Suite " << html_escape(run.suite->name) << "</h1>\n<p>Mode " << to_string(run.mode)
-    << ", " << run.runs->size() << " runs, started " << html_escape(run.started) << ", "
+  h << "<h1>Suite " << markup_escape(run.suite->name) << "</h1>\n<p>Mode " << to_string(run.mode)
+    << ", " << run.runs->size() << " runs, started " << markup_escape(run.started) << ", "
     << fmt(run.seconds) << " s. Totals: " << t.pass << " pass, " << t.fail << " fail, " << t.error
     << " error, " << t.expected_fail << " expected-fail, " << t.unexpected_pass
     << " unexpected-pass, " << t.skipped
@@ -397,11 +375,12 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
       const Verdict v = (*run.records)[k].verdict;
       bad = bad || is_failure(v) || v == Verdict::kError;
     }
-    h << "<tr" << (bad ? " class=\"bad\"" : "") << "><td>" << html_escape(case_title(run, g))
-      << "</td><td>" << html_escape((*run.bases)[g.scenario_index].name) << "</td>";
-    if (sweeps) h << "<td>" << html_escape(sweep_label(run, g)) << "</td>";
+    h << "<tr" << (bad ? " class=\"bad\"" : "") << "><td>" << markup_escape(case_title(run, g))
+      << "</td><td>" << markup_escape((*run.bases)[g.scenario_index].name) << "</td>";
+    if (sweeps) h << "<td>" << markup_escape(sweep_label(run, g)) << "</td>";
     h << "<td>" << verdict_counts(run, g) << "</td>";
-    for (const Column& c : kColumns) h << "<td>" << html_escape(cell(run, g, c.figure)) << "</td>";
+    for (const Column& c : kColumns)
+      h << "<td>" << markup_escape(cell(run, g, c.figure)) << "</td>";
     h << "<td>" << html_outputs(run, g) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Failures</h2>\n";
@@ -409,8 +388,8 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
   if (failed.empty()) h << "<p>None.</p>\n";
   if (!failed.empty()) h << "<ul>\n";
   for (std::size_t k : failed) {
-    h << "<li><code>" << html_escape((*run.runs)[k].dir) << "</code> ("
-      << to_string((*run.records)[k].verdict) << "): " << html_escape(failure_text(run, k))
+    h << "<li><code>" << markup_escape((*run.runs)[k].dir) << "</code> ("
+      << to_string((*run.records)[k].verdict) << "): " << markup_escape(failure_text(run, k))
       << "</li>\n";
   }
   if (!failed.empty()) h << "</ul>\n";
@@ -424,7 +403,7 @@ std::string report_html(const SuiteRun& run, const std::vector<Plot>& plots) {
     std::string prefix = "p";
     prefix += std::to_string(k);
     prefix += '_';
-    h << "<div class=\"plot\"><h3>" << html_escape(plots[k].title) << "</h3>\n"
+    h << "<div class=\"plot\"><h3>" << markup_escape(plots[k].title) << "</h3>\n"
       << inline_svg(svg.str(), prefix) << "\n</div>\n";
   }
   h << "</body>\n</html>\n";

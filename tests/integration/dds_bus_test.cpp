@@ -1,7 +1,8 @@
 // DdsBus over loopback: conversion is exact both ways, samples reach the readers of their
 // partition only, a reader that matched late gets the writer's whole history, and a deleted
-// status writer is reported as lost; a flood of forged status ids is taken a bounded number per
-// poll, counted as unknown senders, and does not hold back a genuine status.
+// status writer is reported as lost; a flood of forged status ids, and estimates under forged
+// agent keys, make no instance in the reader (its key filter) and are counted as rejects; a
+// genuine status still gets through.
 #include "bpe/dds/dds_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -188,7 +189,34 @@ TEST(DdsBus, ReportsALostStatusWriter) {
 // 3000 statuses of distinct forged sender ids (one raw writer, as bpe-rogue's flood), then one of
 // the world: the boundary counts every forged one as an unknown sender, never more than two
 // takes' worth (2 x 256) in one poll, and the world's status still comes through.
-TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
+/// A raw writer of `kind` in partition `part` (another participant: the rogue), matched with
+/// the bus's reader.
+struct RawWriter {
+  Entity participant, topic, pub, writer;
+  RawWriter(int domain, TopicKind kind, const dds_topic_descriptor_t* desc, const std::string& part,
+            QosProfile profile) {
+    participant = Entity(dds_create_participant(domain, nullptr, nullptr), "participant");
+    Qos tq = topic_qos(kind, profile);
+    topic = Entity(dds_create_topic(participant.get(), desc, topic_name(kind), tq.get(), nullptr),
+                   "topic");
+    Qos pq;
+    const char* names[] = {part.c_str()};
+    dds_qset_partition(pq.get(), 1, names);
+    pub = Entity(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+    Qos wq = writer_qos(kind, profile);
+    writer = Entity(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer");
+  }
+  bool matched() const {
+    dds_publication_matched_status_t st{};
+    for (int k = 0; k < kMaxPolls && st.current_count == 0; ++k) {
+      std::this_thread::sleep_for(kPollStep);
+      dds_get_publication_matched_status(writer.get(), &st);
+    }
+    return st.current_count == 1;
+  }
+};
+
+TEST(DdsBus, StatusFloodIsDroppedBeforeTheReaderAndCountedAsUnknown) {
   use_loopback();
   const char* src = std::getenv("BPE_SOURCE_DIR");
   ASSERT_NE(src, nullptr);
@@ -201,24 +229,9 @@ TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
   o.read_status = AgentSet::every();
   DdsBus reader(o);
 
-  Entity participant(dds_create_participant(o.domain, nullptr, nullptr), "participant");
-  Qos tq = topic_qos(TopicKind::kStatus, o.profile);
-  Entity topic(dds_create_topic(participant.get(), Wire<StatusMsg>::descriptor(),
-                                topic_name(TopicKind::kStatus), tq.get(), nullptr),
-               "topic");
-  Qos pq;
-  const std::string part = o.partition + ".status.0";
-  const char* names[] = {part.c_str()};
-  dds_qset_partition(pq.get(), 1, names);
-  Entity pub(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
-  Qos wq = writer_qos(TopicKind::kStatus, o.profile);
-  Entity writer(dds_create_writer(pub.get(), topic.get(), wq.get(), nullptr), "writer");
-  dds_publication_matched_status_t st{};
-  for (int k = 0; k < kMaxPolls && st.current_count == 0; ++k) {
-    std::this_thread::sleep_for(kPollStep);
-    dds_get_publication_matched_status(writer.get(), &st);
-  }
-  ASSERT_EQ(st.current_count, 1U);
+  RawWriter rogue(o.domain, TopicKind::kStatus, Wire<StatusMsg>::descriptor(),
+                  o.partition + ".status.0", o.profile);
+  ASSERT_TRUE(rogue.matched());
   constexpr int kForged = 3000;
   StatusMsg m;
   m.role = kRoleAgent;
@@ -228,9 +241,9 @@ TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
   for (int q = 0; q < kForged; ++q) {
     m.header = {5000 + q, 1, 1};
     const Wire<StatusMsg> wire(m);
-    ASSERT_GE(dds_write(writer.get(), wire.sample()), 0);
+    ASSERT_GE(dds_write(rogue.writer.get(), wire.sample()), 0);
   }
-  ASSERT_EQ(dds_wait_for_acks(writer.get(), DDS_SECS(10)), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_wait_for_acks(rogue.writer.get(), DDS_SECS(10)), DDS_RETCODE_OK);
   DdsBusOptions wo;
   wo.domain = o.domain;
   wo.partition = o.partition;
@@ -247,25 +260,61 @@ TEST(DdsBus, StatusFloodIsTakenInBoundedPortionsAndCountedAsUnknown) {
   int worlds = 0;
   BusHandlers h;
   h.on_status = [&](const StatusMsg& s) { worlds += (s.header.sender == kWorldId); };
-  std::uint64_t before = 0, most = 0;
   const auto unknown = static_cast<int>(RejectKind::kUnknownSender);
-  double busy = 0.0;  // seconds of the polls that took forged statuses (printed, not asserted)
-  for (int k = 0; k < kMaxPolls && (worlds == 0 || before < kForged); ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kMaxPolls && (worlds == 0 || reader.boundary()->by_kind()[unknown] <
+                                                       static_cast<std::uint64_t>(kForged));
+       ++k) {
     reader.poll(h, kPollStep);
-    const std::uint64_t now = reader.boundary()->by_kind()[unknown];
-    if (now > before) {
-      busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    most = std::max(most, now - before);
-    before = now;
   }
-  std::printf("%d forged statuses taken in %.1f ms of polls (%.2f us each), at most %llu a poll\n",
-              kForged, busy * 1e3, busy * 1e6 / kForged, static_cast<unsigned long long>(most));
   EXPECT_EQ(worlds, 1);
   EXPECT_EQ(reader.boundary()->by_kind()[unknown], static_cast<std::uint64_t>(kForged));
-  EXPECT_LE(most, 512U);
-  EXPECT_GT(most, 0U);
+  // The forged ids made no instance in the reader (the key filter), the world's did.
+  EXPECT_FALSE(reader.holds_instance(TopicKind::kStatus, 5000));
+  EXPECT_FALSE(reader.holds_instance(TopicKind::kStatus, 5000 + kForged - 1));
+  EXPECT_TRUE(reader.holds_instance(TopicKind::kStatus, kWorldId));
+}
+
+TEST(DdsBus, EstimatesUnderForgedAgentKeysMakeNoReaderInstance) {
+  use_loopback();
+  const char* src = std::getenv("BPE_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
+  DdsBusOptions o;
+  o.domain = test_domain();
+  o.partition = unique_partition("keys");
+  o.scenario = &scen;
+  o.self = kMonitorId;
+  o.read_estimate = AgentSet::every();  // KEEP_ALL (lockstep)
+  DdsBus reader(o);
+
+  RawWriter rogue(o.domain, TopicKind::kEstimate, Wire<EstimateMsg>::descriptor(),
+                  o.partition + ".estimate.0", o.profile);
+  ASSERT_TRUE(rogue.matched());
+  constexpr int kForged = 20000;
+  const int n = scen.n();
+  EstimateMsg m;
+  m.tick = 0;
+  m.p_hat = m.v_hat = m.u = {0.0, 0.0, 0.0};
+  for (int q = 0; q <= kForged; ++q) {
+    // Agent n + q does not exist; the last one, agent 0, does (its content is the validator's).
+    m.agent = q < kForged ? n + q : 0;
+    m.header = {m.agent, 1, static_cast<std::uint64_t>(q)};
+    const Wire<EstimateMsg> wire(m);
+    ASSERT_GE(dds_write(rogue.writer.get(), wire.sample()), 0);
+  }
+  ASSERT_EQ(dds_wait_for_acks(rogue.writer.get(), DDS_SECS(20)), DDS_RETCODE_OK);
+  const auto bad_index = static_cast<int>(RejectKind::kBadIndex);
+  BusHandlers h;
+  h.on_estimate = [](const EstimateMsg&) {};
+  for (int k = 0; k < kMaxPolls &&
+                  reader.boundary()->by_kind()[bad_index] < static_cast<std::uint64_t>(kForged);
+       ++k) {
+    reader.poll(h, kPollStep);
+  }
+  EXPECT_EQ(reader.boundary()->by_kind()[bad_index], static_cast<std::uint64_t>(kForged));
+  EXPECT_FALSE(reader.holds_instance(TopicKind::kEstimate, n));
+  EXPECT_FALSE(reader.holds_instance(TopicKind::kEstimate, n + kForged - 1));
+  EXPECT_TRUE(reader.holds_instance(TopicKind::kEstimate, 0));
 }
 
 }  // namespace

@@ -14,6 +14,9 @@
 //              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
 //              sender ids (one writer); prints "flood done" when written
+//   keys       once, as flood (--flood-at, --flood-file or --flood-tick): --flood-ids estimates
+//              and as many sensing samples under forged agent keys (agents n, n+1, ...), one
+//              writer each into every agent's partition; prints "keys done" when written
 //   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
 //              type of rogue.idl under bpe.idl's type name (the bounded type refuses to write
 //              them); prints "oversize written" with the count
@@ -81,6 +84,58 @@ void flood(int domain, const std::string& partition, bpe::dds::QosProfile profil
     }
   }
   spdlog::info("flood done: {} statuses of distinct ids written, {} refused", written, failed);
+}
+
+/// `ids` estimates and as many sensing samples under forged agent keys (n, n + 1, ...), each
+/// through one raw writer whose publisher is in every agent's partition of its topic.
+void forged_keys(int domain, const std::string& partition, bpe::dds::QosProfile profile, int n,
+                 int d, int ids) {
+  using namespace bpe::dds;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant (keys)");
+  auto writer_of = [&](TopicKind kind, const dds_topic_descriptor_t* desc, const char* word,
+                       std::vector<Entity>& keep) {
+    Qos tq = topic_qos(kind, profile);
+    keep.emplace_back(
+        dds_create_topic(participant.get(), desc, topic_name(kind), tq.get(), nullptr), "topic");
+    const dds_entity_t topic = keep.back().get();
+    std::vector<std::string> parts;
+    for (int i = 0; i < n; ++i) parts.push_back(partition + "." + word + "." + std::to_string(i));
+    std::vector<const char*> names;
+    for (const std::string& p : parts) names.push_back(p.c_str());
+    Qos pq;
+    dds_qset_partition(pq.get(), static_cast<std::uint32_t>(names.size()), names.data());
+    keep.emplace_back(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+    const dds_entity_t pub = keep.back().get();
+    Qos wq = writer_qos(kind, profile);
+    keep.emplace_back(dds_create_writer(pub, topic, wq.get(), nullptr), "writer (keys)");
+    return keep.back().get();
+  };
+  std::vector<Entity> keep;
+  const dds_entity_t est =
+      writer_of(TopicKind::kEstimate, Wire<bpe::EstimateMsg>::descriptor(), "estimate", keep);
+  const dds_entity_t sen =
+      writer_of(TopicKind::kSensing, Wire<bpe::SensingMsg>::descriptor(), "sensing", keep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  bpe::EstimateMsg e;
+  e.p_hat = e.v_hat = e.u = std::vector<double>(static_cast<std::size_t>(d), 0.0);
+  bpe::SensingMsg sm;
+  int written = 0, failed = 0;
+  for (int q = 0; q < ids; ++q) {
+    e.agent = sm.agent = n + q;
+    e.header = {n + q, 1, 1};
+    sm.header = {bpe::kWorldId, 1, static_cast<std::uint64_t>(q)};
+    const Wire<bpe::EstimateMsg> we(e);
+    const Wire<bpe::SensingMsg> ws(sm);
+    if (dds_write(est, we.sample()) >= 0 && dds_write(sen, ws.sample()) >= 0) {
+      ++written;
+    } else {
+      ++failed;
+    }
+  }
+  spdlog::info(
+      "keys done: {} estimates and sensing samples under forged agent keys written, {} "
+      "refused",
+      written, failed);
 }
 
 /// The unbounded estimate type of rogue.idl, named as bpe.idl's and without type information
@@ -186,7 +241,7 @@ int main(int argc, char** argv) {
   app.add_option("--period", period, "seconds between bursts");
   app.add_option("--attacks", attacks,
                  "comma-separated: basic, finish, clock, command, time, "
-                 "seqjump, replay, flood; oversize (alone)");
+                 "seqjump, replay, flood, keys; oversize (alone)");
   app.add_option("--flood-at", flood_at, "seconds after the start of the status flood");
   std::string flood_file;
   app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
@@ -226,6 +281,7 @@ int main(int argc, char** argv) {
     const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
+    std::vector<bpe::EstimateMsg> recent;     // the latest poll's (time, seqjump, replay)
     std::deque<bpe::EstimateMsg> old;         // kept for replays
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
@@ -234,6 +290,7 @@ int main(int argc, char** argv) {
     hd.on_estimate = [&](const bpe::EstimateMsg& m) {
       if (m.header.sender < 0 || m.header.sender >= n) return;
       if (genuine.size() < 64) genuine.push_back(m);
+      if (recent.size() < 16) recent.push_back(m);
       if (old.size() < 256) old.push_back(m);
     };
     hd.on_command = [&](const bpe::CommandMsg& m) {
@@ -252,12 +309,61 @@ int main(int argc, char** argv) {
     const auto t_end = t0 + std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
     bool flooded = false;
     const std::uint32_t fresh = 0x5eed0000U;
+    // The attacks on a genuine estimate's header (time, seqjump, replay) go out as soon as a
+    // poll brings genuine estimates, once a burst, on those: the receivers ignore a sample older
+    // than their past window (a few ticks) before they judge its time, sequence number or
+    // incarnation, and a lockstep run goes on by hundreds of ticks a second while this process
+    // waits for its next burst (or is starved of CPU).
+    auto header_attacks = [&] {
+      for (const bpe::EstimateMsg& g : recent) {
+        if (has("time")) {
+          bpe::EstimateMsg m = g;
+          m.header.seq += 1;
+          m.t = 1e200;
+          bus.publish(m);
+          ++sent;
+        }
+        if (has("seqjump")) {
+          bpe::EstimateMsg m = g;
+          m.header.seq += std::uint64_t{1} << 62;
+          bus.publish(m);
+          m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
+          bus.publish(m);
+          sent += 2;
+        }
+      }
+      if (has("replay") && !old.empty() && !recent.empty()) {
+        // Old genuine estimates under a fresh incarnation (seq from 0), then under the genuine
+        // one again (alternating), at the tick before the newest genuine one: in the receivers'
+        // window, and older than what they have accepted from that sender (an incarnation
+        // change to an older tick is refused whatever the sender's silence).
+        const std::int64_t tick = std::max<std::int64_t>(recent.back().tick - 1, 0);
+        for (std::size_t q = 0; q < std::min<std::size_t>(old.size(), 8); ++q) {
+          bpe::EstimateMsg m = old[q];
+          m.tick = tick;
+          m.t = static_cast<double>(tick) * h;
+          const bpe::Header real = m.header;
+          m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
+          m.header.seq = q;
+          bus.publish(m);
+          m.header = real;
+          bus.publish(m);
+          sent += 2;
+        }
+      }
+    };
     while (std::chrono::steady_clock::now() < t_end) {
       // One burst per period (poll returns early when samples come in).
       const auto next = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long>(period * 1000.0));
+      bool header_attacked = false;
       while (std::chrono::steady_clock::now() < next) {
+        recent.clear();
         bus.poll(hd, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
+        if (!header_attacked && !recent.empty()) {
+          header_attacks();
+          header_attacked = true;
+        }
       }
       if (forged.size() > 100000) forged.clear();
       if (have_clock) forged.insert(clock.header.seq + 1);
@@ -266,9 +372,10 @@ int main(int argc, char** argv) {
       const bool flood_now = flood_tick >= 0      ? have_clock && clock.tick >= flood_tick
                              : flood_file.empty() ? since >= flood_at
                                                   : std::filesystem::exists(flood_file);
-      if (has("flood") && !flooded && flood_now) {
+      if ((has("flood") || has("keys")) && !flooded && flood_now) {
         if (have_clock) spdlog::info("flood at the world's tick {}", clock.tick);
-        flood(domain, partition, bo.profile, flood_ids);
+        if (has("flood")) flood(domain, partition, bo.profile, flood_ids);
+        if (has("keys")) forged_keys(domain, partition, bo.profile, n, d, flood_ids);
         flooded = true;
       }
       if (has("basic")) {
@@ -332,37 +439,6 @@ int main(int argc, char** argv) {
           m.tick = int64_max;
           bus.publish(m);
           ++sent;
-        }
-      }
-      for (const bpe::EstimateMsg& g : genuine) {
-        if (has("time")) {
-          bpe::EstimateMsg m = g;
-          m.header.seq += 1;
-          m.t = 1e200;
-          bus.publish(m);
-          ++sent;
-        }
-        if (has("seqjump")) {
-          bpe::EstimateMsg m = g;
-          m.header.seq += std::uint64_t{1} << 62;
-          bus.publish(m);
-          m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
-          bus.publish(m);
-          sent += 2;
-        }
-      }
-      if (has("replay") && !old.empty()) {
-        // Old genuine estimates under a fresh incarnation (seq from 0), then under the genuine
-        // one again (alternating).
-        for (std::size_t q = 0; q < std::min<std::size_t>(old.size(), 8); ++q) {
-          bpe::EstimateMsg m = old[q];
-          const bpe::Header real = m.header;
-          m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
-          m.header.seq = q;
-          bus.publish(m);
-          m.header = real;
-          bus.publish(m);
-          sent += 2;
         }
       }
       genuine.clear();

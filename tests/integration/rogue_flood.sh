@@ -1,21 +1,23 @@
 #!/usr/bin/env bash
 # A flood of 1e5 forged statuses (distinct sender ids, one writer: `bpe-rogue --attacks flood`)
-# written into agent 1's status partition while a lockstep run of the paper's closed loop goes
-# (60 s at 100 Hz, a few seconds of wall time), from the world's tick 100 on (--flood-tick: the
-# rogue reads the clock; the logs of the run are written too late to tell). Every reader of that partition (the world, the
-# monitor, the recorder, agent 1's neighbours) gets a DDS instance per forged id.
+# written into agent 1's status partition, and 1e5 estimates and as many sensing samples under
+# forged agent keys into every agent's partitions (`--attacks keys`), while a lockstep run of the
+# paper's closed loop goes (60 s at 100 Hz, a few seconds of wall time), from the world's tick 100
+# on (--flood-tick: the rogue reads the clock; the logs of the run are written too late to tell).
+# Every reader of those partitions (the world, the monitor, the recorder, the agents) drops them
+# in Cyclone's delivery, before making an instance for the key (the bus's key filter).
 # Beside it a second rogue writes 40 oversize estimates (1000-entry vectors, the unbounded type of
 # rogue.idl under bpe.idl's type name: `--attacks oversize`) to every agent's estimate partition,
 # about 2 s in: Cyclone drops them on receipt (deserialization against the bounded type fails).
 # Shows: the run completes (every process exits 0, 6001 rows), the oversize estimates reached
-# matched readers, and the forged statuses are counted as unknown senders (network.json); prints
-# the world's resident memory before the flood and its peak after (Cyclone keeps about 0.6 kB per
-# forged id in each reader, docs/qos.md).
+# matched readers, the forged statuses are counted as unknown senders and the forged keys as
+# indices out of range (network.json); prints the resident memory of the world and of agent 2
+# before the flood and their peaks after (docs/qos.md, "Forged keys").
 DOMAIN=${1:-85}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
-  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks flood \
+  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks flood,keys \
   --flood-ids 100000 --flood-tick 100
 start_bg oversize "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --mode lockstep --attacks oversize --flood-at 2
@@ -29,16 +31,18 @@ rss() {
   pid=$(sed -n "s/^ *started $1: pid \([0-9]*\)$/\1/p" "$WORK/out/logs/launcher.log" 2>/dev/null)
   [ -n "$pid" ] && awk -v f="${2:-VmRSS}:" '$1 == f {print $2}' "/proc/$pid/status" 2>/dev/null
 }
-# The world's VmRSS before the flood (which starts at its tick 100, --flood-tick), its peak after.
-world0=""
-world1=""
+# The VmRSS of the world and agent 2 before the flood (which starts at the world's tick 100,
+# --flood-tick), their peaks after.
+world0="" world1="" agent0="" agent1=""
 while kill -0 "${BG_PID[launch]}" 2>/dev/null; do
   if grep -q "flood at" "$WORK/rogue.out"; then
-    w=$(rss world VmHWM)
+    w=$(rss world VmHWM) a=$(rss agent-2 VmHWM)
     [ -n "$w" ] && world1=$w
+    [ -n "$a" ] && agent1=$a
   else
-    w=$(rss world)
+    w=$(rss world) a=$(rss agent-2)
     [ -n "$w" ] && world0=$w
+    [ -n "$a" ] && agent0=$a
   fi
   sleep 0.1
 done
@@ -51,8 +55,9 @@ grep "oversize written" "$WORK/oversize.out" | grep -qv "(0 readers matched)" ||
   { cat "$WORK/oversize.out"; fail "no oversize estimate reached a reader"; }
 grep -h "oversize written" "$WORK/oversize.out"
 echo "world VmRSS ${world0:-?} kB before the flood, peak ${world1:-?} kB"
+echo "agent 2 VmRSS ${agent0:-?} kB before the flood, peak ${agent1:-?} kB"
 grep -h "finished after" "$WORK/out/logs/world.log"
-grep -h "flood at\|flood done" "$WORK/rogue.out"
-require_rejects "$WORK/out/network.json" 1 "unknown sender" ||
-  fail "the forged statuses were not counted as unknown senders"
+grep -h "flood at\|flood done\|keys done" "$WORK/rogue.out"
+require_rejects "$WORK/out/network.json" 1 "unknown sender" "agent or edge index out of range" ||
+  fail "the forged statuses and keys were not counted as unknown senders and bad indices"
 echo OK

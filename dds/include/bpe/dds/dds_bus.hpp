@@ -128,8 +128,15 @@ class DdsBus final : public Bus {
   /// Only for the senders in read_status. Filled by poll().
   std::vector<std::int32_t> take_lost();
 
+  /// Deletes every reader of this bus (poll() takes nothing from then on). For the end of a
+  /// process, after its final samples are written and before flush(): what peers (or a rogue)
+  /// still send no longer fills this process's reader histories while it waits for
+  /// acknowledgements and deletes its participant.
+  void stop_reading();
+
   /// Waits until every sample written so far is acknowledged by every matched reader, or
-  /// `timeout`. Returns false on timeout. Call before exiting so that the last samples arrive.
+  /// `timeout` (for the whole flush, every writer together). Returns false on timeout. Call
+  /// before exiting so that the last samples arrive.
   bool flush(std::chrono::milliseconds timeout);
 
   /// Writers (of any process, this one included) matched by this process's readers of `kind`.
@@ -141,6 +148,10 @@ class DdsBus final : public Bus {
   const DdsBusOptions& options() const;
   /// The boundary's validator (nullptr without options.scenario): what it rejected, by kind.
   const Validator* boundary() const;
+  /// Whether this process's reader of `kind` (a keyed topic: sensing, estimate, command, status)
+  /// holds a DDS instance for `key` (agent, or status sender): a forged key dropped by the
+  /// reader's key filter makes none.
+  bool holds_instance(TopicKind kind, std::int32_t key) const;
 
   /// Run membership, judged before the boundary's validator (ProcessCore::admit_fingerprint and
   /// ProcessCore::refused): a status for which `status_gate` says false, and any other sample of
@@ -156,6 +167,11 @@ class DdsBus final : public Bus {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// Real time: at most this long for a process's MatchNeeds to be met at the start (the world's
+/// readers once every process is up; the monitor's, and at most half --start-timeout, before it
+/// announces itself), then a warning naming what is unmatched.
+inline constexpr double kMatchTimeout = 10.0;  // s
 
 /// A count of matched endpoints a process waits for before a real-time run starts.
 struct MatchNeed {

@@ -100,6 +100,15 @@ void enable_process_security(const ProcessOptions& o, const std::string& log_nam
 int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,
                 const std::function<std::string()>& log_name, const std::function<int()>& run);
 
+/// Ends the process with `code` at the latest `seconds` from now, whatever the rest of its exit
+/// does (a final flush, the DDS participant's deletion under a peer's traffic, a stdout nobody
+/// reads, a server's shutdown, the static destructors). Call it once everything the run leaves
+/// is out (output files written and closed; it flushes the logs and stdio itself): what _exit
+/// then skips loses nothing, and peers see the participant's end as a lease expiry after its
+/// final status. The note "PROGRAM: the exit took longer than S s; ended with exit code C" goes
+/// to stderr, only if that cannot block.
+void bound_exit(const char* program, int code, double seconds);
+
 /// SIGINT / SIGTERM set the returned flag (installed once); the loops check it.
 const std::atomic<bool>& install_stop_signals();
 
