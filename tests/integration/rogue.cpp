@@ -8,8 +8,8 @@
 //   command    a command of every agent at tick INT64_MAX under its stolen incarnation
 //   time       a genuine estimate with t = 1e200
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
-//   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
-//              and the genuine one
+//   replay     genuine estimates three ticks back under a fresh incarnation, and alternating
+//              between a fresh and the genuine one
 //   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
 //              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
@@ -26,7 +26,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -282,7 +281,6 @@ int main(int argc, char** argv) {
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
     std::vector<bpe::EstimateMsg> recent;     // the latest poll's (time, seqjump, replay)
-    std::deque<bpe::EstimateMsg> old;         // kept for replays
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
     bpe::ClockMsg clock;
@@ -291,7 +289,6 @@ int main(int argc, char** argv) {
       if (m.header.sender < 0 || m.header.sender >= n) return;
       if (genuine.size() < 64) genuine.push_back(m);
       if (recent.size() < 16) recent.push_back(m);
-      if (old.size() < 256) old.push_back(m);
     };
     hd.on_command = [&](const bpe::CommandMsg& m) {
       if (m.header.sender >= 0 && m.header.sender < n) commands[m.header.sender] = m;
@@ -313,9 +310,14 @@ int main(int argc, char** argv) {
     // poll brings genuine estimates, once a burst, on those: the receivers ignore a sample older
     // than their past window (a few ticks) before they judge its time, sequence number or
     // incarnation, and a lockstep run goes on by hundreds of ticks a second while this process
-    // waits for its next burst (or is starved of CPU).
+    // waits for its next burst (or is starved of CPU). Only on estimates of tick kEstablished or
+    // later: by then every receiver has the sender's first samples (a forger that speaks first
+    // for a sender owns its first incarnation: docs/architecture.md, "Validation").
+    constexpr std::int64_t kEstablished = 10;
     auto header_attacks = [&] {
+      std::size_t q = 0;
       for (const bpe::EstimateMsg& g : recent) {
+        if (g.tick < kEstablished) continue;
         if (has("time")) {
           bpe::EstimateMsg m = g;
           m.header.seq += 1;
@@ -331,22 +333,18 @@ int main(int argc, char** argv) {
           bus.publish(m);
           sent += 2;
         }
-      }
-      if (has("replay") && !old.empty() && !recent.empty()) {
-        // Old genuine estimates under a fresh incarnation (seq from 0), then under the genuine
-        // one again (alternating), at the tick before the newest genuine one: in the receivers'
-        // window, and older than what they have accepted from that sender (an incarnation
-        // change to an older tick is refused whatever the sender's silence).
-        const std::int64_t tick = std::max<std::int64_t>(recent.back().tick - 1, 0);
-        for (std::size_t q = 0; q < std::min<std::size_t>(old.size(), 8); ++q) {
-          bpe::EstimateMsg m = old[q];
-          m.tick = tick;
-          m.t = static_cast<double>(tick) * h;
-          const bpe::Header real = m.header;
+        if (has("replay") && q < 8) {
+          // The estimate three ticks back under a fresh incarnation (seq from 0), then under the
+          // genuine header again (alternating): in the receivers' window, and older than what
+          // they have accepted from that sender (an incarnation change to an older tick is
+          // refused whatever the sender's silence).
+          bpe::EstimateMsg m = g;
+          m.tick = g.tick - 3;
+          m.t = static_cast<double>(m.tick) * h;
           m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
-          m.header.seq = q;
+          m.header.seq = q++;
           bus.publish(m);
-          m.header = real;
+          m.header = g.header;
           bus.publish(m);
           sent += 2;
         }
