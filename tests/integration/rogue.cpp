@@ -8,8 +8,9 @@
 //   command    a command of every agent at tick INT64_MAX under its stolen incarnation
 //   time       a genuine estimate with t = 1e200
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
-//   replay     genuine estimates three ticks back under a fresh incarnation, and alternating
-//              between a fresh and the genuine one
+//   replay     each agent's first genuine estimate under a fresh incarnation (alternating between
+//              two), to the monitor (the record partitions of a batched lockstep run), once the
+//              run is 1000 ticks in
 //   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
 //              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
@@ -280,15 +281,21 @@ int main(int argc, char** argv) {
     const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
-    std::vector<bpe::EstimateMsg> recent;     // the latest poll's (time, seqjump, replay)
+    std::vector<bpe::EstimateMsg> recent;     // the latest poll's (time, seqjump)
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
     bpe::ClockMsg clock;
+    std::map<int, bpe::EstimateMsg> first;    // each sender's first genuine estimate
+    std::map<int, std::int64_t> sender_tick;  // each sender's newest tick
     bpe::BusHandlers hd;
     hd.on_estimate = [&](const bpe::EstimateMsg& m) {
       if (m.header.sender < 0 || m.header.sender >= n) return;
       if (genuine.size() < 64) genuine.push_back(m);
       if (recent.size() < 16) recent.push_back(m);
+      if (m.header.sender == m.agent) {
+        first.emplace(m.agent, m);
+        sender_tick[m.agent] = std::max(sender_tick[m.agent], m.tick);
+      }
     };
     hd.on_command = [&](const bpe::CommandMsg& m) {
       if (m.header.sender >= 0 && m.header.sender < n) commands[m.header.sender] = m;
@@ -306,16 +313,23 @@ int main(int argc, char** argv) {
     const auto t_end = t0 + std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
     bool flooded = false;
     const std::uint32_t fresh = 0x5eed0000U;
-    // The attacks on a genuine estimate's header (time, seqjump, replay) go out as soon as a
-    // poll brings genuine estimates, once a burst, on those: the receivers ignore a sample older
-    // than their past window (a few ticks) before they judge its time, sequence number or
-    // incarnation, and a lockstep run goes on by hundreds of ticks a second while this process
-    // waits for its next burst (or is starved of CPU). Only on estimates of tick kEstablished or
-    // later: by then every receiver has the sender's first samples (a forger that speaks first
-    // for a sender owns its first incarnation: docs/architecture.md, "Validation").
+    // The attacks on a genuine estimate's header (time, seqjump) go out as soon as a
+    // poll brings genuine estimates, once a burst, on those, and only on estimates of tick
+    // kEstablished or later: by then every receiver has the sender's first samples (a forger
+    // that speaks first for a sender owns its first incarnation: docs/architecture.md,
+    // "Validation"). A vehicle ignores an estimate older than its own tick (past window 0
+    // without link latency) before it judges its sequence number or incarnation, and a lockstep
+    // run goes on by hundreds of ticks a second while this process waits for its next burst, so
+    // the seq jumps are moved `ahead` ticks past the sample's, within the receivers' lookahead
+    // (ceil(0.5 s x rate) + 2): a jump past the seq ceiling is refused whatever the tick.
     constexpr std::int64_t kEstablished = 10;
+    const std::int64_t ahead = static_cast<std::int64_t>(std::ceil(0.1 * rate));
+    auto moved = [&](bpe::EstimateMsg m) {
+      m.tick = std::min(m.tick + ahead, last_tick);
+      m.t = static_cast<double>(m.tick) * h;
+      return m;
+    };
     auto header_attacks = [&] {
-      std::size_t q = 0;
       for (const bpe::EstimateMsg& g : recent) {
         if (g.tick < kEstablished) continue;
         if (has("time")) {
@@ -326,28 +340,57 @@ int main(int argc, char** argv) {
           ++sent;
         }
         if (has("seqjump")) {
-          bpe::EstimateMsg m = g;
+          bpe::EstimateMsg m = moved(g);
           m.header.seq += std::uint64_t{1} << 62;
           bus.publish(m);
           m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
           bus.publish(m);
           sent += 2;
         }
-        if (has("replay") && q < 8) {
-          // The estimate three ticks back under a fresh incarnation (seq from 0), then under the
-          // genuine header again (alternating): in the receivers' window, and older than what
-          // they have accepted from that sender (an incarnation change to an older tick is
-          // refused whatever the sender's silence).
-          bpe::EstimateMsg m = g;
-          m.tick = g.tick - 3;
-          m.t = static_cast<double>(m.tick) * h;
-          m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
-          m.header.seq = q++;
-          bus.publish(m);
-          m.header = g.header;
-          bus.publish(m);
-          sent += 2;
-        }
+      }
+    };
+    // Replays under a fresh incarnation cannot be both judged by a vehicle and safe (judged
+    // means at or past its own tick, where a fresh incarnation is accepted once the sender has
+    // been silent for 0.5 s). They go to the monitor instead, whose boundary keeps the whole run:
+    // each sender's first genuine estimate (tick 0) under a fresh incarnation (alternating
+    // between two), into the record partitions the monitor reads in a batched lockstep run, once
+    // the sender is kRecorded ticks in (the monitor has its records by then, so tick 0 is older
+    // than what it accepted: refused whatever the silence).
+    constexpr std::int64_t kRecorded = 1000;
+    std::vector<bpe::dds::Entity> record_writers;  // per agent: its publisher, its writer
+    bpe::dds::Entity record_participant, record_topic;
+    if (has("replay")) {
+      using namespace bpe::dds;
+      record_participant =
+          Entity(dds_create_participant(domain, nullptr, nullptr), "participant (records)");
+      Qos tq = topic_qos(TopicKind::kEstimate, profile);
+      record_topic =
+          Entity(dds_create_topic(record_participant.get(), Wire<bpe::EstimateMsg>::descriptor(),
+                                  topic_name(TopicKind::kEstimate), tq.get(), nullptr),
+                 "topic (records)");
+      for (int i = 0; i < n; ++i) {
+        Qos pq;
+        const std::string part = partition + ".record." + std::to_string(i);
+        const char* names[] = {part.c_str()};
+        dds_qset_partition(pq.get(), 1, names);
+        record_writers.emplace_back(
+            dds_create_publisher(record_participant.get(), pq.get(), nullptr),
+            "publisher (records)");
+        Qos wq = writer_qos(TopicKind::kEstimate, profile);
+        record_writers.emplace_back(
+            dds_create_writer(record_writers.back().get(), record_topic.get(), wq.get(), nullptr),
+            "writer (records)");
+      }
+    }
+    auto fresh_replays = [&] {
+      for (const auto& [i, m0] : first) {
+        if (sender_tick[i] < kRecorded || m0.tick != 0) continue;
+        bpe::EstimateMsg m = m0;
+        m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
+        m.header.seq = 0;
+        const bpe::dds::Wire<bpe::EstimateMsg> wire(m);
+        dds_write(record_writers[static_cast<std::size_t>(2 * i + 1)].get(), wire.sample());
+        ++sent;
       }
     };
     while (std::chrono::steady_clock::now() < t_end) {
@@ -363,6 +406,7 @@ int main(int argc, char** argv) {
           header_attacked = true;
         }
       }
+      if (has("replay")) fresh_replays();
       if (forged.size() > 100000) forged.clear();
       if (have_clock) forged.insert(clock.header.seq + 1);
       const double since =

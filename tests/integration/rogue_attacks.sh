@@ -3,8 +3,9 @@
 # a few seconds of wall time) runs every attack class but the status flood
 # at once (tests/integration/rogue.cpp): a forged finished clock, absurd clocks
 # (t = 1e300, NaN, tick INT64_MAX, unknown state), commands at tick INT64_MAX, estimates with
-# t = 1e200, seq jumps of 2^62 and 2^40 under stolen incarnations, replays under a fresh
-# incarnation and alternating incarnations.
+# t = 1e200, seq jumps of 2^62 and 2^40 under stolen incarnations (on fresh estimates, at a tick
+# the vehicles judge), replays of genuine estimates, and replays under a fresh incarnation
+# (alternating between two) that go to the monitor, whose boundary keeps the whole run.
 # Shows: the run finishes (every process exits 0), its final err_p is within 1.5x of a clean
 # run's (bpe-sim's sampled model, which lockstep reproduces byte for byte), and the boundary
 # counted the rejects of every class (network.json). The status flood and oversize sequences

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # A flood of 1e5 forged statuses (distinct sender ids, one writer: `bpe-rogue --attacks flood`)
 # written into agent 1's status partition, and 1e5 estimates and as many sensing samples under
-# forged agent keys into every agent's partitions (`--attacks keys`), while a lockstep run of the
-# paper's closed loop goes (60 s at 100 Hz, a few seconds of wall time), from the world's tick 100
-# on (--flood-tick: the rogue reads the clock; the logs of the run are written too late to tell).
-# Every reader of those partitions (the world, the monitor, the recorder, the agents) drops them
-# in Cyclone's delivery, before making an instance for the key (the bus's key filter).
-# Beside it a second rogue writes 40 oversize estimates (1000-entry vectors, the unbounded type of
+# forged agent keys into every agent's partitions (a second rogue, `--attacks keys`), while a
+# lockstep run of the paper's closed loop goes (60 s at 100 Hz, a few seconds of wall time), from
+# the world's tick 100 on (--flood-tick: the rogues read the clock; the logs of the run are
+# written too late to tell). Every reader of those partitions (the world, the monitor, the
+# agents) drops them in Cyclone's delivery, before making an instance for the key (the bus's key
+# filter; the recorder's readers have none). Beside it a third rogue writes 40 oversize estimates (1000-entry vectors, the unbounded type of
 # rogue.idl under bpe.idl's type name: `--attacks oversize`) to every agent's estimate partition,
 # about 2 s in: Cyclone drops them on receipt (deserialization against the bounded type fails).
 # Shows: the run completes (every process exits 0, 6001 rows), the oversize estimates reached
@@ -17,7 +17,10 @@ DOMAIN=${1:-85}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
-  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks flood,keys \
+  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks flood \
+  --flood-ids 100000 --flood-tick 100
+start_bg keys "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
+  --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks keys \
   --flood-ids 100000 --flood-tick 100
 start_bg oversize "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --mode lockstep --attacks oversize --flood-at 2
@@ -57,7 +60,8 @@ grep -h "oversize written" "$WORK/oversize.out"
 echo "world VmRSS ${world0:-?} kB before the flood, peak ${world1:-?} kB"
 echo "agent 2 VmRSS ${agent0:-?} kB before the flood, peak ${agent1:-?} kB"
 grep -h "finished after" "$WORK/out/logs/world.log"
-grep -h "flood at\|flood done\|keys done" "$WORK/rogue.out"
+grep -h "flood at\|flood done" "$WORK/rogue.out"
+grep -h "keys done" "$WORK/keys.out"
 require_rejects "$WORK/out/network.json" 1 "unknown sender" "agent or edge index out of range" ||
   fail "the forged statuses and keys were not counted as unknown senders and bad indices"
 echo OK
