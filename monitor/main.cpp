@@ -388,6 +388,13 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   verdict.refused_count = core.refused_count();
   verdict.rejected = validator.rejected();
   verdict.rejected_by_kind.assign(validator.by_kind().begin(), validator.by_kind().end());
+  if (const bpe::Validator* b = bus.boundary()) {
+    // What the monitor's bus boundary refused (its statuses carry it, but no peer reports them).
+    verdict.rejected += b->rejected();
+    for (std::size_t k = 0; k < verdict.rejected_by_kind.size(); ++k) {
+      verdict.rejected_by_kind[k] += b->by_kind()[k];
+    }
+  }
   for (const auto& [id, st] : last_status) {
     verdict.rejected += st.rejected;
     for (std::size_t k = 0; k < st.rejected_by_kind.size() && k < verdict.rejected_by_kind.size();
@@ -415,7 +422,7 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   bpe::monitor::write_outputs(out, s, o, recorder.rows(), summary, recorder.trajectory(),
                               page_head.dump());
   bpe::monitor::write_network_json(out / "network.json", s, last_status, lost, validator,
-                                   o.mode == RunMode::kLockstep, summary, verdict);
+                                   bus.boundary(), o.mode == RunMode::kLockstep, summary, verdict);
   spdlog::info("outputs written in {:.3f} s", bpe::dds::wall_seconds() - t_outputs);
   const bool complete = verdict.incomplete.empty();
   const int code = interrupted ? 130 : complete ? 0 : 1;

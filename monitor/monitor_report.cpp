@@ -103,7 +103,8 @@ void write_outputs(const std::filesystem::path& out, const Scenario& s,
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
                         const std::set<std::int32_t>& lost, const Validator& monitor_validator,
-                        bool lockstep, const RunSummary& summary, const RunVerdict& verdict) {
+                        const Validator* monitor_boundary, bool lockstep, const RunSummary& summary,
+                        const RunVerdict& verdict) {
   nlohmann::json j;
   j["mode"] = lockstep ? "lockstep" : "realtime";
   j["rate_hz"] = s.rate_hz;
@@ -189,16 +190,22 @@ void write_network_json(const std::filesystem::path& file, const Scenario& s,
   nlohmann::json lost_list = nlohmann::json::array();
   for (std::int32_t id : lost) lost_list.push_back(process_id(id));
   j["lost"] = std::move(lost_list);
-  const auto& mk = monitor_validator.by_kind();
-  j["monitor_rejected"] = monitor_validator.rejected();
-  j["monitor_rejected_by_kind"] = by_kind(std::vector<std::uint64_t>(mk.begin(), mk.end()));
+  std::vector<std::uint64_t> mk(monitor_validator.by_kind().begin(),
+                                monitor_validator.by_kind().end());
+  std::uint64_t monitor_rejected = monitor_validator.rejected();
+  if (monitor_boundary != nullptr) {
+    for (std::size_t k = 0; k < mk.size(); ++k) mk[k] += monitor_boundary->by_kind()[k];
+    monitor_rejected += monitor_boundary->rejected();
+  }
+  j["monitor_rejected"] = monitor_rejected;
+  j["monitor_rejected_by_kind"] = by_kind(mk);
   j["totals"] = {
       {"received", received},
       {"delivered", delivered},
       {"dropped", dropped},
       {"delivery_ratio",
        received > 0 ? static_cast<double>(delivered) / static_cast<double>(received) : 0.0},
-      {"rejected", rejected + monitor_validator.rejected()},
+      {"rejected", rejected + monitor_rejected},
       {"overruns", overruns}};
   // The verdict bpe-launch reads back (launcher/main.cpp).
   nlohmann::json refused = nlohmann::json::array();

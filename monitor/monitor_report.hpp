@@ -37,10 +37,12 @@ struct RunVerdict {
 std::string rejected_text(const RunVerdict& v);
 
 /// network.json: per process and per incoming link, from each process's last StatusMsg, next to
-/// the configured impairment; the monitor's own rejections; the processes lost during the run.
+/// the configured impairment; the monitor's own rejections (its validator's and, when given, its
+/// bus boundary's); the processes lost during the run.
 void write_network_json(const std::filesystem::path& file, const Scenario& s,
                         const std::map<std::int32_t, StatusMsg>& last_status,
                         const std::set<std::int32_t>& lost, const Validator& monitor_validator,
-                        bool lockstep, const RunSummary& summary, const RunVerdict& verdict);
+                        const Validator* monitor_boundary, bool lockstep, const RunSummary& summary,
+                        const RunVerdict& verdict);
 
 }  // namespace bpe::monitor

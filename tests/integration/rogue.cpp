@@ -352,10 +352,10 @@ int main(int argc, char** argv) {
     // Replays under a fresh incarnation cannot be both judged by a vehicle and safe (judged
     // means at or past its own tick, where a fresh incarnation is accepted once the sender has
     // been silent for 0.5 s). They go to the monitor instead, whose boundary keeps the whole run:
-    // each sender's first genuine estimate (tick 0) under a fresh incarnation (alternating
-    // between two), into the record partitions the monitor reads in a batched lockstep run, once
-    // the sender is kRecorded ticks in (the monitor has its records by then, so tick 0 is older
-    // than what it accepted: refused whatever the silence).
+    // each sender's first genuine estimate this process got under a fresh incarnation
+    // (alternating between two), into the record partitions the monitor reads in a batched
+    // lockstep run, once the sender is kRecorded ticks further (the monitor has its records by
+    // then, so that tick is older than what it accepted: refused whatever the silence).
     constexpr std::int64_t kRecorded = 1000;
     std::vector<bpe::dds::Entity> record_writers;  // per agent: its publisher, its writer
     bpe::dds::Entity record_participant, record_topic;
@@ -384,7 +384,7 @@ int main(int argc, char** argv) {
     }
     auto fresh_replays = [&] {
       for (const auto& [i, m0] : first) {
-        if (sender_tick[i] < kRecorded || m0.tick != 0) continue;
+        if (sender_tick[i] < m0.tick + kRecorded) continue;
         bpe::EstimateMsg m = m0;
         m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
         m.header.seq = 0;
