@@ -323,7 +323,7 @@ int main(int argc, char** argv) {
     // the seq jumps are moved `ahead` ticks past the sample's, within the receivers' lookahead
     // (ceil(0.5 s x rate) + 2): a jump past the seq ceiling is refused whatever the tick.
     constexpr std::int64_t kEstablished = 10;
-    const std::int64_t ahead = static_cast<std::int64_t>(std::ceil(0.1 * rate));
+    const std::int64_t ahead = static_cast<std::int64_t>(std::ceil(0.4 * rate));
     auto moved = [&](bpe::EstimateMsg m) {
       m.tick = std::min(m.tick + ahead, last_tick);
       m.t = static_cast<double>(m.tick) * h;
