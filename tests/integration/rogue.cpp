@@ -281,7 +281,7 @@ int main(int argc, char** argv) {
     const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
-    std::vector<bpe::EstimateMsg> recent;     // the latest poll's (time, seqjump)
+    std::map<int, bpe::EstimateMsg> recent;   // the latest poll's newest per sender (time, seqjump)
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
     bpe::ClockMsg clock;
@@ -291,7 +291,9 @@ int main(int argc, char** argv) {
     hd.on_estimate = [&](const bpe::EstimateMsg& m) {
       if (m.header.sender < 0 || m.header.sender >= n) return;
       if (genuine.size() < 64) genuine.push_back(m);
-      if (recent.size() < 16) recent.push_back(m);
+      // A poll after a wait takes a backlog, oldest first: the newest of each sender.
+      auto [it, added] = recent.try_emplace(m.header.sender, m);
+      if (!added && m.tick > it->second.tick) it->second = m;
       if (m.header.sender == m.agent) {
         first.emplace(m.agent, m);
         sender_tick[m.agent] = std::max(sender_tick[m.agent], m.tick);
@@ -330,7 +332,7 @@ int main(int argc, char** argv) {
       return m;
     };
     auto header_attacks = [&] {
-      for (const bpe::EstimateMsg& g : recent) {
+      for (const auto& [sender, g] : recent) {
         if (g.tick < kEstablished) continue;
         if (has("time")) {
           bpe::EstimateMsg m = g;
