@@ -8,7 +8,8 @@
 //   command    a command of every agent at tick INT64_MAX under its stolen incarnation
 //   time       a genuine estimate with t = 1e200
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
-//   replay     each agent's first genuine estimate under a fresh incarnation (alternating between
+//   replay     a genuine estimate under the header of its sender's estimate two ticks back; each
+//              agent's first genuine estimate under a fresh incarnation (alternating between
 //              two), to the monitor (the record partitions of a batched lockstep run), once the
 //              run is 1000 ticks in
 //   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
@@ -315,15 +316,16 @@ int main(int argc, char** argv) {
     const auto t_end = t0 + std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
     bool flooded = false;
     const std::uint32_t fresh = 0x5eed0000U;
-    // The attacks on a genuine estimate's header (time, seqjump) go out as soon as a
+    // The attacks on a genuine estimate's header (time, seqjump, replay) go out as soon as a
     // poll brings genuine estimates, once a burst, on those, and only on estimates of tick
     // kEstablished or later: by then every receiver has the sender's first samples (a forger
     // that speaks first for a sender owns its first incarnation: docs/architecture.md,
     // "Validation"). A vehicle ignores an estimate older than its own tick (past window 0
     // without link latency) before it judges its sequence number or incarnation, and a lockstep
     // run goes on by hundreds of ticks a second while this process waits for its next burst, so
-    // the seq jumps are moved `ahead` ticks past the sample's, within the receivers' lookahead
-    // (ceil(0.5 s x rate) + 2): a jump past the seq ceiling is refused whatever the tick.
+    // the seq jumps and replays are moved `ahead` ticks past the sample's, within the receivers'
+    // lookahead (ceil(0.5 s x rate) + 2): a jump past the seq ceiling, a seq already seen, are
+    // refused whatever the tick.
     constexpr std::int64_t kEstablished = 10;
     const std::int64_t ahead = static_cast<std::int64_t>(std::ceil(0.4 * rate));
     auto moved = [&](bpe::EstimateMsg m) {
@@ -338,6 +340,15 @@ int main(int argc, char** argv) {
           bpe::EstimateMsg m = g;
           m.header.seq += 1;
           m.t = 1e200;
+          bus.publish(m);
+          ++sent;
+        }
+        if (has("replay") && g.header.seq >= 2) {
+          // The header of the sender's estimate two ticks back (every neighbour has accepted it:
+          // lockstep, the sender's tick k needed their k - 1, which needed its k - 2), moved
+          // ahead: refused as a seq already seen whatever the tick.
+          bpe::EstimateMsg m = moved(g);
+          m.header.seq = g.header.seq - 2;
           bus.publish(m);
           ++sent;
         }
