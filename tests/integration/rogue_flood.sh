@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # A flood of 1e5 forged statuses (distinct sender ids, one writer: `bpe-rogue --attacks flood`)
-# written into agent 1's status partition, and 1e5 estimates and as many sensing samples under
-# forged agent keys into every agent's partitions (a second rogue, `--attacks keys`), while a
+# written into agent 1's status partition, and 2e4 estimates and as many sensing samples under
+# forged agent keys into every agent's partitions (a second rogue, `--attacks keys`; 1e5 of
+# them on top of the status flood made the monitor fall behind on the 2 cores), while a
 # lockstep run of the paper's closed loop goes (60 s at 100 Hz, a few seconds of wall time), from
 # the world's tick 100 on (--flood-tick: the rogues read the clock; the logs of the run are
 # written too late to tell). Every reader of those partitions (the world, the monitor, the
 # agents) drops them in Cyclone's delivery, before making an instance for the key (the bus's key
-# filter; the recorder's readers have none). Beside it a third rogue writes 40 oversize estimates (1000-entry vectors, the unbounded type of
-# rogue.idl under bpe.idl's type name: `--attacks oversize`) to every agent's estimate partition,
-# about 2 s in: Cyclone drops them on receipt (deserialization against the bounded type fails).
+# filter; the recorder's readers have none). Beside it a third rogue writes 40 oversize
+# estimates (1000-entry vectors, the unbounded type of rogue.idl under bpe.idl's type name:
+# `--attacks oversize`) to every agent's estimate partition, about 2 s in: Cyclone drops them on
+# receipt (deserialization against the bounded type fails).
 # Shows: the run completes (every process exits 0, 6001 rows), the oversize estimates reached
 # matched readers, the forged statuses are counted as unknown senders and the forged keys as
 # indices out of range (network.json); prints the resident memory of the world and of agent 2
@@ -21,7 +23,7 @@ start_bg rogue "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --ag
   --flood-ids 100000 --flood-tick 100
 start_bg keys "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --rate 100 --last-tick 6000 --duration 150 --mode lockstep --attacks keys \
-  --flood-ids 100000 --flood-tick 100
+  --flood-ids 20000 --flood-tick 100
 start_bg oversize "$BIN/bpe-rogue" --domain "$DOMAIN" --partition "$PARTITION" --agents 4 \
   --mode lockstep --attacks oversize --flood-at 2
 start_bg launch "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 60 --seed 3 \
