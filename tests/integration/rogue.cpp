@@ -8,12 +8,17 @@
 //   command    a command of every agent at tick INT64_MAX under its stolen incarnation
 //   time       a genuine estimate with t = 1e200
 //   seqjump    a genuine estimate with seq + 2^62 and seq + 2^40 under its stolen incarnation
-//   replay     old genuine estimates under a fresh incarnation, and alternating between a fresh
-//              and the genuine one
+//   replay     a genuine estimate under the header of its sender's estimate two ticks back; each
+//              agent's first genuine estimate under a fresh incarnation (alternating between
+//              two), to the monitor (the record partitions of a batched lockstep run), once the
+//              run is 1000 ticks in
 //   flood      once, --flood-at seconds after the start (or once --flood-file exists, or once
 //              the world's clock has reached --flood-tick):
 //              --flood-ids statuses with distinct
 //              sender ids (one writer); prints "flood done" when written
+//   keys       once, as flood (--flood-at, --flood-file or --flood-tick): --flood-ids estimates
+//              and as many sensing samples under forged agent keys (agents n, n+1, ...), one
+//              writer each into every agent's partition; prints "keys done" when written
 //   oversize   estimates with 1000-entry vectors and 300 edges, written with the unbounded
 //              type of rogue.idl under bpe.idl's type name (the bounded type refuses to write
 //              them); prints "oversize written" with the count
@@ -23,7 +28,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -81,6 +85,58 @@ void flood(int domain, const std::string& partition, bpe::dds::QosProfile profil
     }
   }
   spdlog::info("flood done: {} statuses of distinct ids written, {} refused", written, failed);
+}
+
+/// `ids` estimates and as many sensing samples under forged agent keys (n, n + 1, ...), each
+/// through one raw writer whose publisher is in every agent's partition of its topic.
+void forged_keys(int domain, const std::string& partition, bpe::dds::QosProfile profile, int n,
+                 int d, int ids) {
+  using namespace bpe::dds;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant (keys)");
+  auto writer_of = [&](TopicKind kind, const dds_topic_descriptor_t* desc, const char* word,
+                       std::vector<Entity>& keep) {
+    Qos tq = topic_qos(kind, profile);
+    keep.emplace_back(
+        dds_create_topic(participant.get(), desc, topic_name(kind), tq.get(), nullptr), "topic");
+    const dds_entity_t topic = keep.back().get();
+    std::vector<std::string> parts;
+    for (int i = 0; i < n; ++i) parts.push_back(partition + "." + word + "." + std::to_string(i));
+    std::vector<const char*> names;
+    for (const std::string& p : parts) names.push_back(p.c_str());
+    Qos pq;
+    dds_qset_partition(pq.get(), static_cast<std::uint32_t>(names.size()), names.data());
+    keep.emplace_back(dds_create_publisher(participant.get(), pq.get(), nullptr), "publisher");
+    const dds_entity_t pub = keep.back().get();
+    Qos wq = writer_qos(kind, profile);
+    keep.emplace_back(dds_create_writer(pub, topic, wq.get(), nullptr), "writer (keys)");
+    return keep.back().get();
+  };
+  std::vector<Entity> keep;
+  const dds_entity_t est =
+      writer_of(TopicKind::kEstimate, Wire<bpe::EstimateMsg>::descriptor(), "estimate", keep);
+  const dds_entity_t sen =
+      writer_of(TopicKind::kSensing, Wire<bpe::SensingMsg>::descriptor(), "sensing", keep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  bpe::EstimateMsg e;
+  e.p_hat = e.v_hat = e.u = std::vector<double>(static_cast<std::size_t>(d), 0.0);
+  bpe::SensingMsg sm;
+  int written = 0, failed = 0;
+  for (int q = 0; q < ids; ++q) {
+    e.agent = sm.agent = n + q;
+    e.header = {n + q, 1, 1};
+    sm.header = {bpe::kWorldId, 1, static_cast<std::uint64_t>(q)};
+    const Wire<bpe::EstimateMsg> we(e);
+    const Wire<bpe::SensingMsg> ws(sm);
+    if (dds_write(est, we.sample()) >= 0 && dds_write(sen, ws.sample()) >= 0) {
+      ++written;
+    } else {
+      ++failed;
+    }
+  }
+  spdlog::info(
+      "keys done: {} estimates and sensing samples under forged agent keys written, {} "
+      "refused",
+      written, failed);
 }
 
 /// The unbounded estimate type of rogue.idl, named as bpe.idl's and without type information
@@ -186,7 +242,7 @@ int main(int argc, char** argv) {
   app.add_option("--period", period, "seconds between bursts");
   app.add_option("--attacks", attacks,
                  "comma-separated: basic, finish, clock, command, time, "
-                 "seqjump, replay, flood; oversize (alone)");
+                 "seqjump, replay, flood, keys; oversize (alone)");
   app.add_option("--flood-at", flood_at, "seconds after the start of the status flood");
   std::string flood_file;
   app.add_option("--flood-file", flood_file, "flood once this file exists (instead of --flood-at)");
@@ -226,15 +282,23 @@ int main(int argc, char** argv) {
     const double h = 1.0 / rate;
     const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
-    std::deque<bpe::EstimateMsg> old;         // kept for replays
+    std::map<int, bpe::EstimateMsg> recent;   // the latest poll's newest per sender (time, seqjump)
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
     bool have_clock = false;
     bpe::ClockMsg clock;
+    std::map<int, bpe::EstimateMsg> first;    // each sender's first genuine estimate
+    std::map<int, std::int64_t> sender_tick;  // each sender's newest tick
     bpe::BusHandlers hd;
     hd.on_estimate = [&](const bpe::EstimateMsg& m) {
       if (m.header.sender < 0 || m.header.sender >= n) return;
       if (genuine.size() < 64) genuine.push_back(m);
-      if (old.size() < 256) old.push_back(m);
+      // A poll after a wait takes a backlog, oldest first: the newest of each sender.
+      auto [it, added] = recent.try_emplace(m.header.sender, m);
+      if (!added && m.tick > it->second.tick) it->second = m;
+      if (m.header.sender == m.agent) {
+        first.emplace(m.agent, m);
+        sender_tick[m.agent] = std::max(sender_tick[m.agent], m.tick);
+      }
     };
     hd.on_command = [&](const bpe::CommandMsg& m) {
       if (m.header.sender >= 0 && m.header.sender < n) commands[m.header.sender] = m;
@@ -252,13 +316,110 @@ int main(int argc, char** argv) {
     const auto t_end = t0 + std::chrono::milliseconds(static_cast<long>(duration * 1000.0));
     bool flooded = false;
     const std::uint32_t fresh = 0x5eed0000U;
+    // The attacks on a genuine estimate's header (time, seqjump, replay) go out as soon as a
+    // poll brings genuine estimates, once a burst, on those, and only on estimates of tick
+    // kEstablished or later: by then every receiver has the sender's first samples (a forger
+    // that speaks first for a sender owns its first incarnation: docs/architecture.md,
+    // "Validation"). A vehicle ignores an estimate older than its own tick (past window 0
+    // without link latency) before it judges its sequence number or incarnation, and a lockstep
+    // run goes on by hundreds of ticks a second while this process waits for its next burst, so
+    // the seq jumps and replays are moved `ahead` ticks past the sample's, within the receivers'
+    // lookahead (ceil(0.5 s x rate) + 2): a jump past the seq ceiling, a seq already seen, are
+    // refused whatever the tick.
+    constexpr std::int64_t kEstablished = 10;
+    const std::int64_t ahead = static_cast<std::int64_t>(std::ceil(0.4 * rate));
+    auto moved = [&](bpe::EstimateMsg m) {
+      m.tick = std::min(m.tick + ahead, last_tick);
+      m.t = static_cast<double>(m.tick) * h;
+      return m;
+    };
+    auto header_attacks = [&] {
+      for (const auto& [sender, g] : recent) {
+        if (g.tick < kEstablished) continue;
+        if (has("time")) {
+          bpe::EstimateMsg m = g;
+          m.header.seq += 1;
+          m.t = 1e200;
+          bus.publish(m);
+          ++sent;
+        }
+        if (has("replay") && g.header.seq >= 2) {
+          // The header of the sender's estimate two ticks back (every neighbour has accepted it:
+          // lockstep, the sender's tick k needed their k - 1, which needed its k - 2), moved
+          // ahead: refused as a seq already seen whatever the tick.
+          bpe::EstimateMsg m = moved(g);
+          m.header.seq = g.header.seq - 2;
+          bus.publish(m);
+          ++sent;
+        }
+        if (has("seqjump")) {
+          bpe::EstimateMsg m = moved(g);
+          m.header.seq += std::uint64_t{1} << 62;
+          bus.publish(m);
+          m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
+          bus.publish(m);
+          sent += 2;
+        }
+      }
+    };
+    // Replays under a fresh incarnation cannot be both judged by a vehicle and safe (judged
+    // means at or past its own tick, where a fresh incarnation is accepted once the sender has
+    // been silent for 0.5 s). They go to the monitor instead, whose boundary keeps the whole run:
+    // each sender's first genuine estimate this process got under a fresh incarnation
+    // (alternating between two), into the record partitions the monitor reads in a batched
+    // lockstep run, once the sender is kRecorded ticks further (the monitor has its records by
+    // then, so that tick is older than what it accepted: refused whatever the silence).
+    constexpr std::int64_t kRecorded = 1000;
+    std::vector<bpe::dds::Entity> record_writers;  // per agent: its publisher, its writer
+    bpe::dds::Entity record_participant, record_topic;
+    if (has("replay")) {
+      using namespace bpe::dds;
+      record_participant =
+          Entity(dds_create_participant(domain, nullptr, nullptr), "participant (records)");
+      Qos tq = topic_qos(TopicKind::kEstimate, profile);
+      record_topic =
+          Entity(dds_create_topic(record_participant.get(), Wire<bpe::EstimateMsg>::descriptor(),
+                                  topic_name(TopicKind::kEstimate), tq.get(), nullptr),
+                 "topic (records)");
+      for (int i = 0; i < n; ++i) {
+        Qos pq;
+        const std::string part = partition + ".record." + std::to_string(i);
+        const char* names[] = {part.c_str()};
+        dds_qset_partition(pq.get(), 1, names);
+        record_writers.emplace_back(
+            dds_create_publisher(record_participant.get(), pq.get(), nullptr),
+            "publisher (records)");
+        Qos wq = writer_qos(TopicKind::kEstimate, profile);
+        record_writers.emplace_back(
+            dds_create_writer(record_writers.back().get(), record_topic.get(), wq.get(), nullptr),
+            "writer (records)");
+      }
+    }
+    auto fresh_replays = [&] {
+      for (const auto& [i, m0] : first) {
+        if (sender_tick[i] < m0.tick + kRecorded) continue;
+        bpe::EstimateMsg m = m0;
+        m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
+        m.header.seq = 0;
+        const bpe::dds::Wire<bpe::EstimateMsg> wire(m);
+        dds_write(record_writers[static_cast<std::size_t>(2 * i + 1)].get(), wire.sample());
+        ++sent;
+      }
+    };
     while (std::chrono::steady_clock::now() < t_end) {
       // One burst per period (poll returns early when samples come in).
       const auto next = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long>(period * 1000.0));
+      bool header_attacked = false;
       while (std::chrono::steady_clock::now() < next) {
+        recent.clear();
         bus.poll(hd, std::chrono::milliseconds(static_cast<long>(period * 1000.0)));
+        if (!header_attacked && !recent.empty()) {
+          header_attacks();
+          header_attacked = true;
+        }
       }
+      if (has("replay")) fresh_replays();
       if (forged.size() > 100000) forged.clear();
       if (have_clock) forged.insert(clock.header.seq + 1);
       const double since =
@@ -266,9 +427,10 @@ int main(int argc, char** argv) {
       const bool flood_now = flood_tick >= 0      ? have_clock && clock.tick >= flood_tick
                              : flood_file.empty() ? since >= flood_at
                                                   : std::filesystem::exists(flood_file);
-      if (has("flood") && !flooded && flood_now) {
+      if ((has("flood") || has("keys")) && !flooded && flood_now) {
         if (have_clock) spdlog::info("flood at the world's tick {}", clock.tick);
-        flood(domain, partition, bo.profile, flood_ids);
+        if (has("flood")) flood(domain, partition, bo.profile, flood_ids);
+        if (has("keys")) forged_keys(domain, partition, bo.profile, n, d, flood_ids);
         flooded = true;
       }
       if (has("basic")) {
@@ -332,37 +494,6 @@ int main(int argc, char** argv) {
           m.tick = int64_max;
           bus.publish(m);
           ++sent;
-        }
-      }
-      for (const bpe::EstimateMsg& g : genuine) {
-        if (has("time")) {
-          bpe::EstimateMsg m = g;
-          m.header.seq += 1;
-          m.t = 1e200;
-          bus.publish(m);
-          ++sent;
-        }
-        if (has("seqjump")) {
-          bpe::EstimateMsg m = g;
-          m.header.seq += std::uint64_t{1} << 62;
-          bus.publish(m);
-          m.header.seq = g.header.seq + (std::uint64_t{1} << 40);
-          bus.publish(m);
-          sent += 2;
-        }
-      }
-      if (has("replay") && !old.empty()) {
-        // Old genuine estimates under a fresh incarnation (seq from 0), then under the genuine
-        // one again (alternating).
-        for (std::size_t q = 0; q < std::min<std::size_t>(old.size(), 8); ++q) {
-          bpe::EstimateMsg m = old[q];
-          const bpe::Header real = m.header;
-          m.header.incarnation = fresh + static_cast<std::uint32_t>(seq % 2);
-          m.header.seq = q;
-          bus.publish(m);
-          m.header = real;
-          bus.publish(m);
-          sent += 2;
         }
       }
       genuine.clear();
