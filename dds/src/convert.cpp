@@ -16,6 +16,7 @@ static_assert(bpe_idl_kMaxStacked == bpe_idl_kMaxDim * kMaxAgents, "kMaxStacked 
 static_assert(bpe_idl_kMaxLinks == kMaxAgents + 2, "idl/bpe.idl kMaxLinks != kMaxAgents + 2");
 static_assert(bpe_idl_kMaxFaults == kMaxFaults, "idl/bpe.idl kMaxFaults != bpe::kMaxFaults");
 static_assert(bpe_idl_kMaxRejectKinds >= kRejectKinds, "idl/bpe.idl kMaxRejectKinds too small");
+static_assert(bpe_idl_kMaxRevised == kMaxRevised, "idl/bpe.idl kMaxRevised != bpe::kMaxRevised");
 static_assert(kMaxAgents <= kWorldId && kMaxAgents <= kMonitorId && kMaxAgents <= kEstimatorId &&
                   kMaxAgents <= kLauncherId,
               "agent ids 0..kMaxAgents-1 must not collide with the processes' ids");
@@ -31,7 +32,8 @@ static_assert(sizeof(void*) != 8 || sizeof(Header) == 16, "Header changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(BearingSample) == 48, "BearingSample changed");
 static_assert(sizeof(void*) != 8 || sizeof(SensingMsg) == 104, "SensingMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(EdgeEstimate) == 56, "EdgeEstimate changed");
-static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 136, "EstimateMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(PastEstimate) == 80, "PastEstimate changed");
+static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 160, "EstimateMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 56, "CommandMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(TruthMsg) == 128, "TruthMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(ClockMsg) == 40, "ClockMsg changed");
@@ -110,6 +112,11 @@ Wire<EstimateMsg>::Wire(const EstimateMsg& m) {
   edges_.reserve(m.edges.size());
   for (const EdgeEstimate& e : m.edges) edges_.push_back({e.edge, view(e.pbar), view(e.vbar)});
   c_.edges = view_of<dds_sequence_bpe_idl_EdgeEstimate>(edges_);
+  revised_.reserve(m.revised.size());
+  for (const PastEstimate& r : m.revised) {
+    revised_.push_back({r.tick, view(r.p_hat), view(r.v_hat), view(r.u)});
+  }
+  c_.revised = view_of<dds_sequence_bpe_idl_PastEstimate>(revised_);
 }
 
 Wire<CommandMsg>::Wire(const CommandMsg& m) {
@@ -178,8 +185,16 @@ bool fits(const bpe_idl_SensingMsg& c) {
 
 bool fits(const bpe_idl_EstimateMsg& c) {
   if (!within(c.p_hat, bpe_idl_kMaxDim) || !within(c.v_hat, bpe_idl_kMaxDim) ||
-      !within(c.u, bpe_idl_kMaxDim) || !within(c.edges, bpe_idl_kMaxDegree)) {
+      !within(c.u, bpe_idl_kMaxDim) || !within(c.edges, bpe_idl_kMaxDegree) ||
+      !within(c.revised, bpe_idl_kMaxRevised)) {
     return false;
+  }
+  for (std::uint32_t k = 0; k < c.revised._length; ++k) {
+    const bpe_idl_PastEstimate& r = c.revised._buffer[k];
+    if (!within(r.p_hat, bpe_idl_kMaxDim) || !within(r.v_hat, bpe_idl_kMaxDim) ||
+        !within(r.u, bpe_idl_kMaxDim)) {
+      return false;
+    }
   }
   for (std::uint32_t k = 0; k < c.edges._length; ++k) {
     const bpe_idl_EdgeEstimate& e = c.edges._buffer[k];
@@ -240,6 +255,12 @@ void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m) {
   for (std::uint32_t k = 0; k < c.edges._length; ++k) {
     const bpe_idl_EdgeEstimate& e = c.edges._buffer[k];
     m.edges.push_back({e.edge, copy(e.pbar), copy(e.vbar)});
+  }
+  m.revised.clear();
+  m.revised.reserve(c.revised._length);
+  for (std::uint32_t k = 0; k < c.revised._length; ++k) {
+    const bpe_idl_PastEstimate& r = c.revised._buffer[k];
+    m.revised.push_back({r.tick, copy(r.p_hat), copy(r.v_hat), copy(r.u)});
   }
 }
 

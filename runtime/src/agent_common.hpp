@@ -223,6 +223,7 @@ class AgentCommon : public AgentNode::Impl {
     assign(e.v_hat, v_hat);
     assign(e.u, u);
     fill_edges(e);
+    fill_revised(e);
     out.command.header = {id_, inc_, seq_cmd_++};
     out.command.agent = id_;
     out.command.tick = k;
@@ -276,6 +277,8 @@ class AgentCommon : public AgentNode::Impl {
   virtual void after_tick(std::int64_t, const VecDd&) {}
   /// The owned edges' estimates into the tick's EstimateMsg.
   virtual void fill_edges(EstimateMsg& e) const { e.edges.clear(); }
+  /// Revised estimates of earlier ticks into the tick's EstimateMsg (replay).
+  virtual void fill_revised(EstimateMsg& e) const { e.revised.clear(); }
 
   /// The inboxes take nothing stamped before the incarnation's first tick.
   void start_inboxes() {

@@ -67,14 +67,21 @@ class DecentralizedAgent final : public AgentCommon<D> {
           j, [this, j](std::int64_t stamp) { return this->emu_.neighbor(j, this->id_, stamp); },
           this->h_);
       this->inboxes_.back().counter().count_windows(&this->emu_, j);
+      this->inboxes_.back().keep_arrived(replay && nbr_lag > 1);
     }
     this->start_inboxes();
     if (id == s.leader) fix_lag_ = history_depth(this->emu_);
     dist_.emplace(d, s.kappa_o1, s.kappa_o2, a.p_hat0, a.v_hat0);
     if (replay) {
-      const std::size_t depth = replay_depth(std::max(sensing_lag, nbr_lag));
+      // Under neighbour latency every estimate also carries the sender's revised estimates of
+      // the ticks lag, 2 lag, ... before it (fill_revised): a receiver keeps them back to
+      // (revisions + 1) lags.
+      rev_lag_ = nbr_lag;
+      revisions_ = nbr_lag > 1 ? kRevisions : 0;
+      const std::size_t depth = replay_depth(
+          std::max(sensing_lag, nbr_lag * (1 + static_cast<std::int64_t>(revisions_))));
       dist_hist_ = ReplayHistory<DistEntry>(depth);
-      store_.assign(this->nbrs_.size(), ReplayHistory<NbrSample>(depth + 2));
+      store_.assign(this->nbrs_.size(), NbrStore(depth + 2));
     }
   }
 
@@ -99,16 +106,35 @@ class DecentralizedAgent final : public AgentCommon<D> {
  private:
   /// A neighbour's estimate as received (replay: kept by stamp).
   struct NbrSample {
+    std::int64_t tick = -1;  ///< its stamp (-1: an empty slot)
+    std::int64_t src = -1;   ///< the stamp of the message that carried it (revisions: later)
     double t = 0.0;
     VecDd p, v, u;
     bool has_edge = false;  ///< the owner's estimate of the edge to this agent (non-owned PE)
     VecDd pbar, vbar;
+  };
+  /// Replay: one neighbour's estimates of the last ticks, a slot per tick (tick mod size).
+  struct NbrStore {
+    explicit NbrStore(std::size_t n = 0) : slots(n) {}
+    std::vector<NbrSample> slots;
+    std::int64_t newest = -1;  ///< the newest stamp in hand
+    bool keeps(std::int64_t s) const {
+      return s >= 0 && s > newest - static_cast<std::int64_t>(slots.size());
+    }
+    NbrSample& slot(std::int64_t s) { return slots[static_cast<std::size_t>(s) % slots.size()]; }
+    const NbrSample* get(std::int64_t s) const {
+      if (!keeps(s)) return nullptr;
+      const NbrSample& x = slots[static_cast<std::size_t>(s) % slots.size()];
+      return x.tick == s ? &x : nullptr;
+    }
   };
   /// What tick k of the distributed observer used, and the state it found (replay).
   struct DistEntry {
     double dt = 0.0;
     VecDd u;                  ///< own input held over the interval that ends at t_k
     VecDd p0, v0;             ///< the observer's state before the tick
+    VecDd p1, v1;             ///< and after it
+    VecDd u_out;              ///< own input of tick k (held over the next interval)
     std::vector<VecDd> pbar;  ///< per owned edge, after the tick's correction
     std::vector<VecDd> g;     ///< per neighbour: the newest bearing measured by t_k
     std::vector<std::int64_t> g_tick;
@@ -226,35 +252,16 @@ class DecentralizedAgent final : public AgentCommon<D> {
     auto& nbrs = this->nbrs_;
     const int d = this->d_;
     const double h = this->h_;
-    // New neighbour estimates: into the store, and the ticks they concern marked.
+    // New neighbour estimates: into the store, and the ticks they concern marked; with them the
+    // sender's revised estimates of earlier ticks (fill_revised), which replace what the store
+    // holds for those ticks (or fill a lost one).
     for (std::size_t q = 0; q < nbrs.size(); ++q) {
       const Inbox& in = this->inboxes_[q];
-      if (!in.has()) continue;
-      const EstimateMsg& m = in.newest();
-      ReplayHistory<NbrSample>& st = store_[q];
-      if (!st.empty() && st.newest_tick() >= m.tick) continue;
-      NbrSample& x = st.push(m.tick);
-      st.trim();
-      x.t = m.t;
-      x.p = to_vec<D>(m.p_hat, d);
-      x.v = to_vec<D>(m.v_hat, d);
-      x.u = msg_u(m);
-      const EdgeEstimate* ee = nbrs[q].pe && !nbrs[q].owner ? find_edge(m, nbrs[q].edge) : nullptr;
-      x.has_edge = ee != nullptr;
-      if (ee != nullptr) {
-        x.pbar = to_vec<D>(ee->pbar, d);
-        x.vbar = to_vec<D>(ee->vbar, d);
-      }
-      dist_hist_.mark(m.tick);
-      // Its input was held over the intervals that start at or after its stamp.
-      if (nbrs[q].owner && histories_[nbrs[q].owned].enabled()) {
-        for (std::size_t i = dist_hist_.lower_bound(m.tick + 1); i < dist_hist_.size(); ++i) {
-          const DistEntry& e = dist_hist_.at(i);
-          const std::int64_t s = dist_hist_.tick(i);
-          const std::int64_t prev = s - std::llround(e.dt / h);
-          if (e.dt <= 0.0 || prev < m.tick) continue;
-          histories_[nbrs[q].owned].revise_ubar(s, e.u - x.u);
-        }
+      if (in.num_arrived() > 0) {
+        // Every sample handed over (jitter and reordering: older ones after newer ones too).
+        for (std::size_t a = 0; a < in.num_arrived(); ++a) take_sample(q, in.arrived(a));
+      } else if (in.has() && in.newest().tick > store_[q].newest) {
+        take_sample(q, in.newest());
       }
     }
     // Owned edges: the revised ticks again, then tick k.
@@ -262,7 +269,7 @@ class DecentralizedAgent final : public AgentCommon<D> {
       if (!nbrs[q].owner) continue;
       EdgeHistory<D>& hist = histories_[nbrs[q].owned];
       hist.replay(h, edges_[nbrs[q].owned]);
-      const NbrSample* x = newest_until(q, k - 1);
+      const NbrSample* x = newest_until(q, k - 1, false);
       edge_tick(k, dt, q, x != nullptr ? &x->u : nullptr);
     }
     // Late bearings of the other edges: the ticks since their measurement use them.
@@ -323,11 +330,99 @@ class DecentralizedAgent final : public AgentCommon<D> {
         x.v0 = dist_->v_hat();
       }
       run_entry(s, x);
+      x.p1 = dist_->p_hat();
+      x.v1 = dist_->v_hat();
     });
     dist_hist_.trim();
     p_hat = dist_->p_hat();
     v_hat = dist_->v_hat();
     keep_p(k, p_hat);
+  }
+
+  // A neighbour's estimate into the store (the first estimate of its stamp; a revision of that
+  // tick already in hand keeps its p^, v^), then the sender's revised estimates it carries.
+  void take_sample(std::size_t q, const EstimateMsg& m) {
+    const Nbr& nb = this->nbrs_[q];
+    const int d = this->d_;
+    NbrStore& st = store_[q];
+    if (!st.keeps(m.tick)) return;
+    st.newest = std::max(st.newest, m.tick);
+    NbrSample& x = st.slot(m.tick);
+    const EdgeEstimate* ee = nb.pe && !nb.owner ? find_edge(m, nb.edge) : nullptr;
+    if (x.tick != m.tick) {
+      x.tick = m.tick;
+      x.src = m.tick;
+      x.t = m.t;
+      x.p = to_vec<D>(m.p_hat, d);
+      x.v = to_vec<D>(m.v_hat, d);
+      x.u = msg_u(m);
+      x.has_edge = false;
+      revise_input(q, m.tick, x.u);
+    }
+    if (ee != nullptr && !x.has_edge) {
+      x.has_edge = true;
+      x.pbar = to_vec<D>(ee->pbar, d);
+      x.vbar = to_vec<D>(ee->vbar, d);
+    }
+    dist_hist_.mark(m.tick);
+    const double h = this->h_;
+    for (const PastEstimate& r : m.revised) {
+      if (!st.keeps(r.tick)) continue;
+      NbrSample& y = st.slot(r.tick);
+      if (y.tick == r.tick && y.src >= m.tick) continue;  // as revised, or a later revision
+      const bool lost = y.tick != r.tick;
+      y.tick = r.tick;
+      y.src = m.tick;
+      y.t = static_cast<double>(r.tick) * h;
+      y.p = to_vec<D>(r.p_hat, d);
+      y.v = to_vec<D>(r.v_hat, d);
+      if (lost) {
+        y.u = to_vec<D>(r.u, d);
+        y.has_edge = false;
+        revise_input(q, r.tick, y.u);
+      }
+      dist_hist_.mark(r.tick);
+    }
+  }
+
+  // Neighbour q's input stamped s was held over the intervals that start at or after s: the
+  // owned edge's predictions over them (edge_history.hpp) use it.
+  void revise_input(std::size_t q, std::int64_t stamp, const VecDd& u_j) {
+    const Nbr& nb = this->nbrs_[q];
+    if (!nb.owner || !histories_[nb.owned].enabled()) return;
+    const double h = this->h_;
+    for (std::size_t i = dist_hist_.lower_bound(stamp + 1); i < dist_hist_.size(); ++i) {
+      const DistEntry& e = dist_hist_.at(i);
+      const std::int64_t s = dist_hist_.tick(i);
+      const std::int64_t prev = s - std::llround(e.dt / h);
+      if (e.dt <= 0.0 || prev < stamp) continue;
+      histories_[nb.owned].revise_ubar(s, e.u - u_j);
+    }
+  }
+
+  // Replay under neighbour latency: the revised estimates of the ticks lag, 2 lag, ... before
+  // tick e.tick, as this agent holds them now (each ran again on the data that came since).
+  void fill_revised(EstimateMsg& e) const override {
+    std::size_t n = 0;
+    for (std::size_t m = 1; m <= revisions_; ++m) {
+      const std::int64_t r = e.tick - static_cast<std::int64_t>(m) * rev_lag_;
+      const std::size_t i = dist_hist_.find(r);
+      if (i == dist_hist_.size()) break;
+      const DistEntry& x = dist_hist_.at(i);
+      if (e.revised.size() <= n) e.revised.emplace_back();
+      PastEstimate& out = e.revised[n++];
+      out.tick = r;
+      assign(out.p_hat, x.p1);
+      assign(out.v_hat, x.v1);
+      assign(out.u, x.u_out);
+    }
+    e.revised.resize(n);
+  }
+
+  void after_tick(std::int64_t k, const VecDd& u) override {
+    if (!dist_hist_.empty() && dist_hist_.newest_tick() == k) {
+      dist_hist_.at(dist_hist_.size() - 1).u_out = u;
+    }
   }
 
   // One tick of the distributed observer on the data as of tick s (eq:estimator_pi,
@@ -340,14 +435,14 @@ class DecentralizedAgent final : public AgentCommon<D> {
     VecDd pj(d), pbar(d);
     for (std::size_t q = 0; q < nbrs.size(); ++q) {
       const Nbr& nb = nbrs[q];
-      const NbrSample* m = newest_until(q, s);
+      const NbrSample* m = newest_until(q, s, false);
       if (m == nullptr) continue;  // nothing known of p^_j yet
       predict_to(m->t, m->p, m->v, m->u, t, pj);
       if (nb.pe) {
         if (nb.owner) {
           pbar = x.pbar[nb.owned];
-        } else if (m->has_edge) {
-          owner_edge(m->t, m->pbar, m->vbar, m->u, x.u, t, pbar);
+        } else if (const NbrSample* me = m->has_edge ? m : newest_until(q, s, true)) {
+          owner_edge(me->t, me->pbar, me->vbar, me->u, x.u, t, pbar);
         } else {
           continue;
         }
@@ -361,11 +456,14 @@ class DecentralizedAgent final : public AgentCommon<D> {
     if (x.dt > 0.0) dist_->step(x.dt, inn, x.u);
   }
 
-  /// Neighbour q's newest estimate stamped <= s in the store (nullptr when none).
-  const NbrSample* newest_until(std::size_t q, std::int64_t s) const {
-    const ReplayHistory<NbrSample>& st = store_[q];
-    for (std::size_t i = st.size(); i-- > 0;) {
-      if (st.tick(i) <= s) return &st.at(i);
+  /// Neighbour q's newest estimate stamped <= s in the store (with the owner's edge estimate:
+  /// `edge`), nullptr when none.
+  const NbrSample* newest_until(std::size_t q, std::int64_t s, bool edge) const {
+    const NbrStore& st = store_[q];
+    const auto size = static_cast<std::int64_t>(st.slots.size());
+    for (std::int64_t r = std::min(s, st.newest); r >= 0 && r > st.newest - size; --r) {
+      const NbrSample* x = st.get(r);
+      if (x != nullptr && (!edge || x->has_edge)) return x;
     }
     return nullptr;
   }
@@ -417,9 +515,12 @@ class DecentralizedAgent final : public AgentCommon<D> {
   std::vector<Edge_> edges_;
   std::vector<EdgeHistory<D>> histories_;  ///< per owned edge (off without late data)
   std::optional<DistributedObserver<D>> dist_;
-  ReplayHistory<DistEntry> dist_hist_;           ///< replay: the last ticks
-  std::vector<ReplayHistory<NbrSample>> store_;  ///< replay: per neighbour, by stamp
-  std::vector<VecDd> scratch_p_;                 ///< neighbours predicted to t_k
+  static constexpr std::size_t kRevisions = 1;  ///< measured best (docs/math.md)
+  ReplayHistory<DistEntry> dist_hist_;          ///< replay: the last ticks
+  std::vector<NbrStore> store_;                 ///< replay: per neighbour, by stamp
+  std::int64_t rev_lag_ = 1;                    ///< replay: the largest neighbour lag (ticks)
+  std::size_t revisions_ = 0;                   ///< replay: revised estimates per message
+  std::vector<VecDd> scratch_p_;                ///< neighbours predicted to t_k
   /// Leader under sensing latency: its estimates of the last ticks, to move a late fix to now.
   std::size_t fix_lag_ = 0;
   std::deque<std::pair<std::int64_t, VecDd>> p_hist_;

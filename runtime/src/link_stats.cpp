@@ -132,6 +132,10 @@ void Inbox::accept(EstimateMsg&& m, double latency, bool copy) {
   }
   counter_.delivered(latency);
   counter_.delivered_stamp(m.tick);
+  if (keep_arrived_) {
+    if (arrived_.size() <= num_arrived_) arrived_.emplace_back();
+    arrived_[num_arrived_++] = m;  // copy-assignment reuses the storage
+  }
   if (!has_ || m.tick > newest_.tick) {
     std::swap(newest_, m);  // keeps the storage of both for reuse
     has_ = true;
@@ -142,6 +146,7 @@ void Inbox::accept(EstimateMsg&& m, double latency, bool copy) {
 
 bool Inbox::take_due(std::int64_t k) {
   const std::int64_t before = has_ ? newest_.tick : -1;
+  num_arrived_ = 0;
   std::size_t kept = 0;
   for (std::size_t q = 0; q < queue_.size(); ++q) {
     Entry& e = queue_[q];
@@ -173,6 +178,7 @@ bool Inbox::take_due(std::int64_t k) {
 
 bool Inbox::take_arrived(double now) {
   const std::int64_t before = has_ ? newest_.tick : -1;
+  num_arrived_ = 0;
   std::size_t kept = 0;
   for (std::size_t q = 0; q < queue_.size(); ++q) {
     Entry& e = queue_[q];

@@ -128,6 +128,11 @@ class Inbox {
 
   bool has() const { return has_; }
   const EstimateMsg& newest() const { return newest_; }
+  /// Replay of late data: also keep every sample the last take_due / take_arrived handed over,
+  /// those overtaken by a newer one included (arrived(i), i < num_arrived(), in hand-over order).
+  void keep_arrived(bool on) { keep_arrived_ = on; }
+  std::size_t num_arrived() const { return num_arrived_; }
+  const EstimateMsg& arrived(std::size_t i) const { return arrived_[i]; }
   LinkCounter& counter() { return counter_; }
   const LinkCounter& counter() const { return counter_; }
 
@@ -153,6 +158,9 @@ class Inbox {
   std::int64_t start_ = 0;     ///< stamps before it are ignored (start_at)
   bool has_ = false;
   EstimateMsg newest_;
+  bool keep_arrived_ = false;
+  std::vector<EstimateMsg> arrived_;  ///< storage reused from tick to tick
+  std::size_t num_arrived_ = 0;
 };
 
 }  // namespace bpe::detail

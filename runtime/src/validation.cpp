@@ -464,6 +464,13 @@ CheckResult Validator::check(const EstimateMsg& m) {
     }
     if (!state_ok(e.pbar, d_, kind) || !state_ok(e.vbar, d_, kind)) return reject(kind, s);
   }
+  if (m.revised.size() > kMaxRevised) return reject(RejectKind::kBadIndex, s);
+  for (const auto& r : m.revised) {  // replay: revised estimates of earlier ticks
+    if (r.tick < 0 || r.tick >= m.tick) return reject(RejectKind::kBadTick, s);
+    if (!state_ok(r.p_hat, d_, kind) || !state_ok(r.v_hat, d_, kind) || !state_ok(r.u, d_, kind)) {
+      return reject(kind, s);
+    }
+  }
   if (const Verdict w = window(m.tick, true); w != Verdict::kAccept) {
     if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
     ++too_old_;

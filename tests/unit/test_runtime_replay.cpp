@@ -95,7 +95,8 @@ EstimateMsg made_up_estimate(const Scenario& s, int j, std::int64_t tick) {
   return m;
 }
 
-std::vector<Vec> run_with_lag(Scenario s, DelayCompensation mode, double latency) {
+std::vector<Vec> run_with_lag(Scenario s, DelayCompensation mode, double latency,
+                              std::vector<EstimateMsg>* published = nullptr) {
   s.noise_on = false;
   s.delay_compensation = mode;
   s.network.neighbor = {latency, 0.0, 0.0};
@@ -110,6 +111,7 @@ std::vector<Vec> run_with_lag(Scenario s, DelayCompensation mode, double latency
     // stamped s is handed over once s h + latency <= now.
     const AgentOutput& out = agent.step_realtime(k, static_cast<double>(k) / s.rate_hz + 1e-9);
     p.push_back(Eigen::Map<const Vec>(out.estimate.p_hat.data(), s.d));
+    if (published != nullptr) published->push_back(out.estimate);
     // Sent right away; the agent's emulated link holds each until its delivery tick.
     if (k <= kLast) {
       for (int j : {0, 2}) agent.on_estimate(made_up_estimate(s, j, k));
@@ -144,6 +146,35 @@ TEST(ReplayInAnAgent, OnceEverySampleIsInTheEstimateNoLongerDependsOnHowLateItCa
   EXPECT_LT(replay, 1e-9);
   EXPECT_GT(predict, 1e-4) << "predict uses each sample when it arrives";
   EXPECT_GT(none, 1e-4);
+}
+
+// Under neighbour latency every estimate carries the sender's revised estimate of the tick one
+// lag before (docs/math.md, "Late neighbour data"): by then every neighbour sample stamped up to
+// that tick is in, so the revised estimate of a tick is the same whatever the latency was, and
+// differs from the first estimate published for that tick (which predicted what was missing).
+TEST(ReplayInAnAgent, TheRevisedEstimateOfATickDoesNotDependOnHowLateItsDataCame) {
+  const Scenario s = test::shipped_scenario("paper-decentralized");
+  std::vector<EstimateMsg> a, b, on_time;
+  run_with_lag(s, DelayCompensation::kReplay, 0.03, &a);
+  run_with_lag(s, DelayCompensation::kReplay, 0.08, &b);
+  run_with_lag(s, DelayCompensation::kReplay, 0.0, &on_time);
+  for (const EstimateMsg& m : on_time) EXPECT_TRUE(m.revised.empty()) << "no extra latency";
+  auto revised_of = [](const std::vector<EstimateMsg>& ms, std::int64_t lag, std::int64_t r) {
+    const EstimateMsg& m = ms.at(static_cast<std::size_t>(r + lag));
+    EXPECT_EQ(m.revised.size(), 1u);
+    EXPECT_EQ(m.revised.at(0).tick, r);
+    return Eigen::Map<const Vec>(m.revised.at(0).p_hat.data(), 3).eval();
+  };
+  double gap = 0.0, revision = 0.0;
+  for (std::int64_t r = 10; r + 8 < kTicks && r <= kLast; ++r) {
+    const Vec pa = revised_of(a, 3, r), pb = revised_of(b, 8, r);
+    gap = std::max(gap, (pa - pb).norm());
+    revision = std::max(revision, (pb - Eigen::Map<const Vec>(b[r].p_hat.data(), 3)).norm());
+  }
+  std::printf("revised estimates, 30 ms against 80 ms: %.3g; revised against first: %.3g\n", gap,
+              revision);
+  EXPECT_LT(gap, 1e-9);
+  EXPECT_GT(revision, 1e-5);
 }
 
 // Paper runs at 100 Hz, noise off: RMS err_p over [8, 10] s with 100 ms of neighbour latency, as

@@ -291,6 +291,38 @@ TEST_F(ValidationTest, CommandTickOutsideTheRunRejectedAndLaterCommandsStillCoun
   EXPECT_TRUE(world.ready(0));
 }
 
+// The revised past estimates an estimate carries (delay_compensation: replay) are checked like
+// its own: earlier ticks only, d finite entries within the magnitude bound, at most kMaxRevised.
+TEST_F(ValidationTest, RevisedPastEstimatesAreCheckedLikeTheEstimate) {
+  Validator v(s_, kSelf);
+  std::uint64_t seq = 10;
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.revised.push_back({m.tick - 5, {1, 2, 3}, {0, 0, 0}, {0, 0, 0}});
+    EXPECT_EQ(v.check(m).verdict, Verdict::kAccept);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.revised.push_back({m.tick, {1, 2, 3}, {0, 0, 0}, {0, 0, 0}});  // not an earlier tick
+    expect_reject(v, m, RejectKind::kBadTick);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.revised.push_back({m.tick - 1, {1, 2, 1e200}, {0, 0, 0}, {0, 0, 0}});
+    expect_reject(v, m, RejectKind::kTooLarge);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.revised.push_back({m.tick - 1, {1, 2}, {0, 0, 0}, {0, 0, 0}});  // d - 1 entries
+    EXPECT_EQ(v.check(m).verdict, Verdict::kReject);
+  }
+  {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.revised.assign(kMaxRevised + 1, {m.tick - 1, {1, 2, 3}, {0, 0, 0}, {0, 0, 0}});
+    EXPECT_EQ(v.check(m).verdict, Verdict::kReject);
+  }
+}
+
 TEST_F(ValidationTest, EstimateTimesTicksAndMagnitudesBounded) {
   Validator v(s_, kSelf);
   const double limit = v.magnitude_limit();

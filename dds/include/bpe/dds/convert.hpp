@@ -41,6 +41,7 @@ class Wire<EstimateMsg> {
  private:
   C c_{};
   std::vector<bpe_idl_EdgeEstimate> edges_;
+  std::vector<bpe_idl_PastEstimate> revised_;
 };
 
 template <>

@@ -4,6 +4,7 @@
 // and outputs). Every sample carries its sender, the sender's incarnation (changes when a
 // process restarts) and a per-sender, per-topic sequence number.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -66,6 +67,16 @@ struct EdgeEstimate {
   std::vector<double> vbar;  ///< estimate of v_i - v_j
 };
 
+/// At most this many PastEstimate in one EstimateMsg (idl/bpe.idl kMaxRevised).
+inline constexpr std::size_t kMaxRevised = 4;
+
+/// The sender's estimate of an earlier tick as revised by the late data that came since
+/// (`delay_compensation: replay`, docs/math.md "Late neighbour data").
+struct PastEstimate {
+  std::int64_t tick = 0;
+  std::vector<double> p_hat, v_hat, u;  ///< d entries each; u: the input held over that tick
+};
+
 /// Agent -> neighbours (and monitor): its estimate at tick `tick`, the input it applies over the
 /// next interval, and its owned edges. In the centralized observer the estimator process sends one
 /// of these per agent (`agent` = the estimated agent, header.sender = the estimator).
@@ -76,6 +87,9 @@ struct EstimateMsg {
   double t = 0.0;
   std::vector<double> p_hat, v_hat, u;  ///< d entries each
   std::vector<EdgeEstimate> edges;
+  /// replay under neighbour latency: the sender's revised estimates of earlier ticks (empty
+  /// otherwise), oldest last.
+  std::vector<PastEstimate> revised;
 };
 
 /// Agent -> world: the acceleration input held over [t_tick, t_tick+1).
@@ -127,7 +141,8 @@ struct LinkStats {
   double latency_mean = 0.0;
   double aoi_mean = 0.0;         ///< mean age of information, seconds
   std::uint64_t duplicates = 0;  ///< second copies delivered (duplicate fault), not used
-  std::uint64_t superseded = 0;  ///< delivered after a newer sample (reorder), not used
+  std::uint64_t superseded = 0;  ///< delivered after a newer sample (reorder); used only by
+                                 ///< delay_compensation: replay, at its own tick
   /// Per fault of the scenario's schedule (same order), the samples stamped in its window.
   std::vector<WindowCount> windows;
 };
