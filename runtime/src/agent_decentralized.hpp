@@ -11,7 +11,10 @@
 //    arrived yet) are predicted. The neighbour's input revises the relative input of the owned
 //    edges' predictions over the ticks it was held (edge_history.hpp), and late bearings re-run
 //    the distributed observer from their measurement tick too (the leader's late fix keeps the
-//    displacement treatment of fix_now).
+//    displacement treatment of fix_now). Under neighbour latency every estimate also carries the
+//    sender's revised estimate of the tick one lag before (EstimateMsg::revised), which takes
+//    the place of the first one in its receivers' stores, and every sample handed over in a tick
+//    is stored (under jitter an older one may come after a newer one).
 //  - predict: the newest estimate predicted to t_k with the double-integrator model;
 //  - none: the newest estimate as it is.
 // The continuous model's adapter of this class is in agent_continuous.hpp.
