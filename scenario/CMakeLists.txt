@@ -1,5 +1,6 @@
 # bpe::scenario: YAML scenario files -> validated bpe::Scenario. Depends on bpe::core and yaml-cpp.
 add_library(bpe_scenario STATIC
+  src/analysis_cache.cpp
   src/scenario.cpp
   src/load.cpp
   src/write.cpp

@@ -28,11 +28,11 @@ bool within(const Seq& s, long bound) {
 // A field added to a message changes its size: these stop the build until it is converted here
 // and added to idl/bpe.idl (x86-64 / LP64 sizes).
 static_assert(sizeof(void*) != 8 || sizeof(Header) == 16, "Header changed: update convert.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(BearingSample) == 48, "BearingSample changed");
-static_assert(sizeof(void*) != 8 || sizeof(SensingMsg) == 104, "SensingMsg changed");
-static_assert(sizeof(void*) != 8 || sizeof(EdgeEstimate) == 56, "EdgeEstimate changed");
-static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 136, "EstimateMsg changed");
-static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 56, "CommandMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(BearingSample) == 56, "BearingSample changed");
+static_assert(sizeof(void*) != 8 || sizeof(SensingMsg) == 112, "SensingMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(EdgeEstimate) == 72, "EdgeEstimate changed");
+static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 160, "EstimateMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 64, "CommandMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(TruthMsg) == 128, "TruthMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(ClockMsg) == 40, "ClockMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(LinkStats) == 120, "LinkStats changed");
@@ -44,6 +44,14 @@ static_assert(sizeof(void*) != 8 || sizeof(StatusMsg) == 152, "StatusMsg changed
 // The sequence views point into const vectors; Cyclone only reads them when writing
 // (_release = false: it never frees them).
 dds_sequence_double view(const std::vector<double>& v) {
+  dds_sequence_double s{};
+  s._maximum = s._length = static_cast<std::uint32_t>(v.size());
+  s._buffer = const_cast<double*>(v.data());
+  s._release = false;
+  return s;
+}
+
+dds_sequence_double view(const Payload& v) {
   dds_sequence_double s{};
   s._maximum = s._length = static_cast<std::uint32_t>(v.size());
   s._buffer = const_cast<double*>(v.data());
@@ -74,6 +82,13 @@ Header from_c(const bpe_idl_Header& h) { return {h.sender, h.incarnation, h.seq}
 std::vector<double> copy(const dds_sequence_double& s) {
   if (s._length == 0 || s._buffer == nullptr) return {};
   return std::vector<double>(s._buffer, s._buffer + s._length);
+}
+
+// A d-entry payload; `fits` has refused a sequence longer than kMaxDim (= Payload's capacity).
+Payload payload(const dds_sequence_double& s) {
+  static_assert(Payload::capacity() == bpe_idl_kMaxDim, "Payload's capacity != idl kMaxDim");
+  if (s._length == 0 || s._buffer == nullptr) return {};
+  return Payload(s._buffer, s._buffer + s._length);
 }
 
 std::vector<std::uint64_t> copy(const dds_sequence_unsigned_long_long& s) {
@@ -220,11 +235,11 @@ void from_wire(const bpe_idl_SensingMsg& c, SensingMsg& m) {
   m.bearings.reserve(c.bearings._length);
   for (std::uint32_t k = 0; k < c.bearings._length; ++k) {
     const bpe_idl_BearingSample& b = c.bearings._buffer[k];
-    m.bearings.push_back({b.neighbor, b.tick, b.t, copy(b.g)});
+    m.bearings.push_back({b.neighbor, b.tick, b.t, payload(b.g)});
   }
   m.has_fix = c.has_fix;
   m.fix_tick = c.fix_tick;
-  m.fix_p = copy(c.fix_p);
+  m.fix_p = payload(c.fix_p);
 }
 
 void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m) {
@@ -232,14 +247,14 @@ void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m) {
   m.agent = c.agent;
   m.tick = c.tick;
   m.t = c.t;
-  m.p_hat = copy(c.p_hat);
-  m.v_hat = copy(c.v_hat);
-  m.u = copy(c.u);
+  m.p_hat = payload(c.p_hat);
+  m.v_hat = payload(c.v_hat);
+  m.u = payload(c.u);
   m.edges.clear();
   m.edges.reserve(c.edges._length);
   for (std::uint32_t k = 0; k < c.edges._length; ++k) {
     const bpe_idl_EdgeEstimate& e = c.edges._buffer[k];
-    m.edges.push_back({e.edge, copy(e.pbar), copy(e.vbar)});
+    m.edges.push_back({e.edge, payload(e.pbar), payload(e.vbar)});
   }
 }
 
@@ -247,7 +262,7 @@ void from_wire(const bpe_idl_CommandMsg& c, CommandMsg& m) {
   m.header = from_c(c.header);
   m.agent = c.agent;
   m.tick = c.tick;
-  m.u = copy(c.u);
+  m.u = payload(c.u);
 }
 
 void from_wire(const bpe_idl_TruthMsg& c, TruthMsg& m) {

@@ -59,9 +59,9 @@ class CentralizedAgent final : public AgentCommon<D> {
     e.t = t;
     const VecDd p_hat = to_vec<D>(central->p_hat, this->d_);
     const VecDd v_hat = to_vec<D>(central->v_hat, this->d_);
-    e.p_hat = to_std(p_hat);
-    e.v_hat = to_std(v_hat);
-    e.u = to_std(this->input_continuous(t, p_hat, v_hat));
+    e.p_hat = to_payload(p_hat);
+    e.v_hat = to_payload(v_hat);
+    e.u = to_payload(this->input_continuous(t, p_hat, v_hat));
     return e;
   }
   void derivative(double, const Eigen::Ref<const Vec>&, const SensingMsg&,

@@ -46,8 +46,8 @@ class AgentNode::Impl {
 
 namespace detail {
 
-template <int D>
-VecD<D> to_vec(const std::vector<double>& v, int d) {
+template <int D, class V>
+VecD<D> to_vec(const V& v, int d) {
   return Eigen::Map<const Vec>(v.data(), d);
 }
 

@@ -55,11 +55,11 @@ EstimateMsg DecentralizedAgent<D>::snapshot(double t, const Eigen::Ref<const Vec
   for (const Nbr& nb : this->nbrs_) {
     if (!nb.owner) continue;
     const int o = 2 * d + nb.owned * continuous::edge_block(d);
-    e.edges.push_back({nb.edge, to_std(y.segment(o, d)), to_std(y.segment(o + d, d))});
+    e.edges.push_back({nb.edge, to_payload(y.segment(o, d)), to_payload(y.segment(o + d, d))});
   }
-  e.p_hat = to_std(p_hat);
-  e.v_hat = to_std(v_hat);
-  e.u = to_std(this->input_continuous(t, p_hat, v_hat));
+  e.p_hat = to_payload(p_hat);
+  e.v_hat = to_payload(v_hat);
+  e.u = to_payload(this->input_continuous(t, p_hat, v_hat));
   return e;
 }
 

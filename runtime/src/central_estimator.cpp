@@ -17,6 +17,7 @@ namespace bpe {
 
 namespace {
 
+using detail::to_payload;
 using detail::to_std;
 
 }  // namespace
@@ -215,9 +216,9 @@ class CentralEstimator::Impl {
       e.agent = i;
       e.tick = k;
       e.t = t;
-      e.p_hat = to_std(p_hat.segment(d_ * i, d_));
-      e.v_hat = to_std(v_hat.segment(d_ * i, d_));
-      e.u = to_std(u.segment(d_ * i, d_));
+      e.p_hat = to_payload(p_hat.segment(d_ * i, d_));
+      e.v_hat = to_payload(v_hat.segment(d_ * i, d_));
+      e.u = to_payload(u.segment(d_ * i, d_));
     }
     return out;
   }
@@ -303,8 +304,8 @@ class CentralEstimator::Impl {
       out[i].header = {kEstimatorId, inc_, 0};
       out[i].agent = i;
       out[i].t = t;
-      out[i].p_hat = to_std(y.segment(d_ * i, d_));
-      out[i].v_hat = to_std(y.segment(dn + d_ * i, d_));
+      out[i].p_hat = to_payload(y.segment(d_ * i, d_));
+      out[i].v_hat = to_payload(y.segment(dn + d_ * i, d_));
     }
     return out;
   }

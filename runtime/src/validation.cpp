@@ -56,14 +56,14 @@ double scenario_scale(const Scenario& s) {
 
 namespace {
 
-bool finite(const std::vector<double>& v) {
+bool finite(std::span<const double> v) {
   for (double x : v) {
     if (!std::isfinite(x)) return false;
   }
   return true;
 }
 
-double norm(const std::vector<double>& v) {
+double norm(std::span<const double> v) {
   double s = 0.0;
   for (double x : v) s += x * x;
   return std::sqrt(s);
@@ -365,7 +365,7 @@ bool Validator::sequence_ok(std::int32_t sender, int topic, const Header& h, std
   return true;
 }
 
-bool Validator::vec_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const {
+bool Validator::vec_ok(std::span<const double> v, std::size_t len, RejectKind& kind) const {
   if (v.size() != len) {
     kind = RejectKind::kWrongLength;
     return false;
@@ -377,7 +377,7 @@ bool Validator::vec_ok(const std::vector<double>& v, std::size_t len, RejectKind
   return true;
 }
 
-bool Validator::state_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const {
+bool Validator::state_ok(std::span<const double> v, std::size_t len, RejectKind& kind) const {
   if (!vec_ok(v, len, kind)) return false;
   for (double x : v) {
     if (std::abs(x) > max_abs_) {

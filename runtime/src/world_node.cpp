@@ -12,6 +12,7 @@ namespace bpe {
 namespace {
 
 using detail::assign;
+using detail::to_payload;
 using detail::to_std;
 
 }  // namespace
@@ -308,15 +309,15 @@ SensingMsg WorldNode::sense_at(int agent, double t, const Vec& p, std::int64_t n
     b.neighbor = j;
     b.tick = noise_tick;
     b.t = t;
-    b.g = to_std(noisy_bearing(pij / r, sigma, scenario_->seed,
-                               static_cast<std::uint64_t>(noise_tick),
-                               static_cast<std::uint64_t>(agent * n_ + j)));
+    b.g = to_payload(noisy_bearing(pij / r, sigma, scenario_->seed,
+                                   static_cast<std::uint64_t>(noise_tick),
+                                   static_cast<std::uint64_t>(agent * n_ + j)));
     m.bearings.push_back(std::move(b));
   }
   if (agent == scenario_->leader) {
     m.has_fix = true;
     m.fix_tick = noise_tick;
-    m.fix_p = to_std(p.segment(d_ * agent, d_));
+    m.fix_p = to_payload(p.segment(d_ * agent, d_));
   }
   return m;
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "bpe/core/excitation.hpp"
+#include "bpe/scenario/analysis_cache.hpp"
 #include "bpe/scenario/scenario.hpp"
 #include "bpe/scenario/yaml_reader.hpp"
 
@@ -772,7 +773,11 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
 
   // BPE analysis of the desired / prescribed motion; resolves pe_edges: auto.
   try {
-    s.analysis = analyze_motion(s, options.formation_analysis);
+    const bool cached = s.n() >= options.analysis_cache_min_agents;
+    const std::filesystem::path dir =
+        !cached ? std::filesystem::path()
+                : options.analysis_cache.value_or(default_analysis_cache_dir());
+    s.analysis = analyze_motion_cached(s, options.formation_analysis, dir, s.warnings);
   } catch (const std::domain_error& ex) {
     r.fail(line_of(edges_e.key_node),
            std::string("the desired motion is degenerate (two neighbours coincide, so a bearing "

@@ -195,7 +195,7 @@ std::pair<double, double> period_range(const Scenario& s) {
 
 }  // namespace
 
-MotionAnalysis analyze_motion(const Scenario& s, bool formation) {
+MotionSamples sample_motion(const Scenario& s) {
   // Sampling step: the scenario's sample interval, but at least 0.05 s (the windowed means converge
   // long before the sample rate of a run), and at most 1/20 of the shortest period of the motion.
   constexpr double kCoarsestStep = 0.05;
@@ -206,15 +206,22 @@ MotionAnalysis analyze_motion(const Scenario& s, bool formation) {
   if (shortest > 0.0) dt_target = std::min(dt_target, shortest / kSamplesPerPeriod);
   const int intervals = std::max(1, static_cast<int>(std::ceil(s.duration / dt_target - 1e-9)));
 
-  MotionAnalysis out;
+  MotionSamples out;
   out.dt = s.duration / intervals;
   // Window: the largest period (a full turn of every periodic term), at least 2 s, at most the run.
   const double window = std::min(s.duration, std::max(kMinWindow, longest));
   const int window_intervals =
       std::clamp(static_cast<int>(std::ceil(window / out.dt - 1e-9)), 1, intervals);
   out.window = window_intervals * out.dt;
+  out.p = sample_desired_positions(s, out.dt, intervals + 1);
+  return out;
+}
 
-  const std::vector<Vec> p = sample_desired_positions(s, out.dt, intervals + 1);
+MotionAnalysis analyze_samples(const Scenario& s, const MotionSamples& motion, bool formation) {
+  MotionAnalysis out;
+  out.dt = motion.dt;
+  out.window = motion.window;
+  const std::vector<Vec>& p = motion.p;
   const int m = s.graph.num_edges();
   std::vector<std::vector<Vec>> bearings(m);
   for (const Vec& p_k : p) {
@@ -227,6 +234,10 @@ MotionAnalysis analyze_motion(const Scenario& s, bool formation) {
                             : std::numeric_limits<double>::quiet_NaN();
   out.lemma3_min_pe_edges = lemma3_min_pe_edges(s.n(), m, s.d);
   return out;
+}
+
+MotionAnalysis analyze_motion(const Scenario& s, bool formation) {
+  return analyze_samples(s, sample_motion(s), formation);
 }
 
 }  // namespace bpe

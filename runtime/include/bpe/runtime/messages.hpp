@@ -4,10 +4,96 @@
 // and outputs). Every sample carries its sender, the sender's incarnation (changes when a
 // process restarts) and a per-sender, per-topic sequence number.
 
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdint>
+#include <initializer_list>
+#include <stdexcept>
 #include <vector>
 
 namespace bpe {
+
+/// The largest dimension d of a scenario (the loader refuses others; idl/bpe.idl kMaxDim).
+inline constexpr std::size_t kMaxPayloadDim = 3;
+
+/// A short vector of doubles stored inline (no heap): the d-entry payloads of the samples, which
+/// are copied into every receiver's queues. The interface is the part of std::vector<double>
+/// the code uses. More than N entries never fit: resize, assign and push_back beyond N throw
+/// std::length_error (a sample of the DDS bus with more entries is refused before it is
+/// converted, dds/convert.cpp `fits`), so nothing is ever truncated.
+template <std::size_t N>
+class InlineVec {
+ public:
+  using value_type = double;
+  using size_type = std::size_t;
+  using iterator = double*;
+  using const_iterator = const double*;
+
+  InlineVec() = default;
+  InlineVec(std::initializer_list<double> values) { assign(values.begin(), values.end()); }
+  explicit InlineVec(size_type count, double value = 0.0) { assign(count, value); }
+  template <class It>
+  InlineVec(It first, It last) {
+    assign(first, last);
+  }
+
+  static constexpr size_type capacity() { return N; }
+  static constexpr size_type max_size() { return N; }
+  size_type size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  double* data() { return v_.data(); }
+  const double* data() const { return v_.data(); }
+  double& operator[](size_type k) { return v_[k]; }
+  const double& operator[](size_type k) const { return v_[k]; }
+  double* begin() { return v_.data(); }
+  double* end() { return v_.data() + size_; }
+  const double* begin() const { return v_.data(); }
+  const double* end() const { return v_.data() + size_; }
+
+  void clear() { size_ = 0; }
+  /// New entries are 0 (as std::vector's value-initialised ones).
+  void resize(size_type count, double value = 0.0) {
+    check(count);
+    std::fill(v_.begin() + static_cast<std::ptrdiff_t>(std::min<size_type>(size_, count)),
+              v_.begin() + static_cast<std::ptrdiff_t>(count), value);
+    size_ = static_cast<std::uint32_t>(count);
+  }
+  void assign(size_type count, double value) {
+    check(count);
+    std::fill(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(count), value);
+    size_ = static_cast<std::uint32_t>(count);
+  }
+  template <class It>
+  void assign(It first, It last) {
+    size_type count = 0;
+    for (; first != last; ++first) {
+      check(count + 1);
+      v_[count++] = static_cast<double>(*first);
+    }
+    size_ = static_cast<std::uint32_t>(count);
+  }
+  void assign(std::initializer_list<double> values) { assign(values.begin(), values.end()); }
+  void push_back(double x) {
+    check(size_ + 1);
+    v_[size_++] = x;
+  }
+
+  friend bool operator==(const InlineVec& a, const InlineVec& b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end());
+  }
+
+ private:
+  static void check(size_type count) {
+    if (count > N) throw std::length_error("InlineVec: more entries than its capacity");
+  }
+
+  std::array<double, N> v_{};
+  std::uint32_t size_ = 0;
+};
+
+/// A d-entry payload (d <= 3) of a sample.
+using Payload = InlineVec<kMaxPayloadDim>;
 
 struct Header {
   std::int32_t sender = -1;  ///< agent id, or kWorldId / kMonitorId / kLauncherId
@@ -43,7 +129,7 @@ struct BearingSample {
   std::int32_t neighbor = -1;
   std::int64_t tick = 0;  ///< measurement tick (may be older than the delivery tick under latency)
   double t = 0.0;         ///< measurement time
-  std::vector<double> g;  ///< unit vector, d entries
+  Payload g;              ///< unit vector, d entries
 };
 
 /// World -> agent i at delivery tick `tick`: the bearings that arrive at that tick.
@@ -56,14 +142,14 @@ struct SensingMsg {
   std::vector<BearingSample> bearings;
   bool has_fix = false;       ///< leader only: a position fix arrives at this tick
   std::int64_t fix_tick = 0;  ///< measurement tick of the fix
-  std::vector<double> fix_p;  ///< d entries
+  Payload fix_p;              ///< d entries
 };
 
 /// Relative estimate of an edge owned by the sender (its tail i runs the edge observer).
 struct EdgeEstimate {
   std::int32_t edge = -1;
-  std::vector<double> pbar;  ///< estimate of p_i - p_j
-  std::vector<double> vbar;  ///< estimate of v_i - v_j
+  Payload pbar;  ///< estimate of p_i - p_j
+  Payload vbar;  ///< estimate of v_i - v_j
 };
 
 /// Agent -> neighbours (and monitor): its estimate at tick `tick`, the input it applies over the
@@ -74,7 +160,7 @@ struct EstimateMsg {
   std::int32_t agent = -1;
   std::int64_t tick = 0;
   double t = 0.0;
-  std::vector<double> p_hat, v_hat, u;  ///< d entries each
+  Payload p_hat, v_hat, u;  ///< d entries each
   std::vector<EdgeEstimate> edges;
 };
 
@@ -83,7 +169,7 @@ struct CommandMsg {
   Header header;
   std::int32_t agent = -1;
   std::int64_t tick = 0;
-  std::vector<double> u;
+  Payload u;  ///< d entries
 };
 
 /// World -> monitor: ground truth and desired state at tick `tick` (stacked dn).

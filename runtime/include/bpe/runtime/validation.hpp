@@ -40,6 +40,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -210,9 +211,9 @@ class Validator {
   bool known(std::int32_t id) const;
   /// Index in by_sender_: agents, then world, monitor, estimator, launcher, then "unknown".
   std::size_t slot(std::int32_t id) const;
-  bool vec_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const;
+  bool vec_ok(std::span<const double> v, std::size_t len, RejectKind& kind) const;
   /// vec_ok and every |x| <= magnitude_limit().
-  bool state_ok(const std::vector<double>& v, std::size_t len, RejectKind& kind) const;
+  bool state_ok(std::span<const double> v, std::size_t len, RejectKind& kind) const;
   bool tick_ok(std::int64_t tick) const { return tick >= 0 && tick <= K_ + 1; }
   bool time_ok(std::int64_t tick, double t) const;
 

@@ -123,7 +123,7 @@ class WorldNode {
   Vec p_star_, v_star_, u_star_;
   struct PendingFix {
     std::int64_t delivery, tick;
-    std::vector<double> p;
+    Payload p;
   };
   std::vector<PendingFix> pending_fix_;
   std::uint64_t seq_truth_ = 0, seq_sensing_ = 0, seq_clock_ = 0;

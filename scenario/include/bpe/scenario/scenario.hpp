@@ -3,6 +3,7 @@
 // Agent indices are 0-based here; files number agents from 1 as the paper does.
 
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <optional>
@@ -190,6 +191,11 @@ struct LoadOptions {
   /// A scenario with more agents is refused at its `agents:` list: kMaxAgentsInProcess, or
   /// kMaxAgents for the processes of a run over DDS.
   int max_agents = kMaxAgentsInProcess;
+  /// Directory of the cache of motion analyses (bpe/scenario/analysis_cache.hpp): unset, the
+  /// default (default_analysis_cache_dir()); an empty path, no cache.
+  std::optional<std::filesystem::path> analysis_cache = std::nullopt;
+  /// Formations with fewer agents are analysed without the cache (a few milliseconds).
+  int analysis_cache_min_agents = 64;
 };
 
 /// Loads, resolves (`pe_edges: auto`) and validates a scenario. Warnings go to Scenario::warnings.
@@ -201,10 +207,23 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& path,
 /// Samples the desired (controlled) or prescribed positions, stacked (dn), at k dt for
 /// k = 0..num_samples-1.
 std::vector<Vec> sample_desired_positions(const Scenario& s, double dt, int num_samples);
-/// BPE analysis of the desired/prescribed motion of `s` (the one load_scenario stores); without
-/// `formation`, bpe_level is left NaN (only the per-edge levels are computed).
+/// BPE analysis of the desired/prescribed motion of `s` (the one load_scenario stores, without
+/// its cache: the oracle of the cached one); without `formation`, bpe_level is left NaN (only the
+/// per-edge levels are computed).
 /// @throws std::domain_error if an edge has zero length at a sample.
 MotionAnalysis analyze_motion(const Scenario& s, bool formation = true);
+
+/// The samples of the motion that analyze_motion analyses: its step, its window and the stacked
+/// desired/prescribed positions at k dt over [0, duration].
+struct MotionSamples {
+  double dt = 0.0;
+  double window = 0.0;
+  std::vector<Vec> p;
+};
+MotionSamples sample_motion(const Scenario& s);
+/// analyze_motion on given samples (analyze_motion(s, f) = analyze_samples(s, sample_motion(s),
+/// f)).
+MotionAnalysis analyze_samples(const Scenario& s, const MotionSamples& motion, bool formation);
 
 /// The resolved scenario back as YAML (for summary.json and reproducibility); loads to the same.
 std::string to_yaml(const Scenario& s);
