@@ -84,10 +84,13 @@ std::vector<double> copy(const dds_sequence_double& s) {
   return std::vector<double>(s._buffer, s._buffer + s._length);
 }
 
-// A d-entry payload; `fits` has refused a sequence longer than kMaxDim (= Payload's capacity).
+// A d-entry payload. `fits` refuses a sequence longer than kMaxDim (Payload's capacity) before
+// the conversion wherever samples are validated; a longer one converts to an empty payload, which
+// validation rejects as of the wrong length: never truncated to its first entries, never past
+// the payload's storage.
 Payload payload(const dds_sequence_double& s) {
   static_assert(Payload::capacity() == bpe_idl_kMaxDim, "Payload's capacity != idl kMaxDim");
-  if (s._length == 0 || s._buffer == nullptr) return {};
+  if (s._length == 0 || s._buffer == nullptr || s._length > Payload::capacity()) return {};
   return Payload(s._buffer, s._buffer + s._length);
 }
 

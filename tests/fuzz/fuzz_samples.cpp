@@ -104,6 +104,27 @@ class Mutator {
         }
     }
   }
+  // A d-entry payload holds at most 3 entries: sequences past the IDL bound are made on the
+  // wire (DdsPayload.WireSequencesPastTheBoundAreRefused).
+  void vec(Payload& v) {
+    switch (pick(5)) {
+      case 0:
+        v.clear();
+        return;
+      case 1:
+        v.resize(std::min(v.size() + 1 + static_cast<std::size_t>(pick(3)), Payload::capacity()),
+                 1.0);
+        return;
+      case 2:
+        v.resize(v.empty() ? 0 : v.size() - 1);
+        return;
+      default:
+        if (!v.empty()) {
+          double& x = v[static_cast<std::size_t>(pick(static_cast<int>(v.size())))];
+          x = value(x);
+        }
+    }
+  }
   std::int64_t tick(std::int64_t k) {
     switch (pick(8)) {
       case 0:
@@ -177,7 +198,8 @@ class Mutator {
   std::int64_t K_;
 };
 
-bool finite(const std::vector<double>& v) {
+template <class V>
+bool finite(const V& v) {
   for (double x : v) {
     if (!std::isfinite(x)) return false;
   }
@@ -582,6 +604,85 @@ void fuzz_run(const std::string& name) {
 
 TEST(FuzzSamples, DecentralizedClosedLoopSurvives) { fuzz_run("paper-closed-loop"); }
 TEST(FuzzSamples, CentralizedSurvives) { fuzz_run("paper-centralized"); }
+
+}  // namespace
+}  // namespace bpe
+
+namespace bpe {
+namespace {
+
+// A payload sequence past the IDL bound of 3 on the wire (what a hostile or broken writer could
+// publish): the bound check refuses it before the conversion, so it is neither truncated into a
+// Payload nor written past one; and the conversion on its own never keeps part of it.
+TEST(DdsPayload, WireSequencesPastTheBoundAreRefused) {
+  const Scenario s = load_scenario(source_dir() + "/scenarios/paper-closed-loop.yaml");
+  std::array<double, 4> four{0.6, 0.8, 0.0, 0.0};
+  const dds_sequence_double long_seq{4, 4, four.data(), false};
+  SensingMsg sensing;
+  sensing.header = {kWorldId, 1, 1};
+  sensing.agent = 0;
+  sensing.bearings.push_back({1, 0, 0.0, {0.6, 0.8, 0.0}});
+  sensing.has_fix = true;
+  sensing.fix_p = {1.0, 2.0, 3.0};
+  EstimateMsg estimate;
+  estimate.header = {1, 1, 1};
+  estimate.agent = 1;
+  estimate.p_hat = estimate.v_hat = estimate.u = {1.0, 2.0, 3.0};
+  estimate.edges.push_back({0, {1.0, 2.0, 3.0}, {1.0, 2.0, 3.0}});
+  CommandMsg command;
+  command.header = {1, 1, 1};
+  command.agent = 1;
+  command.u = {1.0, 2.0, 3.0};
+  const dds::Wire<SensingMsg> ws(sensing);
+  const dds::Wire<EstimateMsg> we(estimate);
+  const dds::Wire<CommandMsg> wc(command);
+  ASSERT_TRUE(dds::fits(*ws.sample()) && dds::fits(*we.sample()) && dds::fits(*wc.sample()));
+
+  int cases = 0;
+  {
+    auto c = *ws.sample();
+    std::vector<bpe_idl_BearingSample> b(c.bearings._buffer, c.bearings._buffer + 1);
+    c.bearings._buffer = b.data();
+    b[0].g = long_seq;
+    ++cases;
+    EXPECT_FALSE(dds::fits(c));
+    SensingMsg m;
+    dds::from_wire(c, m);
+    EXPECT_TRUE(m.bearings[0].g.empty());
+  }
+  {
+    auto c = *ws.sample();
+    c.fix_p = long_seq;
+    ++cases;
+    EXPECT_FALSE(dds::fits(c));
+    SensingMsg m;
+    dds::from_wire(c, m);  // the conversion alone: an empty payload, rejected as wrong length
+    EXPECT_TRUE(m.fix_p.empty());
+    Validator v(s, 0);
+    EXPECT_EQ(v.check(m).verdict, Verdict::kReject);
+    EXPECT_EQ(v.rejected(RejectKind::kWrongLength), 1u);
+  }
+  for (int field = 0; field < 5; ++field) {
+    auto c = *we.sample();
+    std::vector<bpe_idl_EdgeEstimate> e(c.edges._buffer, c.edges._buffer + 1);
+    c.edges._buffer = e.data();
+    dds_sequence_double* seq[] = {&c.p_hat, &c.v_hat, &c.u, &e[0].pbar, &e[0].vbar};
+    *seq[field] = long_seq;
+    ++cases;
+    EXPECT_FALSE(dds::fits(c)) << "field " << field;
+    EstimateMsg m;
+    dds::from_wire(c, m);
+    const Payload* got[] = {&m.p_hat, &m.v_hat, &m.u, &m.edges[0].pbar, &m.edges[0].vbar};
+    EXPECT_TRUE(got[field]->empty()) << "field " << field;
+  }
+  {
+    auto c = *wc.sample();
+    c.u = long_seq;
+    ++cases;
+    EXPECT_FALSE(dds::fits(c));
+  }
+  EXPECT_EQ(cases, 8);
+}
 
 }  // namespace
 }  // namespace bpe

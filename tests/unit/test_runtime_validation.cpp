@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
@@ -526,6 +529,38 @@ TEST(ValidationCentralized, WhatTheProcessesSendPasses) {
     EXPECT_EQ(v.check(agent.status(kStateRunning)).verdict, Verdict::kAccept) << i;
   }
   EXPECT_EQ(v.rejected(), 0u);
+}
+
+// The samples' inline payloads (messages.hpp): the std::vector interface the code uses, new
+// entries 0 as std::vector's, and never more than 3 entries (an error, not a truncation).
+TEST(Payload, BehavesAsTheVectorItReplaces) {
+  Payload p{1.0, 2.0};
+  EXPECT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[1], 2.0);
+  p.resize(3);
+  EXPECT_EQ(p, (Payload{1.0, 2.0, 0.0}));
+  p.resize(1);
+  p.resize(3, 7.0);
+  EXPECT_EQ(p, (Payload{1.0, 7.0, 7.0}));
+  EXPECT_FALSE(p == (Payload{1.0, 7.0}));
+  const std::vector<double> v{4.0, 5.0, 6.0};
+  p.assign(v.begin(), v.end());
+  EXPECT_TRUE(std::equal(p.begin(), p.end(), v.begin(), v.end()));
+  EXPECT_EQ(p.data()[2], 6.0);
+  p.clear();
+  EXPECT_TRUE(p.empty());
+  EXPECT_EQ(p.begin(), p.end());
+  EXPECT_EQ(Payload(2, 3.0), (Payload{3.0, 3.0}));
+}
+
+TEST(Payload, MoreThanThreeEntriesThrow) {
+  Payload p{1.0, 2.0, 3.0};
+  EXPECT_THROW(p.resize(4), std::length_error);
+  EXPECT_THROW(p.push_back(4.0), std::length_error);
+  const std::vector<double> four{9.0, 9.0, 9.0, 9.0};
+  EXPECT_THROW(p.assign(four.begin(), four.end()), std::length_error);
+  EXPECT_THROW((Payload{1.0, 2.0, 3.0, 4.0}), std::length_error);
+  EXPECT_EQ(p, (Payload{1.0, 2.0, 3.0}));  // unchanged by the refused calls
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
+#include <iterator>
 #include <stdexcept>
 #include <vector>
 
@@ -33,7 +34,7 @@ class InlineVec {
   InlineVec() = default;
   InlineVec(std::initializer_list<double> values) { assign(values.begin(), values.end()); }
   explicit InlineVec(size_type count, double value = 0.0) { assign(count, value); }
-  template <class It>
+  template <std::forward_iterator It>
   InlineVec(It first, It last) {
     assign(first, last);
   }
@@ -64,13 +65,12 @@ class InlineVec {
     std::fill(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(count), value);
     size_ = static_cast<std::uint32_t>(count);
   }
-  template <class It>
+  /// Checks the count first: a refused assign leaves the payload as it was.
+  template <std::forward_iterator It>
   void assign(It first, It last) {
-    size_type count = 0;
-    for (; first != last; ++first) {
-      check(count + 1);
-      v_[count++] = static_cast<double>(*first);
-    }
+    const auto count = static_cast<size_type>(std::distance(first, last));
+    check(count);
+    std::copy(first, last, v_.begin());
     size_ = static_cast<std::uint32_t>(count);
   }
   void assign(std::initializer_list<double> values) { assign(values.begin(), values.end()); }

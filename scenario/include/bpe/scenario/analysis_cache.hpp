@@ -1,5 +1,5 @@
 #pragma once
-// The cache of motion analyses (docs/architecture.md, "Scenario load"): the BPE analysis of a
+// The cache of motion analyses (scenarios/README.md, "The analysis cache"): the BPE analysis of a
 // scenario's motion (analyze_motion: the per-edge PE levels and the formation's bpe_level) is
 // stored in one small file per analysed motion, so that the processes of a run, and the runs of
 // the same formation, compute it once.
