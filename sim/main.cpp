@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <exception>
 #include <optional>
 #include <string>
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
 
   using Clock = std::chrono::steady_clock;
   const auto load_start = Clock::now();
+  const std::clock_t load_cpu_start = std::clock();
   bpe::Scenario s;
   try {
     s = bpe::load_scenario(path);
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
   for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   const double load_wall = std::chrono::duration<double>(Clock::now() - load_start).count();
+  const double load_cpu = static_cast<double>(std::clock() - load_cpu_start) / CLOCKS_PER_SEC;
   // Progress line on stderr, rewritten with \r at most ~3 times a second, after the first second.
   const auto start = Clock::now();
   auto last = start;
@@ -127,10 +130,11 @@ int main(int argc, char** argv) {
   for (const std::string& w : files.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!quiet) {
     const auto& m = result.summary.metrics;
-    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall (load %.3f s)\n", s.name.c_str(),
+    std::printf("%s (%s, %g Hz, noise %s, seed %llu): %.3f s wall (load %.3f s wall, %.3f s CPU)\n",
+                s.name.c_str(),
                 s.time_model == bpe::TimeModel::kContinuous ? "continuous" : "sampled", s.rate_hz,
-                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall,
-                load_wall);
+                s.noise_on ? "on" : "off", static_cast<unsigned long long>(s.seed), wall, load_wall,
+                load_cpu);
     for (const auto& x : m) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),
