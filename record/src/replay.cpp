@@ -87,7 +87,8 @@ ReplayResult replay(const BagReader& bag, const ReplayOptions& options) {
       std::string error;
       std::optional<AnyMsg> m = decode(r.topic, r.data.data(), r.data.size(), &error);
       if (!m) throw BagError(bag.path() + ": sample " + std::to_string(r.id) + ": " + error);
-      slot = std::get<CommandMsg>(*m).u;
+      const Payload& u = std::get<CommandMsg>(*m).u;
+      slot.emplace(u.begin(), u.end());
       ++out.commands;
       continue;
     }
