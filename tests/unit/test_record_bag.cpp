@@ -111,7 +111,7 @@ TEST(RecordCodec, EveryTopicSurvivesEncodeAndDecodeBitForBit) {
   const auto back = record::decode(0, s.data(), s.size());
   ASSERT_TRUE(back);
   const auto& m = std::get<SensingMsg>(*back);
-  EXPECT_EQ(m.fix_p, (std::vector<double>{1.0 / 3.0, -2.5e-300}));
+  EXPECT_EQ(m.fix_p, (Payload{1.0 / 3.0, -2.5e-300}));
   EXPECT_EQ(m.bearings.size(), 3u);
   EXPECT_EQ(m.bearings[2].tick, 1);
 }

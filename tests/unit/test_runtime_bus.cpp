@@ -83,7 +83,7 @@ TEST(InMemoryBus, RecycledCopiesNeverChangeAQueuedSample) {
   hf.on_estimate = [&](const EstimateMsg& m) { fast.push_back(m.tick); };
   hs.on_estimate = [&](const EstimateMsg& m) {
     held.push_back(m.tick);
-    EXPECT_EQ(m.p_hat, std::vector<double>(3, static_cast<double>(m.tick)));
+    EXPECT_EQ(m.p_hat, Payload(3, static_cast<double>(m.tick)));
   };
   auto publish = [&](int k) {  // a sample whose contents tell its tick
     EstimateMsg e;
