@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -174,9 +175,11 @@ bool write_analysis_cache(const std::filesystem::path& file, std::uint64_t key, 
   std::error_code ec;
   std::filesystem::create_directories(file.parent_path(), ec);
   if (ec) return false;
-  // A name of this process's own: processes of one run may write the same entry at once.
+  // A name of this writer's own: processes of one run (or threads of one process) may write the
+  // same entry at once.
+  static std::atomic<std::uint64_t> writes{0};
   std::filesystem::path tmp = file;
-  tmp += ".tmp." + std::to_string(::getpid());
+  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(writes++);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return false;
