@@ -66,7 +66,7 @@ TEST(DdsConvert, RoundTripIsBitExact) {
   EXPECT_TRUE(std::isnan(back.v_hat[2]));
   ASSERT_EQ(back.edges.size(), 2U);
   EXPECT_EQ(back.edges[1].edge, 5);
-  EXPECT_EQ(back.edges[1].vbar, std::vector<double>{7.0});
+  EXPECT_EQ(back.edges[1].vbar, bpe::Payload{7.0});
 }
 
 // A clock sample can only arrive after it was sent: the run clock keeps the earliest origin the

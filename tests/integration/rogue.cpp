@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const std::int64_t int64_max = std::numeric_limits<std::int64_t>::max();
     const double h = 1.0 / rate;
-    const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
+    const bpe::Payload zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
     std::deque<bpe::EstimateMsg> old;         // kept for replays
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
@@ -288,8 +288,7 @@ int main(int argc, char** argv) {
           bpe::SensingMsg s;
           s.header = {bpe::kWorldId, 0xbad1000U, seq};
           s.agent = i;
-          s.bearings = {
-              {(i + 1) % n, 0, 0.0, std::vector<double>(static_cast<std::size_t>(d), 1.0)}};
+          s.bearings = {{(i + 1) % n, 0, 0.0, bpe::Payload(static_cast<std::size_t>(d), 1.0)}};
           bus.publish(s);
           sent += 3;
         }

@@ -106,8 +106,8 @@ int main(int argc, char** argv) {
     bo.profile =
         mode == "lockstep" ? bpe::dds::QosProfile::kLockstep : bpe::dds::QosProfile::kRealtime;
     bo.name = "probe";
-    const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
-    const std::vector<double> far(static_cast<std::size_t>(d), 50.0);
+    const bpe::Payload zero(static_cast<std::size_t>(d), 0.0);
+    const bpe::Payload far(static_cast<std::size_t>(d), 50.0);
 
     // The forgeries, one per topic and partition of the run (agent 1 is id 0 on the wire).
     std::uint64_t seq = 0;
