@@ -193,7 +193,7 @@ double oracle_run(const bpe::Scenario& s_lat, bool final_data,
       cmd[i] = o.command;
     }
     for (int i = 0; i < n; ++i) {
-      A0[i].hold_input(cmd[i].u);
+      A0[i].hold_input(std::vector<double>(cmd[i].u.begin(), cmd[i].u.end()));
       if (!A0[i].ready(k)) throw std::runtime_error("oracle: shadow not ready");
       est0[i] = A0[i].step(k).estimate;
     }

@@ -118,7 +118,8 @@ void forged_keys(int domain, const std::string& partition, bpe::dds::QosProfile 
       writer_of(TopicKind::kSensing, Wire<bpe::SensingMsg>::descriptor(), "sensing", keep);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
   bpe::EstimateMsg e;
-  e.p_hat = e.v_hat = e.u = std::vector<double>(static_cast<std::size_t>(d), 0.0);
+  e.p_hat.assign(static_cast<std::size_t>(d), 0.0);
+  e.v_hat = e.u = e.p_hat;
   bpe::SensingMsg sm;
   int written = 0, failed = 0;
   for (int q = 0; q < ids; ++q) {
@@ -280,7 +281,7 @@ int main(int argc, char** argv) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const std::int64_t int64_max = std::numeric_limits<std::int64_t>::max();
     const double h = 1.0 / rate;
-    const std::vector<double> zero(static_cast<std::size_t>(d), 0.0);
+    const bpe::Payload zero(static_cast<std::size_t>(d), 0.0);
     std::vector<bpe::EstimateMsg> genuine;    // this burst's
     std::map<int, bpe::EstimateMsg> recent;   // the latest poll's newest per sender (time, seqjump)
     std::map<int, bpe::CommandMsg> commands;  // newest genuine per agent
@@ -450,8 +451,7 @@ int main(int argc, char** argv) {
           bpe::SensingMsg s;
           s.header = {bpe::kWorldId, 0xbad1000U, seq};
           s.agent = i;
-          s.bearings = {
-              {(i + 1) % n, 0, 0.0, std::vector<double>(static_cast<std::size_t>(d), 1.0)}};
+          s.bearings = {{(i + 1) % n, 0, 0.0, bpe::Payload(static_cast<std::size_t>(d), 1.0)}};
           bus.publish(s);
           sent += 3;
         }
