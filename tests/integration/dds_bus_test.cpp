@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,6 +42,23 @@ std::string unique_partition(const std::string& what) {
 }
 
 int test_domain() { return 100 + static_cast<int>(getpid() % 100); }
+
+/// The paper's closed loop (BPE_SOURCE_DIR): the scenario of the boundary tests.
+Scenario paper_scenario() {
+  const char* src = std::getenv("BPE_SOURCE_DIR");
+  if (src == nullptr) throw std::runtime_error("BPE_SOURCE_DIR must point at the source tree");
+  return load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
+}
+
+/// A monitor's bus of `scen` (boundary mode) in a partition of its own for `what`.
+DdsBusOptions monitor_options(const Scenario& scen, const std::string& what) {
+  DdsBusOptions o;
+  o.domain = test_domain();
+  o.partition = unique_partition(what);
+  o.scenario = &scen;
+  o.self = kMonitorId;
+  return o;
+}
 
 TEST(DdsConvert, RoundTripIsBitExact) {
   EstimateMsg m;
@@ -218,14 +236,8 @@ struct RawWriter {
 
 TEST(DdsBus, StatusFloodIsDroppedBeforeTheReaderAndCountedAsUnknown) {
   use_loopback();
-  const char* src = std::getenv("BPE_SOURCE_DIR");
-  ASSERT_NE(src, nullptr);
-  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
-  DdsBusOptions o;
-  o.domain = test_domain();
-  o.partition = unique_partition("flood");
-  o.scenario = &scen;
-  o.self = kMonitorId;
+  const Scenario scen = paper_scenario();
+  DdsBusOptions o = monitor_options(scen, "flood");
   o.read_status = AgentSet::every();
   DdsBus reader(o);
 
@@ -276,14 +288,8 @@ TEST(DdsBus, StatusFloodIsDroppedBeforeTheReaderAndCountedAsUnknown) {
 
 TEST(DdsBus, EstimatesUnderForgedAgentKeysMakeNoReaderInstance) {
   use_loopback();
-  const char* src = std::getenv("BPE_SOURCE_DIR");
-  ASSERT_NE(src, nullptr);
-  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
-  DdsBusOptions o;
-  o.domain = test_domain();
-  o.partition = unique_partition("keys");
-  o.scenario = &scen;
-  o.self = kMonitorId;
+  const Scenario scen = paper_scenario();
+  DdsBusOptions o = monitor_options(scen, "keys");
   o.read_estimate = AgentSet::every();  // KEEP_ALL (lockstep)
   DdsBus reader(o);
 
@@ -323,14 +329,8 @@ TEST(DdsBus, EstimatesUnderForgedAgentKeysMakeNoReaderInstance) {
 // and lost to the recording.
 TEST(DdsBus, ABacklogIsJudgedAgainstTheTruthTakenWithIt) {
   use_loopback();
-  const char* src = std::getenv("BPE_SOURCE_DIR");
-  ASSERT_NE(src, nullptr);
-  const Scenario scen = load_scenario(std::string(src) + "/scenarios/paper-closed-loop.yaml");
-  DdsBusOptions o;
-  o.domain = test_domain();
-  o.partition = unique_partition("backlog");
-  o.scenario = &scen;
-  o.self = kMonitorId;
+  const Scenario scen = paper_scenario();
+  DdsBusOptions o = monitor_options(scen, "backlog");
   o.keep_whole_run = true;
   o.read_truth = true;
   o.read_estimate = AgentSet::every();

@@ -11,18 +11,6 @@ DOMAIN=${1:-46}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 
-# under_way LOG PID_NAME OUT: the pid of PID_NAME once the world of OUT has started.
-under_way() {
-  local launch_out=$1 name=$2 out=$3 pid=""
-  for _ in $(seq 1 300); do
-    pid=$(sed -n "s/^  started $name: pid \\([0-9]*\\)\$/\\1/p" "$launch_out")
-    [ -n "$pid" ] && grep -q "starting" "$out/logs/world.log" 2>/dev/null && break
-    pid=""
-    sleep 0.1
-  done
-  echo "$pid"
-}
-
 # ---- 1. The world killed under way.
 start_bg launch1 "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 200 --dead-timeout 1 \
   --domain "$DOMAIN" --partition "${PARTITION}_1" --out "$WORK/out1" --timeout 90

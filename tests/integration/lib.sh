@@ -118,3 +118,16 @@ dashboard_url() {
   [ -n "$port" ] || { cat "$1" >&2; fail "the monitor printed no dashboard address"; }
   echo "http://127.0.0.1:$port"
 }
+
+# under_way LAUNCH_OUT NAME OUT: the pid of bpe-launch's process NAME (world, agent-2, ...) once
+# the world of the run writing OUT has started; empty after 30 s.
+under_way() {
+  local launch_out=$1 name=$2 out=$3 pid=""
+  for _ in $(seq 1 300); do
+    pid=$(sed -n "s/^  started $name: pid \\([0-9]*\\)\$/\\1/p" "$launch_out")
+    [ -n "$pid" ] && grep -q "starting" "$out/logs/world.log" 2>/dev/null && break
+    pid=""
+    sleep 0.1
+  done
+  echo "$pid"
+}

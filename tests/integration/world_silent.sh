@@ -11,13 +11,7 @@ source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 start_bg launch "$BIN/bpe-launch" "$SCEN" --mode lockstep --duration 200 --dead-timeout 1 \
   --domain "$DOMAIN" --partition "$PARTITION" --out "$WORK/out" --timeout 90
-world=""
-for _ in $(seq 1 300); do
-  world=$(sed -n 's/^  started world: pid \([0-9]*\)$/\1/p' "$WORK/launch.out")
-  [ -n "$world" ] && grep -q "starting" "$WORK/out/logs/world.log" 2>/dev/null && break
-  world=""
-  sleep 0.1
-done
+world=$(under_way "$WORK/launch.out" world "$WORK/out")
 [ -n "$world" ] || { cat "$WORK/launch.out"; fail "the world did not start"; }
 sleep 1
 kill -STOP "$world" || fail "cannot stop the world (pid $world)"
