@@ -60,8 +60,16 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
     dds_qset_durability_service(p, 0, DDS_HISTORY_KEEP_LAST, kLockstepWriterDepth,
                                 DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
-    dds_qset_durability(p, DDS_DURABILITY_VOLATILE);
+    // Transient-local with a late-join history: discovery is not symmetric, and under loss a
+    // writer can learn of a reader that already knows it (the monitor, which waits for its
+    // readers' matches before the run starts) a few hundred ms into the run; a volatile writer
+    // never sent that reader what it wrote meanwhile (20% loss on one vehicle's container: the
+    // first 22 ticks of its estimates missing from the recording). It now sends the last
+    // kRealtimeLateJoinDepth samples per instance when it matches.
+    dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kRealtimeDepth);
+    dds_qset_durability_service(p, 0, DDS_HISTORY_KEEP_LAST, kRealtimeLateJoinDepth,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
   return q;
 }

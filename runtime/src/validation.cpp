@@ -230,7 +230,10 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
     s.seen = true;
     s.incarnation = h.incarnation;
     s.seq = s.base_seq = h.seq;
-    s.base_own = own_;
+    // The base of the ceiling below: the sample's own tick when the receiver is already past it
+    // (the monitor takes the truth before the estimates of the same poll, so its own tick can
+    // be far ahead of a backlog's first sample).
+    s.base_own = tick >= 0 && own_ >= 0 ? std::min(own_, tick) : own_;
     s.bits[0] = 1;
     s.last_tick = tick;
     s.last_time = now_;
@@ -295,7 +298,7 @@ bool Validator::boundary_sequence_ok(std::int32_t sender, int topic, const Heade
       return false;
     }
     if (s.base_own < 0 && own_ >= 0) {  // the receiver's own tick is known from now on
-      s.base_own = own_;
+      s.base_own = s.last_tick >= 0 ? std::min(own_, s.last_tick) : own_;
       s.base_seq = s.seq;
     }
     if (s.base_own >= 0 && topic != kStatus) {

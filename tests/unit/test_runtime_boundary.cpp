@@ -133,6 +133,19 @@ TEST_F(BoundaryTest, SeqJumpUnderAStolenIncarnationLeavesTheGenuineSamplesIn) {
   }
 }
 
+// A receiver that keeps the whole run (the monitor) takes the truth of a backlog before its
+// estimates: its own tick is 300 when the sender's first sample (tick 0) comes. The seq ceiling
+// counts from that sample's tick, not from the receiver's, so the genuine samples that follow
+// are not taken for a jump.
+TEST_F(BoundaryTest, ABacklogFirstSeenBehindTheOwnTickIsNoSeqJump) {
+  v_.set_boundary(v_.last_tick());
+  v_.advance(300);
+  for (std::int64_t k = 0; k <= 300; ++k) {
+    ASSERT_EQ(v_.check(estimate(0, 1, static_cast<std::uint64_t>(k), k)).verdict, Verdict::kAccept)
+        << k;
+  }
+}
+
 TEST_F(BoundaryTest, TicksOutsideTheWindowOfTheOwnTick) {
   const std::int64_t K = v_.last_tick();
   // Before the receiver has a tick of its own only the run's range applies.
