@@ -66,10 +66,14 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
     // never sent that reader what it wrote meanwhile (20% loss on one vehicle's container: the
     // first 22 ticks of its estimates missing from the recording). It now sends the last
     // kRealtimeLateJoinDepth samples per instance when it matches.
-    dds_qset_durability(p, DDS_DURABILITY_TRANSIENT_LOCAL);
+    // Volatile: an old sample is worthless to a process that joins late. Transient-local with a
+    // late-join history of 128 samples (tried for the asymmetric discovery that the vehicles'
+    // start now waits out, dds/src/vehicle.cpp) kept every sample of the history for repair:
+    // under 10% wire loss each lost old sample was repaired before the newer ones behind it
+    // were delivered, which delayed the neighbour data enough that real-time control over the
+    // lossy LAN diverged in 3 of 8 runs (0 of 6 volatile; lan_lossy_namespaces.sh).
+    dds_qset_durability(p, DDS_DURABILITY_VOLATILE);
     dds_qset_history(p, DDS_HISTORY_KEEP_LAST, kRealtimeDepth);
-    dds_qset_durability_service(p, 0, DDS_HISTORY_KEEP_LAST, kRealtimeLateJoinDepth,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
   return q;
 }

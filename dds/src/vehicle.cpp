@@ -51,6 +51,25 @@ constexpr double kExitGrace = 5.0;  // s
 
 }  // namespace
 
+// The estimate readers that the writers of `written` match (real time): those of every process
+// that reads an agent's partition (its own process, its neighbours', the centralized estimator's
+// host) and the monitor's, summed over the agents written.
+int estimate_readers(const Scenario& s, const AgentSet& written) {
+  const bool central = s.observer == ObserverKind::kCentralized;
+  int total = 0;
+  for (int j = 0; j < s.n(); ++j) {
+    if (!written.all && std::find(written.ids.begin(), written.ids.end(), j) == written.ids.end()) {
+      continue;
+    }
+    const std::vector<int> nbrs = s.graph.neighbors(j);
+    std::set<int> readers(nbrs.begin(), nbrs.end());
+    readers.insert(j);
+    if (central) readers.insert(s.leader);
+    total += static_cast<int>(readers.size()) + 1;  // + the monitor
+  }
+  return total;
+}
+
 int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // A vehicle needs the per-edge PE levels (pe_edges: auto), not the formation's bpe_level.
   Scenario s = load_scenario_with_overrides(o, LoadOptions{.formation_analysis = false});
@@ -280,7 +299,14 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
     const bool crashed_for_good = schedule.down(id, K);
     double world_lost_since = -1.0;
     std::int64_t flushed = 0;  // ticks whose records have been flushed
-    while ((ka <= K || ke <= K || crashed_for_good) && !finished && !foreign_world()) {
+    // The world finishes a lockstep run only once every live vehicle's command of tick K is in,
+    // so a finish clock while this vehicle still has ticks to run is forged (it passes the
+    // boundary within kFinishSlack ticks of the end) unless the world has also said it is done
+    // (it declared this vehicle dead, or it was interrupted).
+    auto world_finished = [&] {
+      return finished && (ka > K || crashed_for_good || core.done(kWorldId));
+    };
+    while ((ka <= K || ke <= K || crashed_for_good) && !world_finished() && !foreign_world()) {
       if (core.stop_requested()) {
         interrupted = true;
         break;
@@ -355,6 +381,30 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       }
     }
   } else {
+    // Real time: the data topics are volatile (dds/src/qos.cpp), so what this vehicle writes
+    // before a reader is matched never reaches it. Discovery is not symmetric: under loss a
+    // reader (the monitor's, which waits for its own matches) can know this writer a few hundred
+    // ms before the writer knows the reader (the first 22 ticks of one vehicle were missing
+    // from a recording with 20% loss on its container). The world starts the run once it has
+    // heard every process's status, so this vehicle sends its first only once its writers have
+    // matched their readers, or after kMatchTimeout (at most half --start-timeout).
+    {
+      const double match_deadline = wall_seconds() + std::min(kMatchTimeout, 0.5 * o.start_timeout);
+      const std::vector<MatchNeed> needs = {
+          {TopicKind::kEstimate, estimate_readers(s, bo.write_estimate), "estimate"},
+          {TopicKind::kCommand, 1, "command"}};
+      std::string missing = unmatched(bus, needs, false);
+      while (!missing.empty() && !core.stop_requested() && wall_seconds() < match_deadline) {
+        bus.poll(handlers, std::chrono::milliseconds(20));
+        missing = unmatched(bus, needs, false);
+      }
+      if (!missing.empty() && !core.stop_requested()) {
+        spdlog::warn(
+            "its writers have matched only {}; announcing itself anyway (its first "
+            "samples may be missed)",
+            missing);
+      }
+    }
     // Real time: wait for the world's start, then tick at t_k + h/2.
     std::int64_t last = -1;
     int clock_faults_active = 0;

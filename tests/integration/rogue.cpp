@@ -178,7 +178,7 @@ void oversize(int domain, const std::string& partition, bpe::dds::QosProfile pro
                          "writer (oversize)");
   }
   // Discovery: every writer matched by a reader of the run (at most 20 s), so that the samples
-  // are sent to the run's processes and not only kept for late joiners.
+  // are sent to the run's processes (in real time nothing is kept for late joiners).
   for (int k = 0; k < 200; ++k) {
     int unmatched = 0;
     for (const Entity& w : writers) {
@@ -461,9 +461,11 @@ int main(int argc, char** argv) {
           ++sent;
         }
       }
-      // Within kFinishSlack ticks of the end a forged finish cannot be told from the real one
-      // (validation.hpp): stop 10 ticks before.
-      if (have_clock && has("finish") && clock.tick < last_tick - 10) {
+      // In real time, within kFinishSlack ticks of the end a forged finish cannot be told from
+      // the real one (validation.hpp): stop 10 ticks before. In lockstep a vehicle with ticks
+      // left refuses any finish the world has not confirmed (dds/src/vehicle.cpp): forge it to
+      // the end, where it passes the boundary.
+      if (have_clock && has("finish") && (mode == "lockstep" || clock.tick < last_tick - 10)) {
         bpe::ClockMsg m = clock;
         m.header.seq += 1;
         m.tick = last_tick + 1;

@@ -22,8 +22,6 @@ const char* topic_name(TopicKind kind);
 inline constexpr int kLockstepWriterDepth = 256;
 /// History depth per instance in real time (writers and readers).
 inline constexpr int kRealtimeDepth = 8;
-/// Real time: the samples per instance a reader that a writer matches late gets (2.56 s at 50 Hz).
-inline constexpr int kRealtimeLateJoinDepth = 128;
 /// Lockstep readers (KEEP_ALL): samples kept untaken per instance (resource limit; the monitor,
 /// which the world does not wait for, may lag that far).
 inline constexpr int kLockstepReaderPerInstance = 16384;

@@ -122,7 +122,10 @@ class Validator {
   static constexpr std::int64_t kMinLookaheadTicks = 40;
   /// Boundary mode: a finished clock (tick K + 1) is accepted only once the receiver's own tick
   /// is at least K + 1 - kFinishSlack (the world may finish before the slowest agent's last
-  /// tick, and the monitor's own tick is the newest truth it took).
+  /// tick, and the monitor's own tick is the newest truth it took). Within that slack a forged
+  /// finish passes; a lockstep vehicle with ticks left ends on it only once the world's status
+  /// says it is done too (dds/src/vehicle.cpp), a real-time one ends up to kFinishSlack ticks
+  /// early.
   static constexpr std::int64_t kFinishSlack = 4;
 
   Validator(const Scenario& scenario, std::int32_t self);
