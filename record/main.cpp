@@ -12,6 +12,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -21,11 +22,13 @@
 #include "bpe/dds/entity.hpp"
 #include "bpe/dds/error.hpp"
 #include "bpe/dds/fingerprint.hpp"
+#include "bpe/dds/key_filter.hpp"
 #include "bpe/dds/program.hpp"
 #include "bpe/dds/qos.hpp"
 #include "bpe/dds/security.hpp"
 #include "bpe/record/bag.hpp"
 #include "bpe/runtime/simulator.hpp"
+#include "bpe/runtime/validation.hpp"
 
 namespace {
 
@@ -100,6 +103,11 @@ int run(const bpe::dds::ProcessOptions& o) {
   dds_qset_partition(sq.get(), static_cast<std::uint32_t>(names.size()), names.data());
   Entity subscriber(dds_create_subscriber(participant.get(), sq.get(), nullptr),
                     "dds_create_subscriber");
+  // Forged keys: every keyed topic's reader drops a sample under a key no process of the run can
+  // have before Cyclone makes an instance for it (bpe/dds/key_filter.hpp), so a rogue's flood
+  // of forged ids grows no table of this process. The filters outlive the topics.
+  const bpe::Validator known(s, bpe::kMonitorId);  // is_known: the run's agents and processes
+  std::array<bpe::dds::KeyFilter, bpe::record::kTopics> filters;
   std::array<Entity, bpe::record::kTopics> topics, readers;
   Entity waitset(dds_create_waitset(participant.get()), "dds_create_waitset");
   std::array<Entity, bpe::record::kTopics> conditions;
@@ -109,7 +117,16 @@ int run(const bpe::dds::ProcessOptions& o) {
     topics[k] = Entity(dds_create_topic(participant.get(), descriptor_of(k),
                                         bpe::dds::topic_name(kind), tq.get(), nullptr),
                        std::string("dds_create_topic(") + bpe::dds::topic_name(kind) + ")");
+    if (bpe::dds::keyed(kind)) {
+      filters[k].kind = kind;
+      filters[k].n = s.n();
+      filters[k].known = &known;
+      filters[k].install(topics[k].get());
+    }
     Qos rq = bpe::dds::reader_qos(kind, profile);
+    // Marked, so that the run's processes do not count it among the readers they wait for.
+    dds_qset_userdata(rq.get(), bpe::dds::kRecorderUserData,
+                      std::strlen(bpe::dds::kRecorderUserData));
     readers[k] = Entity(dds_create_reader(subscriber.get(), topics[k].get(), rq.get(), nullptr),
                         std::string("dds_create_reader(") + bpe::dds::topic_name(kind) + ")");
     conditions[k] = Entity(dds_create_readcondition(readers[k].get(), DDS_ANY_STATE),
@@ -216,6 +233,15 @@ int run(const bpe::dds::ProcessOptions& o) {
   bag.set_meta("undecodable", std::to_string(undecodable));
   bag.set_meta("dds_lost", std::to_string(lost));
   bag.set_meta("dds_rejected", std::to_string(rejected));
+  std::uint64_t forged = 0;
+  for (const bpe::dds::KeyFilter& f : filters) forged += f.refused.load();
+  bag.set_meta("forged_keys", std::to_string(forged));
+  if (forged > 0) {
+    spdlog::warn(
+        "{} samples under keys no process of the run has (agent ids outside 1..{}, unknown "
+        "status senders) were dropped, not stored",
+        forged, s.n());
+  }
   bag.set_meta("complete", finished ? "1" : "0");
   const bool meta_ok = bag.commit();
   const std::uint64_t not_stored = bag.failed() + lost + rejected;

@@ -129,7 +129,8 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
 
   // The readers this world's writers must have matched before tick 0 (real time): the monitor's
   // truth reader; the clock readers of every vehicle process and of the monitor; the sensing
-  // readers, one per agent, plus the central estimator's of every other agent's.
+  // readers, one per agent, plus the central estimator's of every other agent's (bpe-record's
+  // are not counted: a recorder matched first must not stand in for the monitor).
   auto unmatched_readers = [&] {
     const std::string text = bpe::dds::unmatched(
         bus,

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <optional>
@@ -18,6 +19,7 @@
 
 #include "bpe/dds/convert.hpp"
 #include "bpe/dds/error.hpp"
+#include "bpe/dds/key_filter.hpp"
 #include "bpe/dds/security.hpp"
 #include "bpe/runtime/network_emulator.hpp"
 #include "bpe/runtime/simulator.hpp"
@@ -109,51 +111,43 @@ constexpr double kHoldBackRealtime = 0.05;
 constexpr std::size_t kMaxHeld = 4096;
 constexpr std::size_t kMaxSenders = 2 * kMaxAgents + 16;
 
-/// The key filter of one reader (Cyclone's topic filter, on a topic entity of the reader's own):
-/// a sample whose key no process of the run can have (an agent id outside [0, n) on the sensing,
-/// estimate and command topics; a status sender that is no process of the run) is dropped in
-/// Cyclone's delivery, before its reader makes an instance for the key: a rogue that writes
-/// samples under many forged keys grows no reader (a reader's instances are bounded by the run's
-/// ids, and its KEEP_ALL history by kLockstepReaderPerInstance samples each). A filtered sample is
-/// acknowledged as delivered: nothing stalls, unlike with a max_instances resource limit
-/// (docs/qos.md, "Forged keys"). Runs on Cyclone's receive thread; the count is folded into the
-/// boundary's rejects at the next take.
-struct KeyFilter {
-  TopicKind kind;
-  int n = 0;                         ///< the run's agents
-  const Validator* known = nullptr;  ///< statuses: Validator::is_known (pure, thread-safe)
-  std::atomic<std::uint64_t> refused{0};
-  std::atomic<std::int32_t> first{0};  ///< a refused key (for the log line), once refused > 0
+bool KeyFilter::accepts(std::int32_t key) const {
+  return kind == TopicKind::kStatus ? known->is_known(key) : key >= 0 && key < n;
+}
 
-  bool accepts(std::int32_t key) const {
-    return kind == TopicKind::kStatus ? known->is_known(key) : key >= 0 && key < n;
+bool KeyFilter::accept(const void* sample, void* arg) {
+  auto* f = static_cast<KeyFilter*>(arg);
+  std::int32_t key = 0;
+  switch (f->kind) {
+    case TopicKind::kSensing:
+      key = static_cast<const Wire<SensingMsg>::C*>(sample)->agent;
+      break;
+    case TopicKind::kEstimate:
+      key = static_cast<const Wire<EstimateMsg>::C*>(sample)->agent;
+      break;
+    case TopicKind::kCommand:
+      key = static_cast<const Wire<CommandMsg>::C*>(sample)->agent;
+      break;
+    case TopicKind::kStatus:
+      key = static_cast<const Wire<StatusMsg>::C*>(sample)->header.sender;
+      break;
+    default:
+      return true;
   }
-  static bool accept(const void* sample, void* arg) {
-    auto* f = static_cast<KeyFilter*>(arg);
-    std::int32_t key = 0;
-    switch (f->kind) {
-      case TopicKind::kSensing:
-        key = static_cast<const Wire<SensingMsg>::C*>(sample)->agent;
-        break;
-      case TopicKind::kEstimate:
-        key = static_cast<const Wire<EstimateMsg>::C*>(sample)->agent;
-        break;
-      case TopicKind::kCommand:
-        key = static_cast<const Wire<CommandMsg>::C*>(sample)->agent;
-        break;
-      case TopicKind::kStatus:
-        key = static_cast<const Wire<StatusMsg>::C*>(sample)->header.sender;
-        break;
-      default:
-        return true;
-    }
-    if (f->accepts(key)) return true;
-    if (f->refused.fetch_add(1, std::memory_order_relaxed) == 0) {
-      f->first.store(key, std::memory_order_relaxed);
-    }
-    return false;
+  if (f->accepts(key)) return true;
+  if (f->refused.fetch_add(1, std::memory_order_relaxed) == 0) {
+    f->first.store(key, std::memory_order_relaxed);
   }
-};
+  return false;
+}
+
+void KeyFilter::install(dds_entity_t topic) {
+  dds_topic_filter f{};
+  f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+  f.f.sample_arg = &KeyFilter::accept;
+  f.arg = this;
+  check(dds_set_topic_filter_extended(topic, &f), "dds_set_topic_filter_extended");
+}
 
 bool keyed(TopicKind kind) {
   return kind == TopicKind::kSensing || kind == TopicKind::kEstimate ||
@@ -300,11 +294,7 @@ class DdsBus::Impl {
       slot.topic = Entity(dds_create_topic(participant.get(), descriptor(kind), topic_name(kind),
                                            tq.get(), nullptr),
                           what + " topic");
-      dds_topic_filter f{};
-      f.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
-      f.f.sample_arg = &KeyFilter::accept;
-      f.arg = slot.filter.get();
-      check(dds_set_topic_filter_extended(slot.topic.get(), &f), "dds_set_topic_filter_extended");
+      slot.filter->install(slot.topic.get());
       topic = slot.topic.get();
     }
     slot.subscriber = make_group(false, participant.get(), parts, what + " subscriber");
@@ -655,11 +645,29 @@ class DdsBus::Impl {
         total += static_cast<int>(st.current_count);
       }
     } else {
+      // The readers matched, but not bpe-record's (kRecorderUserData): the recorder is no
+      // reader of the run's processes, and under loss it can match first.
+      const std::size_t marker = std::strlen(kRecorderUserData);
+      std::vector<dds_instance_handle_t> handles;
       for (const auto& [key, slot] : writers[index(kind)]) {
-        dds_publication_matched_status_t st{};
-        check(dds_get_publication_matched_status(slot.writer.get(), &st),
-              "dds_get_publication_matched_status");
-        total += static_cast<int>(st.current_count);
+        const dds_entity_t w = slot.writer.get();
+        dds_return_t count = dds_get_matched_subscriptions(w, nullptr, 0);
+        check(count, "dds_get_matched_subscriptions");
+        handles.resize(static_cast<std::size_t>(count));
+        count = dds_get_matched_subscriptions(w, handles.data(), handles.size());
+        check(count, "dds_get_matched_subscriptions");
+        const auto got = std::min(static_cast<std::size_t>(count), handles.size());
+        for (std::size_t i = 0; i < got; ++i) {
+          dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(w, handles[i]);
+          if (e == nullptr) continue;  // unmatched meanwhile
+          void* data = nullptr;
+          std::size_t size = 0;
+          const bool recorder = e->qos != nullptr && dds_qget_userdata(e->qos, &data, &size) &&
+                                size == marker && std::memcmp(data, kRecorderUserData, size) == 0;
+          dds_free(data);
+          dds_builtintopic_free_endpoint(e);
+          if (!recorder) ++total;
+        }
       }
     }
     return total;

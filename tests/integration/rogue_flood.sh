@@ -7,14 +7,15 @@
 # the world's tick 100 on (--flood-tick: the rogues read the clock; the logs of the run are
 # written too late to tell). Every reader of those partitions (the world, the monitor, the
 # agents) drops them in Cyclone's delivery, before making an instance for the key (the bus's key
-# filter; the recorder's readers have none). Beside it a third rogue writes 40 oversize
+# filter, the recorder's too). Beside it a third rogue writes 40 oversize
 # estimates (1000-entry vectors, the unbounded type of rogue.idl under bpe.idl's type name:
 # `--attacks oversize`) to every agent's estimate partition, about 2 s in: Cyclone drops them on
 # receipt (deserialization against the bounded type fails).
 # Shows: the run completes (every process exits 0, 6001 rows), the oversize estimates reached
 # matched readers, the forged statuses are counted as unknown senders and the forged keys as
-# indices out of range (network.json); prints the resident memory of the world and of agent 2
-# before the flood and their peaks after (docs/qos.md, "Forged keys").
+# indices out of range (network.json), the recorder counted what its filters dropped (run.db3's
+# forged_keys); prints the resident memory of the world, agent 2 and the recorder before the
+# flood and their peaks after (docs/qos.md, "Forged keys").
 DOMAIN=${1:-85}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
@@ -38,16 +39,18 @@ rss() {
 }
 # The VmRSS of the world and agent 2 before the flood (which starts at the world's tick 100,
 # --flood-tick), their peaks after.
-world0="" world1="" agent0="" agent1=""
+world0="" world1="" agent0="" agent1="" record0="" record1=""
 while kill -0 "${BG_PID[launch]}" 2>/dev/null; do
   if grep -q "flood at" "$WORK/rogue.out"; then
-    w=$(rss world VmHWM) a=$(rss agent-2 VmHWM)
+    w=$(rss world VmHWM) a=$(rss agent-2 VmHWM) r=$(rss record VmHWM)
     [ -n "$w" ] && world1=$w
     [ -n "$a" ] && agent1=$a
+    [ -n "$r" ] && record1=$r
   else
-    w=$(rss world) a=$(rss agent-2)
+    w=$(rss world) a=$(rss agent-2) r=$(rss record)
     [ -n "$w" ] && world0=$w
     [ -n "$a" ] && agent0=$a
+    [ -n "$r" ] && record0=$r
   fi
   sleep 0.1
 done
@@ -61,9 +64,16 @@ grep "oversize written" "$WORK/oversize.out" | grep -qv "(0 readers matched)" ||
 grep -h "oversize written" "$WORK/oversize.out"
 echo "world VmRSS ${world0:-?} kB before the flood, peak ${world1:-?} kB"
 echo "agent 2 VmRSS ${agent0:-?} kB before the flood, peak ${agent1:-?} kB"
+echo "recorder VmRSS ${record0:-?} kB before the flood, peak ${record1:-?} kB"
 grep -h "finished after" "$WORK/out/logs/world.log"
 grep -h "flood at\|flood done" "$WORK/rogue.out"
 grep -h "keys done" "$WORK/keys.out"
 require_rejects "$WORK/out/network.json" 1 "unknown sender" "agent or edge index out of range" ||
   fail "the forged statuses and keys were not counted as unknown senders and bad indices"
+forged=$(python3 -c "import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+r = c.execute(\"SELECT value FROM metadata WHERE key = 'forged_keys'\").fetchone()
+print(r[0] if r else '')" "$WORK/out/run.db3") || fail "cannot read run.db3's metadata"
+echo "the recorder dropped ${forged:-?} samples under forged keys"
+[ -n "$forged" ] && [ "$forged" -gt 0 ] || fail "the recorder's key filters dropped nothing"
 echo OK

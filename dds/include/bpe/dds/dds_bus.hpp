@@ -141,7 +141,8 @@ class DdsBus final : public Bus {
 
   /// Writers (of any process, this one included) matched by this process's readers of `kind`.
   int matched_writers(TopicKind kind) const;
-  /// Readers matched by this process's writers of `kind`.
+  /// Readers matched by this process's writers of `kind`, bpe-record's not counted
+  /// (kRecorderUserData).
   int matched_readers(TopicKind kind) const;
 
   const TopicCounters& counters(TopicKind kind) const;

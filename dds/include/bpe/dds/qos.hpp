@@ -22,6 +22,10 @@ const char* topic_name(TopicKind kind);
 inline constexpr int kLockstepWriterDepth = 256;
 /// History depth per instance in real time (writers and readers).
 inline constexpr int kRealtimeDepth = 8;
+/// The USER_DATA of bpe-record's readers: a process waiting for its writers' readers before a
+/// real-time run starts (the world, the vehicles) does not count them, so that a recorder that
+/// matched first does not stand in for the monitor's reader (DdsBus::matched_readers).
+inline constexpr char kRecorderUserData[] = "bpe-record";
 /// Lockstep readers (KEEP_ALL): samples kept untaken per instance (resource limit; the monitor,
 /// which the world does not wait for, may lag that far).
 inline constexpr int kLockstepReaderPerInstance = 16384;
