@@ -17,6 +17,7 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBPE_BUILD_TEST
 FROM debian:12
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libspdlog1.10 libfmt9 libyaml-cpp0.7 libddsc0debian libcpp-httplib0.11 libsqlite3-0 \
+      gnuplot-nox \
     && rm -rf /var/lib/apt/lists/*
 COPY --from=build /build/bin/ /usr/local/bin/
 COPY deploy/container-entry.sh /usr/local/bin/bpe-entry

@@ -6,7 +6,7 @@ FROM debian:12
 # Its own layer, cached by the daemon: rebuilt only when this list changes.
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libspdlog1.10 libfmt9 libyaml-cpp0.7 libddsc0debian libcpp-httplib0.11 >/dev/null \
+      libspdlog1.10 libfmt9 libyaml-cpp0.7 libddsc0debian libcpp-httplib0.11 gnuplot-nox >/dev/null \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
 COPY bpe-entry /usr/local/bin/bpe-entry
 COPY cyclonedds /opt/bpe/cyclonedds

@@ -37,9 +37,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using bpe::dds::RunMode;
-constexpr double kLinePeriod = 0.5;       // s between live status lines
-constexpr double kHeartbeatPeriod = 0.5;  // s
-constexpr double kDrainTimeout = 3.0;     // s to collect the last samples after the finish clock
+constexpr double kLinePeriod = 0.5;         // s between live status lines
+constexpr double kHeartbeatPeriod = 0.5;    // s
+constexpr double kFirstEstimateWait = 3.0;  // s a tick waits for an agent's first estimate
+constexpr double kDrainTimeout = 3.0;       // s to collect the last samples after the finish clock
 constexpr std::chrono::milliseconds kBatchPeriod{5};
 /// A process without a heartbeat this long is lost (four heartbeat periods of the world and the
 /// vehicles, 1 s).
@@ -291,10 +292,14 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     if (started && line.due()) live_line(false);
     // Real time: a tick still incomplete 0.5 s behind the world's clock is completed with the
     // newest estimates (counted as completed late), so that the rows, the live line and the
-    // dashboard go on.
+    // dashboard go on. While an agent has sent no estimate yet such a tick would have no row:
+    // the ticks wait kFirstEstimateWait instead (under 20% loss on one vehicle's container the
+    // repair of its first lost samples held them back for more than 0.5 s: ticks 0..37 without
+    // a row).
     if (o.mode == RunMode::kRealtime && clock_tick > 0) {
+      const double lag = recorder.every_agent_heard() ? 0.5 : kFirstEstimateWait;
       recorder.complete_before(clock_tick -
-                               static_cast<std::int64_t>(std::llround(0.5 * s.rate_hz)));
+                               static_cast<std::int64_t>(std::llround(lag * s.rate_hz)));
     }
     if (started && excitation_period.due()) {
       const double t_now = std::max(recorder.rows().empty() ? 0.0 : recorder.rows().back().t,

@@ -248,7 +248,8 @@ std::vector<BagRow> BagReader::rows(const std::vector<int>& topics) const {
   if (!topics.empty()) {
     sql += " WHERE topic_id IN (";
     for (std::size_t k = 0; k < topics.size(); ++k) {
-      sql += (k > 0 ? "," : "") + std::to_string(topics[k]);
+      if (k > 0) sql += ',';
+      sql += std::to_string(topics[k]);
     }
     sql += ")";
   }

@@ -2,6 +2,7 @@
 # The generated deployment of the paper's closed loop in lockstep, one container per process on
 # the run's own bridge network, gives a timeseries.csv byte-identical to bpe-sim's with the same
 # options: with unicast discovery (peers by service name, internal network) and with multicast.
+# The monitor's container plots too (gnuplot in the runtime image): errors.png is a PNG.
 DOMAIN=${1:-60}
 source "$(dirname "$0")/lib.sh"
 need_containers
@@ -20,6 +21,10 @@ for discovery in unicast multicast; do
   }
   echo "OK $discovery: $(wc -l <"$WORK/$discovery/timeseries.csv") lines identical to bpe-sim"
 done
+png=$WORK/unicast/errors.png
+[ "$(head -c 4 "$png" 2>/dev/null | tail -c 3)" = PNG ] ||
+  { cat "$WORK/unicast/gnuplot.log" 2>/dev/null; fail "no errors.png from the monitor's container"; }
+echo "OK the monitor's container plotted: $(ls "$WORK/unicast"/*.png | wc -l) PNG files"
 # Nothing of the runs is left behind (compose.py removed the containers and the network).
 left=$(docker ps -aq --filter "label=com.docker.compose.project=bpetestlockstepmatchessimunicast")
 [ -z "$left" ] || fail "containers left: $left"

@@ -1170,7 +1170,8 @@ TEST(AutoPeEdges, PaperScenarioPicksEdges12And14) {
 std::string path_scenario(int n) {
   std::string text = "name: big\ndimension: 2\nmotion: controlled\nagents:\n";
   for (int i = 1; i <= n; ++i) {
-    const std::string p = "[" + std::to_string(i) + ", " + std::to_string(i % 2) + "]";
+    std::string p = "[";  // appended: GCC 12 warns (-Wrestrict) on "[" + std::to_string(i)
+    p += std::to_string(i) + ", " + std::to_string(i % 2) + "]";
     text += "  - {id: " + std::to_string(i) + ", initial: {p: " + p +
             "}, trajectory: [{constant: " + p + "}]}\n";
   }

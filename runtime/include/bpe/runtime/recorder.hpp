@@ -3,6 +3,7 @@
 // and computes the run's summary figures. Used by the in-process simulator and by bpe-monitor
 // (which feeds it the samples it reads from DDS).
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -142,6 +143,11 @@ class Recorder {
   /// Completes the pending ticks before `tick` as finish() does (real time: a tick whose
   /// estimate never comes, e.g. an overrun tick, would hold every later row until the end).
   void complete_before(std::int64_t tick);
+  /// Every agent has an estimate in hand, so that a tick completed now gets a row.
+  bool every_agent_heard() const {
+    return std::all_of(newest_tick_.begin(), newest_tick_.end(),
+                       [](std::int64_t k) { return k >= 0; });
+  }
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
   /// then computes the summary. A tick that cannot be completed (no truth, or an agent without
   /// any estimate yet) has no row and is listed in RunSummary::missing, and so are the ticks up
