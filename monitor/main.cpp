@@ -234,12 +234,12 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
     std::fflush(stdout);
   };
 
-  // Real time: a sample written before this monitor's reader has matched its writer never
-  // reaches it (volatile data topics, dds/src/qos.cpp). The world starts the run once it
-  // has heard every process's status: this monitor sends its first only once its readers have
-  // matched the world's truth and clock writers and every estimate writer of the run
-  // (decentralized: one per agent; centralized: every agent's own and the estimator's of every
-  // other agent), or after kMatchTimeout.
+  // Real time: the data topics are volatile, so a sample written before this monitor's reader
+  // has matched its writer never reaches it. The world starts the run once it has heard every
+  // process's status: this monitor sends its first only once its readers have matched the
+  // world's truth and clock writers and every estimate writer of the run (decentralized: one
+  // per agent; centralized: every agent's own and the estimator's of every other agent), or
+  // after kMatchTimeout.
   const int estimate_writers =
       s.observer == bpe::ObserverKind::kCentralized ? 2 * s.n() - 1 : s.n();
   auto unmatched_writers = [&] {

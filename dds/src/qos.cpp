@@ -60,12 +60,6 @@ Qos topic_qos(TopicKind kind, QosProfile profile) {
     dds_qset_durability_service(p, 0, DDS_HISTORY_KEEP_LAST, kLockstepWriterDepth,
                                 DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
-    // Transient-local with a late-join history: discovery is not symmetric, and under loss a
-    // writer can learn of a reader that already knows it (the monitor, which waits for its
-    // readers' matches before the run starts) a few hundred ms into the run; a volatile writer
-    // never sent that reader what it wrote meanwhile (20% loss on one vehicle's container: the
-    // first 22 ticks of its estimates missing from the recording). It now sends the last
-    // kRealtimeLateJoinDepth samples per instance when it matches.
     // Volatile: an old sample is worthless to a process that joins late. Transient-local with a
     // late-join history of 128 samples (tried for the asymmetric discovery that the vehicles'
     // start now waits out, dds/src/vehicle.cpp) kept every sample of the history for repair:

@@ -49,8 +49,6 @@ constexpr double kFinalFlush = 2.0;  // s
 /// line, the participant's deletion, the destructors) before bound_exit ends the process.
 constexpr double kExitGrace = 5.0;  // s
 
-}  // namespace
-
 // The estimate readers that the writers of `written` match (real time): those of every process
 // that reads an agent's partition (its own process, its neighbours', the centralized estimator's
 // host) and the monitor's, summed over the agents written.
@@ -69,6 +67,8 @@ int estimate_readers(const Scenario& s, const AgentSet& written) {
   }
   return total;
 }
+
+}  // namespace
 
 int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // A vehicle needs the per-edge PE levels (pe_edges: auto), not the formation's bpe_level.
