@@ -653,6 +653,7 @@ class DdsBus::Impl {
         const dds_entity_t w = slot.writer.get();
         dds_return_t count = dds_get_matched_subscriptions(w, nullptr, 0);
         check(count, "dds_get_matched_subscriptions");
+        if (count == 0) continue;  // (a non-null array of size 0 is a bad parameter)
         handles.resize(static_cast<std::size_t>(count));
         count = dds_get_matched_subscriptions(w, handles.data(), handles.size());
         check(count, "dds_get_matched_subscriptions");
