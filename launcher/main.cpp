@@ -603,13 +603,6 @@ int main(int argc, char** argv) {
       lg.out(plan.str());
     }
     for (Child& c : children) {
-      if (secure && c.name == "world") {
-        // DDS Security: the world (started last) starts the run once it has heard every other
-        // process, but each pair of the others authenticates on its own; a reader whose pair
-        // finished late can miss its writer's first samples (deploy/README.md, DDS Security).
-        // Give the others' handshakes time first.
-        std::this_thread::sleep_for(std::chrono::duration<double>(1.0 + 0.1 * n));
-      }
       c.pid = spawn_supervised(c.argv, c.log, false, c.stdout_to_terminal);
       c.running = true;
       c.incarnations = 1;

@@ -235,13 +235,16 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
   };
 
   // Real time: the data topics are volatile, so a sample written before this monitor's reader
-  // has matched its writer never reaches it. The world starts the run once it has heard every
+  // has matched its writer never reaches it; DDS Security: each pair of processes authenticates
+  // on its own (program.hpp, waits_for_matches). The world starts the run once it has heard every
   // process's status: this monitor sends its first only once its readers have matched the
   // world's truth and clock writers and every estimate writer of the run (decentralized: one
-  // per agent; centralized: every agent's own and the estimator's of every other agent), or
-  // after kMatchTimeout.
-  const int estimate_writers =
-      s.observer == bpe::ObserverKind::kCentralized ? 2 * s.n() - 1 : s.n();
+  // per agent; centralized: every agent's own and the estimator's of every other agent; not the
+  // batched copies of a lockstep run, whose writers are made at their first sample), or after
+  // match_wait().
+  const int estimate_writers = bo.read_estimate_records                        ? 0
+                               : s.observer == bpe::ObserverKind::kCentralized ? 2 * s.n() - 1
+                                                                               : s.n();
   auto unmatched_writers = [&] {
     return bpe::dds::unmatched(bus,
                                {{bpe::dds::TopicKind::kTruth, 1, "truth"},
@@ -250,9 +253,8 @@ int run(const bpe::dds::ProcessOptions& o, const DashboardOptions& dash) {
                                true);
   };
   auto matched_all = [&] { return unmatched_writers().empty(); };
-  bool matched = o.mode != RunMode::kRealtime;
-  // (Half the start timeout at most: the world must still hear this monitor in time.)
-  const double match_wait = std::min(bpe::dds::kMatchTimeout, 0.5 * o.start_timeout);
+  bool matched = !bpe::dds::waits_for_matches(o);
+  const double match_wait = bpe::dds::match_wait(o);
   const double match_deadline = bpe::dds::wall_seconds() + match_wait;
 
   bpe::dds::Periodic line(tty ? kLinePeriod : 1.0);

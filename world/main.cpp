@@ -127,10 +127,10 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     core.on_status(m, [&] { return world.check(m); });  // rejects counted in the world's status
   };
 
-  // The readers this world's writers must have matched before tick 0 (real time): the monitor's
-  // truth reader; the clock readers of every vehicle process and of the monitor; the sensing
-  // readers, one per agent, plus the central estimator's of every other agent's (bpe-record's
-  // are not counted: a recorder matched first must not stand in for the monitor).
+  // The readers this world's writers must have matched before tick 0 (real time, --secure): the
+  // monitor's truth reader; the clock readers of every vehicle process and of the monitor; the
+  // sensing readers, one per agent, plus the central estimator's of every other agent's
+  // (bpe-record's are not counted: a recorder matched first must not stand in for the monitor).
   auto unmatched_readers = [&] {
     const std::string text = bpe::dds::unmatched(
         bus,
@@ -164,8 +164,10 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
     if (missing.empty()) {
       // Real time: the data topics are volatile, so what this process writes before a reader
       // is matched never reaches it (the monitor missed tick 0's truth, a vehicle the first
-      // clocks). Every process is up: wait (bounded) for the readers of the run, too.
-      const std::string unmatched = o.mode == RunMode::kRealtime ? unmatched_readers() : "";
+      // clocks). DDS Security: each pair of processes authenticates on its own, so that every
+      // status is in says nothing of this world's pairs with the others. Every process is up:
+      // wait (bounded) for the readers of the run, too (program.hpp, waits_for_matches).
+      const std::string unmatched = bpe::dds::waits_for_matches(o) ? unmatched_readers() : "";
       if (unmatched.empty()) break;
       if (all_up < 0) all_up = bpe::dds::wall_seconds();
       if (bpe::dds::wall_seconds() - all_up > bpe::dds::kMatchTimeout ||

@@ -398,8 +398,14 @@ class DdsBus::Impl {
     for (const ReaderSlot& r : readers) {
       if (r.kind == TopicKind::kStatus) status_reader = r.reader.get();
     }
-    return origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id,
-                           status_reader);
+    const bool record_copy = slot.kind == TopicKind::kEstimate && options.read_estimate_records;
+    if (origin->accepts(slot.reader.get(), info.publication_handle, slot.kind, id, status_reader,
+                        record_copy)) {
+      return true;
+    }
+    // Counted with the boundary's rejections (the process's status, network.json).
+    if (boundary) boundary->count_refused(RejectKind::kForeignOrigin, m.header.sender);
+    return false;
   }
 
   template <class Msg>

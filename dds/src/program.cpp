@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -27,6 +29,9 @@ namespace {
 std::atomic<bool> g_stop{false};
 
 void on_signal(int) { g_stop.store(true); }
+
+/// --secure: the process's permissions grant the run's "P.record.*" partitions (batched_records).
+bool g_record_partitions = false;
 
 }  // namespace
 
@@ -176,8 +181,24 @@ void enable_process_security(const ProcessOptions& o, const std::string& log_nam
     // A vehicle: agent-N, N from --id (the leader process without --id: the scenario's leader).
     identity = "agent-" + std::to_string(o.id > 0 ? o.id : load_scenario(o.scenario).leader + 1);
   }
-  enable_security(o.domain, security_files(o.security_dir, identity));
-  spdlog::info("DDS Security on: identity {} ({})", identity, o.security_dir);
+  const SecurityFiles files = security_files(o.security_dir, identity);
+  enable_security(o.domain, files);
+  // The signed permissions hold the XML in clear (S/MIME, make-credentials.sh's sign()).
+  std::ifstream in(files.permissions, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // (The world's batched writer, the truth's, is in P, and the recorder leaves the copies out:
+  // neither needs a record partition.)
+  g_record_partitions = identity == "world" || identity == "record" ||
+                        text.find("<partition>" + o.partition + ".record.") != std::string::npos;
+  spdlog::info("DDS Security on: identity {} ({}){}", identity, o.security_dir,
+               o.mode == RunMode::kLockstep && !g_record_partitions
+                   ? "; its permissions name no record partitions (credentials made before "
+                     "make-credentials.sh granted them): the monitor's copies travel unbatched"
+                   : "");
+}
+
+bool batched_records(const ProcessOptions& o) {
+  return o.mode == RunMode::kLockstep && (!o.secure || g_record_partitions);
 }
 
 int run_process(CLI::App& app, int argc, char** argv, const ProcessOptions& o,

@@ -174,7 +174,7 @@ bool OriginCheck::command_from(dds_entity_t status_reader, const Writer& w, std:
 }
 
 bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
-                          std::int32_t id, dds_entity_t status_reader) {
+                          std::int32_t id, dds_entity_t status_reader, bool record_copy) {
   const char* what = kind == TopicKind::kSensing    ? "sensing"
                      : kind == TopicKind::kEstimate ? "estimate"
                      : kind == TopicKind::kStatus   ? "status"
@@ -194,7 +194,7 @@ bool OriginCheck::accepts(dds_entity_t reader, dds_instance_handle_t publication
       }
     }
   } else {
-    expected = partition_ + "." + what + "." + std::to_string(id);
+    expected = partition_ + "." + (record_copy ? "record" : what) + "." + std::to_string(id);
     if (w != nullptr && w->partitions.size() == 1 && w->partitions[0] == expected) return true;
   }
   if (refused_[static_cast<int>(kind)]++ == 0) {

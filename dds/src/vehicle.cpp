@@ -49,10 +49,10 @@ constexpr double kFinalFlush = 2.0;  // s
 /// line, the participant's deletion, the destructors) before bound_exit ends the process.
 constexpr double kExitGrace = 5.0;  // s
 
-// The estimate readers that the writers of `written` match (real time): those of every process
-// that reads an agent's partition (its own process, its neighbours', the centralized estimator's
-// host) and the monitor's, summed over the agents written.
-int estimate_readers(const Scenario& s, const AgentSet& written) {
+// The estimate readers that the writers of `written` match: those of every process that reads an
+// agent's partition (its own process, its neighbours', the centralized estimator's host) and the
+// monitor's (unless it reads the batched copies, `batched`), summed over the agents written.
+int estimate_readers(const Scenario& s, const AgentSet& written, bool batched) {
   const bool central = s.observer == ObserverKind::kCentralized;
   int total = 0;
   for (int j = 0; j < s.n(); ++j) {
@@ -63,7 +63,7 @@ int estimate_readers(const Scenario& s, const AgentSet& written) {
     std::set<int> readers(nbrs.begin(), nbrs.end());
     readers.insert(j);
     if (central) readers.insert(s.leader);
-    total += static_cast<int>(readers.size()) + 1;  // + the monitor
+    total += static_cast<int>(readers.size()) + (batched ? 0 : 1);  // + the monitor
   }
   return total;
 }
@@ -291,6 +291,32 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       estimator.emplace(s, restarted_incarnation, e_start);
     }
   };
+  // Real time: the data topics are volatile (dds/src/qos.cpp), so what this vehicle writes
+  // before a reader is matched never reaches it. Discovery is not symmetric: under loss a reader
+  // (the monitor's, which waits for its own matches) can know this writer a few hundred ms before
+  // the writer knows the reader (the first 22 ticks of one vehicle were missing from a recording
+  // with 20% loss on its container). DDS Security: each pair of participants authenticates on its
+  // own. The world starts the run once it has heard every process's status, so this vehicle sends
+  // its first only once its writers have matched their readers, or after match_wait()
+  // (program.hpp, waits_for_matches).
+  if (waits_for_matches(o)) {
+    const double match_deadline = wall_seconds() + match_wait(o);
+    const std::vector<MatchNeed> needs = {
+        {TopicKind::kEstimate, estimate_readers(s, bo.write_estimate, bo.batch_records),
+         "estimate"},
+        {TopicKind::kCommand, 1, "command"}};
+    std::string missing = unmatched(bus, needs, false);
+    while (!missing.empty() && !core.stop_requested() && wall_seconds() < match_deadline) {
+      bus.poll(handlers, std::chrono::milliseconds(20));
+      missing = unmatched(bus, needs, false);
+    }
+    if (!missing.empty() && !core.stop_requested()) {
+      spdlog::warn(
+          "its writers have matched only {}; announcing itself anyway (its first samples may be "
+          "missed)",
+          missing);
+    }
+  }
   if (o.mode == RunMode::kLockstep) {
     // A tick that waits longer than kStallReport is logged once, with what it waits for.
     std::int64_t stall_tick = -1;
@@ -381,30 +407,6 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
       }
     }
   } else {
-    // Real time: the data topics are volatile (dds/src/qos.cpp), so what this vehicle writes
-    // before a reader is matched never reaches it. Discovery is not symmetric: under loss a
-    // reader (the monitor's, which waits for its own matches) can know this writer a few hundred
-    // ms before the writer knows the reader (the first 22 ticks of one vehicle were missing
-    // from a recording with 20% loss on its container). The world starts the run once it has
-    // heard every process's status, so this vehicle sends its first only once its writers have
-    // matched their readers, or after kMatchTimeout (at most half --start-timeout).
-    {
-      const double match_deadline = wall_seconds() + std::min(kMatchTimeout, 0.5 * o.start_timeout);
-      const std::vector<MatchNeed> needs = {
-          {TopicKind::kEstimate, estimate_readers(s, bo.write_estimate), "estimate"},
-          {TopicKind::kCommand, 1, "command"}};
-      std::string missing = unmatched(bus, needs, false);
-      while (!missing.empty() && !core.stop_requested() && wall_seconds() < match_deadline) {
-        bus.poll(handlers, std::chrono::milliseconds(20));
-        missing = unmatched(bus, needs, false);
-      }
-      if (!missing.empty() && !core.stop_requested()) {
-        spdlog::warn(
-            "its writers have matched only {}; announcing itself anyway (its first "
-            "samples may be missed)",
-            missing);
-      }
-    }
     // Real time: wait for the world's start, then tick at t_k + h/2.
     std::int64_t last = -1;
     int clock_faults_active = 0;

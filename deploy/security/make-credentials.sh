@@ -17,12 +17,14 @@
 # of sender s in P.status.s, the rest in P; agent ids 0-based on the wire):
 #   world     publishes bpe_sensing (P.sensing.*), bpe_truth and bpe_clock (P), its status;
 #             reads bpe_command (P) and every status
-#   monitor   publishes its status; reads bpe_truth, bpe_clock (P), every estimate and status
+#   monitor   publishes its status; reads bpe_truth, bpe_clock (P), every estimate (P.estimate.*,
+#             and in lockstep the batched copies in P.record.*) and status
 #   record    publishes nothing; reads every topic in every partition of the run (bpe-record)
-#   agent-i   publishes bpe_estimate only in P.estimate.(i-1), bpe_command (P), its status in
+#   agent-i   publishes bpe_estimate only in P.estimate.(i-1) and its lockstep copy for the
+#             monitor in P.record.(i-1), bpe_command (P), its status in
 #             P.status.(i-1); reads its own sensing P.sensing.(i-1), estimates, clock, status
-#   the leader, with --centralized (it hosts the central estimator): also every estimate
-#             partition, every sensing partition, and the estimator's status P.status.1002
+#   the leader, with --centralized (it hosts the central estimator): also every estimate and
+#             record partition, every sensing partition, and the estimator's status P.status.1002
 # Nobody else publishes bpe_truth, bpe_clock or bpe_sensing. See deploy/README.md, DDS Security.
 set -euo pipefail
 
@@ -183,7 +185,7 @@ identity monitor "$(
   rule publish bpe_status "$P.status.1001"
   rule subscribe bpe_truth "$P"
   rule subscribe bpe_clock "$P"
-  rule subscribe bpe_estimate "$P.estimate.*"
+  rule subscribe bpe_estimate "$P.estimate.*" "$P.record.*"
   rule subscribe bpe_status "$P.status.*")"
 # The recorder's one subscriber is in every partition of the run (record/main.cpp): each of its
 # readers needs a grant naming all of them. It publishes nothing.
@@ -194,7 +196,7 @@ for ((a = 1; a <= AGENTS; a++)); do
   i=$((a - 1))
   if [ "$a" -eq "$LEADER" ] && [ "$CENTRAL" -eq 1 ]; then
     rules=$(
-      rule publish bpe_estimate "$P.estimate.*"
+      rule publish bpe_estimate "$P.estimate.*" "$P.record.*"
       rule publish bpe_command "$P"
       rule publish bpe_status "$P.status.$i" "$P.status.1002"
       rule subscribe bpe_sensing "$P.sensing.*"
@@ -203,7 +205,7 @@ for ((a = 1; a <= AGENTS; a++)); do
       rule subscribe bpe_status "$P.status.*")
   else
     rules=$(
-      rule publish bpe_estimate "$P.estimate.$i"
+      rule publish bpe_estimate "$P.estimate.$i" "$P.record.$i"
       rule publish bpe_command "$P"
       rule publish bpe_status "$P.status.$i"
       rule subscribe bpe_sensing "$P.sensing.$i"

@@ -103,6 +103,8 @@ const char* to_string(RejectKind kind) {
       return "tick too far ahead of the receiver's own";
     case RejectKind::kIncarnation:
       return "incarnation change refused";
+    case RejectKind::kForeignOrigin:
+      return "not from the claimed sender's writer (DDS Security)";
   }
   return "?";
 }

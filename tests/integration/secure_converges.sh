@@ -23,6 +23,9 @@ for p in world monitor record leader agent-2 agent-3 agent-4; do
   grep -q "DDS Security on: identity" "$WORK/secure/logs/$p.log" ||
     { tail -5 "$WORK/secure/logs/$p.log"; fail "$p did not run with DDS Security"; }
 done
+# The credentials grant the record partitions: the monitor's copies travel batched.
+! grep -l "name no record partitions" "$WORK"/secure/logs/*.log ||
+  fail "a process of the secure run has no record partitions in its permissions (unbatched)"
 # The recorder, with an identity of its own, recorded the secure run whole.
 "$BIN/bpe-bag" info "$WORK/secure/run.db3" >"$WORK/bag.out" 2>&1 ||
   { cat "$WORK/bag.out"; fail "bpe-bag info failed on the secure run's recording"; }

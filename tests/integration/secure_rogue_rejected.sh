@@ -8,7 +8,8 @@
 # writers, and the run's timeseries.csv is byte-identical to bpe-sim's: none of their samples
 # was accepted. And agent 2's real credentials, writing in agent 2's own partitions and in P
 # (which its permissions allow) estimates, statuses and commands that claim to be agent 4's: the
-# readers match them, and refuse every sample (the receiving half, OriginCheck in dds/security.hpp). Control: a passive participant with the monitor's credentials does receive the
+# readers match them, and refuse every sample (the receiving half, OriginCheck in dds/security.hpp),
+# counted in network.json. Control: a passive participant with the monitor's credentials does receive the
 # run's samples (the probe's readers work).
 DOMAIN=${1:-50}
 source "$(dirname "$0")/lib.sh"
@@ -65,6 +66,8 @@ grep -l "DDS Security: refused a status sample claiming id 3" "$WORK"/out/logs/*
   fail "nobody refused the impostor's statuses"
 grep -q "DDS Security: refused a command sample claiming id 3" "$WORK/out/logs/world.log" ||
   fail "the world did not refuse the impostor's commands"
+require_rejects "$WORK/out/network.json" 1 "not from the claimed sender's writer (DDS Security)" ||
+  fail "the refused samples are not counted in network.json"
 cmp "$WORK/sim/timeseries.csv" "$WORK/out/timeseries.csv" ||
   fail "the secure run differs from bpe-sim: a forged sample was taken"
 echo "OK: $(wc -l <"$WORK/out/timeseries.csv") lines identical to bpe-sim"

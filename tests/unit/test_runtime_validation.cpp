@@ -176,6 +176,18 @@ TEST_F(ValidationTest, FirstRejectionOfEachKindIsFlaggedOnce) {
   EXPECT_EQ(v.rejected_from(kWorldId), 3u);
 }
 
+TEST_F(ValidationTest, RefusalsBeforeTheChecksCountLikeTheirOwn) {
+  // DDS Security's origin check drops an impostor's sample before the checks: counted by kind
+  // and claimed sender, first of its kind flagged, and the claimed sender's sequence untouched.
+  Validator v(s_, kSelf);
+  EXPECT_TRUE(v.count_refused(RejectKind::kForeignOrigin, 2).first_of_kind);
+  EXPECT_FALSE(v.count_refused(RejectKind::kForeignOrigin, 2).first_of_kind);
+  EXPECT_EQ(v.rejected(RejectKind::kForeignOrigin), 2u);
+  EXPECT_EQ(v.rejected(), 2u);
+  EXPECT_EQ(v.rejected_from(2), 2u);
+  EXPECT_EQ(v.check(good_estimate(2, 1)).verdict, Verdict::kAccept);
+}
+
 TEST_F(ValidationTest, NewIncarnationRestartsTheSequence) {
   Validator v(s_, kSelf);
   EXPECT_EQ(v.check(good_estimate(0, 100)).verdict, Verdict::kAccept);

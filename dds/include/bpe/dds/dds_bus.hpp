@@ -169,8 +169,9 @@ class DdsBus final : public Bus {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Real time: at most this long for a process's MatchNeeds to be met at the start (the world's
-/// readers once every process is up; the monitor's, and at most half --start-timeout, before it
+/// Real time and DDS Security (program.hpp, waits_for_matches): at most this long for a
+/// process's MatchNeeds to be met at the start (the world's readers once every process is up; a
+/// vehicle's writers and the monitor's readers, and at most half --start-timeout, before it
 /// announces itself), then a warning naming what is unmatched.
 inline constexpr double kMatchTimeout = 10.0;  // s
 

@@ -3,6 +3,7 @@
 // configuration check, the incarnation, logging, and signal handling.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -69,11 +70,27 @@ std::uint64_t fingerprint_of(const Scenario& resolved, const ProcessOptions& o);
 /// expected.
 std::set<std::int32_t> scheduled_down(const Scenario& s);
 
-/// Lockstep without DDS Security: what only the monitor reads (estimate copies, truth) travels
-/// batched in the "P.record.<i>" partitions (DdsBusOptions::batch_records, read_estimate_records).
-/// With --secure it does not: the permissions (deploy/security) name no record partitions.
-inline bool batched_records(const ProcessOptions& o) {
-  return o.mode == RunMode::kLockstep && !o.secure;
+/// Lockstep: what only the monitor reads (estimate copies, truth) travels batched in the
+/// "P.record.<i>" partitions (DdsBusOptions::batch_records, read_estimate_records). With --secure
+/// only when the process's permissions grant those partitions (credentials made by
+/// deploy/security/make-credentials.sh since it grants them; credentials made before run
+/// unbatched, every process of a run alike since one script run makes all of them).
+bool batched_records(const ProcessOptions& o);
+
+/// Whether a process waits, before it announces itself (its first status, which the world waits
+/// for before tick 0), until its writers (a vehicle) or readers (the monitor) have matched their
+/// counterparts, and the world until its writers have matched every reader of the run: in real
+/// time (volatile topics: a sample written before the match never arrives), and with --secure
+/// (each pair of participants authenticates on its own after discovery, so hearing a process's
+/// status says nothing of the other pairs). Bounded by match_wait().
+inline bool waits_for_matches(const ProcessOptions& o) {
+  return o.mode == RunMode::kRealtime || o.secure;
+}
+
+/// The bound on that wait: kMatchTimeout, and at most half --start-timeout (the world must still
+/// hear the process in time).
+inline double match_wait(const ProcessOptions& o) {
+  return std::min(kMatchTimeout, 0.5 * o.start_timeout);
 }
 
 /// Refuses to start on the default (all interfaces, multicast) network: CYCLONEDDS_URI must be

@@ -85,9 +85,11 @@ class OriginCheck {
 
   /// A sample of `kind` taken by `reader` from writer `publication` claims id `id`.
   /// `status_reader`: the receiver's status reader (0 if none; then no command is accepted).
+  /// `record_copy`: the reader reads the lockstep estimate copies, whose writer's partition is
+  /// P.record.<id> instead of P.estimate.<id>.
   /// Logs the first refusal per topic (a warning naming the writer's partitions).
   bool accepts(dds_entity_t reader, dds_instance_handle_t publication, TopicKind kind,
-               std::int32_t id, dds_entity_t status_reader = 0);
+               std::int32_t id, dds_entity_t status_reader = 0, bool record_copy = false);
 
   /// Samples refused so far, per TopicKind.
   const std::array<std::uint64_t, kTopicKinds>& refused() const { return refused_; }

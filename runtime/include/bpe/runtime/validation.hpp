@@ -67,8 +67,10 @@ enum class RejectKind : int {
   kBadState,        ///< a status or clock state out of range
   kOutOfWindow,     ///< boundary: tick more than the lookahead ahead of the receiver's own tick
   kIncarnation,     ///< boundary: an incarnation change the rule refuses (replay, alternation)
+  kForeignOrigin,   ///< DDS Security: not from the writer (participant) of the claimed id's
+                    ///< partition (dds::OriginCheck; counted through Validator::count_refused)
 };
-inline constexpr int kRejectKinds = 15;
+inline constexpr int kRejectKinds = 16;
 
 /// A receiver id for the bus boundary: every sample is checked fully, none is ignored as meant
 /// for another receiver (the process's nodes sort that out behind the bus).
@@ -191,6 +193,10 @@ class Validator {
   std::uint64_t max_seq_jump() const { return max_seq_jump_; }
   /// K = round(duration * rate): the last tick of the run (the finish clock is at K + 1).
   std::int64_t last_tick() const { return K_; }
+
+  /// A sample refused before it reached the checks (DDS Security's origin check): counted as a
+  /// rejection of `kind` from `sender` (as claimed), like the checks' own.
+  CheckResult count_refused(RejectKind kind, std::int32_t sender) { return reject(kind, sender); }
 
   std::uint64_t rejected() const { return total_; }
   std::uint64_t rejected(RejectKind kind) const { return by_kind_[static_cast<int>(kind)]; }
