@@ -96,6 +96,7 @@ void Recorder::on_estimate(const EstimateMsg& m) {
   }
   fed_ = true;
   if (m.tick >= newest_tick_[m.agent]) {
+    if (newest_tick_[m.agent] < 0 && m.tick >= 0) ++agents_heard_;
     newest_tick_[m.agent] = m.tick;
     newest_p_hat_.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.p_hat.data(), d_);
     newest_v_hat_.segment(d_ * m.agent, d_) = Eigen::Map<const Vec>(m.v_hat.data(), d_);

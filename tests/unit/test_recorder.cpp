@@ -135,6 +135,19 @@ TEST(Recorder, TicksBeforeAnAgentsFirstEstimateAreListedMissing) {
   EXPECT_DOUBLE_EQ(r.rows().front().err_p_i[3], 4.0);
 }
 
+TEST(Recorder, EveryAgentHeardOnceEachHasSentAnEstimate) {
+  const Scenario s = short_scenario();
+  Recorder r(s);
+  EXPECT_FALSE(r.every_agent_heard());
+  feed_tick(r, s, 0, /*skip_agent=*/3);
+  feed_tick(r, s, 1, /*skip_agent=*/3);  // the others twice: still not every agent
+  EXPECT_FALSE(r.every_agent_heard());
+  r.on_estimate(estimate(s, 3, 1));
+  EXPECT_TRUE(r.every_agent_heard());
+  r.on_estimate(estimate(s, 3, 2));
+  EXPECT_TRUE(r.every_agent_heard());
+}
+
 // The world stopped at tick 6: the ticks of which nothing came are listed ("no sample").
 TEST(Recorder, TicksAfterTheLastSampleAreListedMissing) {
   const Scenario s = short_scenario();

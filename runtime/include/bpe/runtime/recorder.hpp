@@ -144,10 +144,7 @@ class Recorder {
   /// estimate never comes, e.g. an overrun tick, would hold every later row until the end).
   void complete_before(std::int64_t tick);
   /// Every agent has an estimate in hand, so that a tick completed now gets a row.
-  bool every_agent_heard() const {
-    return std::all_of(newest_tick_.begin(), newest_tick_.end(),
-                       [](std::int64_t k) { return k >= 0; });
-  }
+  bool every_agent_heard() const { return agents_heard_ == newest_tick_.size(); }
   /// Completes pending ticks with the newest estimate of each agent (counted as incomplete),
   /// then computes the summary. A tick that cannot be completed (no truth, or an agent without
   /// any estimate yet) has no row and is listed in RunSummary::missing, and so are the ticks up
@@ -180,6 +177,7 @@ class Recorder {
   std::vector<Pending> spare_;  ///< recycled storage
   Vec newest_p_hat_, newest_v_hat_;
   std::vector<std::int64_t> newest_tick_;  ///< per agent, -1: none yet
+  std::size_t agents_heard_ = 0;           ///< entries of newest_tick_ >= 0
   std::map<std::int32_t, NodeStats> nodes_;
   std::vector<Row> rows_;
   PathRecord trajectory_;
