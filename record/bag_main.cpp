@@ -1,6 +1,7 @@
 // bpe-bag: what `./bpe bag info`, `./bpe replay` and `./bpe compare` run.
 //   bpe-bag info RUN.db3
 //   bpe-bag replay RUN.db3 [--observer centralized|decentralized] [--set key=value ...] [--out DIR]
+//                          [--link-model]
 //   bpe-bag compare DIR1 DIR2 ... [--out DIR]
 //   bpe-bag play RUN.db3 [--rate X] [--topics a,b] [--domain D] [--partition P]
 #include <CLI/CLI.hpp>
@@ -28,9 +29,10 @@ int info(const std::string& path) {
 }
 
 int replay(const std::string& path, const std::string& observer,
-           const std::vector<std::string>& sets, std::string out, bool quiet) {
+           const std::vector<std::string>& sets, std::string out, bool quiet, bool link_model) {
   bpe::record::ReplayOptions o;
   o.observer = observer;
+  o.link_model = link_model;
   for (const std::string& kv : sets) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -40,6 +42,12 @@ int replay(const std::string& path, const std::string& observer,
   }
   const bpe::record::BagReader bag(path);
   const bpe::record::ReplayResult r = bpe::record::replay(bag, o);
+  if (!r.fallback.empty()) {
+    std::fprintf(stderr,
+                 "warning: %s: %s; the neighbour traffic and the sensing's arrival come from the "
+                 "scenario's link model, not from the run's timing\n",
+                 path.c_str(), r.fallback.c_str());
+  }
   if (out.empty()) out = (fs::path(path).parent_path() / "replay").string();
   bpe::report::ReportOptions ro;
   ro.producer = "bpe replay";
@@ -56,6 +64,15 @@ int replay(const std::string& path, const std::string& observer,
         r.scenario.observer == bpe::ObserverKind::kCentralized ? "centralized" : "decentralized",
         static_cast<unsigned long long>(r.sensing), static_cast<unsigned long long>(r.truth),
         static_cast<unsigned long long>(r.commands), static_cast<long long>(r.missing_sensing));
+    if (r.timing == "recorded") {
+      std::printf(
+          "  timing: the run's (%llu node ticks; %llu newest samples a node had that the "
+          "recording misses)\n",
+          static_cast<unsigned long long>(r.node_ticks),
+          static_cast<unsigned long long>(r.unrecorded));
+    } else {
+      std::printf("  timing: %s\n", r.timing.c_str());
+    }
     for (const auto& x : r.result.summary.metrics) {
       if (x.initial == 0.0 && x.final == 0.0) continue;
       std::printf("  %-8s initial %.4g  final %.4g  rms(last 20%%) %.4g\n", x.name.c_str(),
@@ -132,6 +149,10 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--set", sets, "scenario key=value (dotted key, YAML value); repeatable");
   replay_cmd->add_option("--out", out, "output directory (default: replay/ beside the recording)");
   replay_cmd->add_flag("--quiet", quiet, "only the output directory");
+  bool link_model = false;
+  replay_cmd->add_flag("--link-model", link_model,
+                       "real-time recordings: the neighbour traffic and the sensing's arrival "
+                       "from the scenario's link model, not the run's recorded timing");
   CLI::App* compare_cmd = app.add_subcommand("compare", "error metrics of runs side by side");
   compare_cmd->add_option("dirs", dirs, "run or replay directories (with timeseries.csv)")
       ->required()
@@ -160,7 +181,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*info_cmd) return info(path);
-    if (*replay_cmd) return replay(path, observer, sets, out, quiet);
+    if (*replay_cmd) return replay(path, observer, sets, out, quiet, link_model);
     if (*compare_cmd) return compare(dirs, out);
     if (*play_cmd) return play(path, po, topics, copies);
   } catch (const bpe::dds::DdsError& e) {

@@ -17,6 +17,7 @@ static_assert(bpe_idl_kMaxLinks == kMaxAgents + 2, "idl/bpe.idl kMaxLinks != kMa
 static_assert(bpe_idl_kMaxFaults == kMaxFaults, "idl/bpe.idl kMaxFaults != bpe::kMaxFaults");
 static_assert(bpe_idl_kMaxRejectKinds >= kRejectKinds, "idl/bpe.idl kMaxRejectKinds too small");
 static_assert(bpe_idl_kMaxRevised == kMaxRevised, "idl/bpe.idl kMaxRevised != bpe::kMaxRevised");
+static_assert(bpe_idl_kMaxLinks == kMaxHeard, "idl/bpe.idl kMaxLinks != bpe::kMaxHeard");
 static_assert(kMaxAgents <= kWorldId && kMaxAgents <= kMonitorId && kMaxAgents <= kEstimatorId &&
                   kMaxAgents <= kLauncherId,
               "agent ids 0..kMaxAgents-1 must not collide with the processes' ids");
@@ -33,7 +34,11 @@ static_assert(sizeof(void*) != 8 || sizeof(BearingSample) == 56, "BearingSample 
 static_assert(sizeof(void*) != 8 || sizeof(SensingMsg) == 112, "SensingMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(EdgeEstimate) == 72, "EdgeEstimate changed");
 static_assert(sizeof(void*) != 8 || sizeof(PastEstimate) == 104, "PastEstimate changed");
-static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 184, "EstimateMsg changed");
+static_assert(sizeof(void*) != 8 || sizeof(EstimateMsg) == 216, "EstimateMsg changed");
+static_assert(sizeof(Heard) == sizeof(bpe_idl_Heard) &&
+                  offsetof(bpe_idl_Heard, sender) == offsetof(Heard, sender) &&
+                  offsetof(bpe_idl_Heard, tick) == offsetof(Heard, tick),
+              "Heard changed");
 static_assert(sizeof(void*) != 8 || sizeof(CommandMsg) == 64, "CommandMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(TruthMsg) == 128, "TruthMsg changed");
 static_assert(sizeof(void*) != 8 || sizeof(ClockMsg) == 40, "ClockMsg changed");
@@ -135,6 +140,11 @@ Wire<EstimateMsg>::Wire(const EstimateMsg& m) {
     revised_.push_back({r.tick, view(r.p_hat), view(r.v_hat), view(r.u)});
   }
   c_.revised = view_of<dds_sequence_bpe_idl_PastEstimate>(revised_);
+  // The entries have the IDL struct's layout (static_assert above): viewed in place.
+  c_.heard._maximum = c_.heard._length = static_cast<std::uint32_t>(m.heard.size());
+  c_.heard._buffer = reinterpret_cast<bpe_idl_Heard*>(const_cast<Heard*>(m.heard.data()));
+  c_.heard._release = false;
+  c_.ran_at = m.ran_at;
 }
 
 Wire<CommandMsg>::Wire(const CommandMsg& m) {
@@ -204,7 +214,7 @@ bool fits(const bpe_idl_SensingMsg& c) {
 bool fits(const bpe_idl_EstimateMsg& c) {
   if (!within(c.p_hat, bpe_idl_kMaxDim) || !within(c.v_hat, bpe_idl_kMaxDim) ||
       !within(c.u, bpe_idl_kMaxDim) || !within(c.edges, bpe_idl_kMaxDegree) ||
-      !within(c.revised, bpe_idl_kMaxRevised)) {
+      !within(c.revised, bpe_idl_kMaxRevised) || !within(c.heard, bpe_idl_kMaxLinks)) {
     return false;
   }
   for (std::uint32_t k = 0; k < c.revised._length; ++k) {
@@ -280,6 +290,14 @@ void from_wire(const bpe_idl_EstimateMsg& c, EstimateMsg& m) {
     const bpe_idl_PastEstimate& r = c.revised._buffer[k];
     m.revised.push_back({r.tick, payload(r.p_hat), payload(r.v_hat), payload(r.u)});
   }
+  m.heard.clear();
+  if (c.heard._length > 0 && c.heard._buffer != nullptr) {
+    m.heard.reserve(c.heard._length);
+    for (std::uint32_t k = 0; k < c.heard._length; ++k) {
+      m.heard.push_back({c.heard._buffer[k].sender, c.heard._buffer[k].tick});
+    }
+  }
+  m.ran_at = c.ran_at;
 }
 
 void from_wire(const bpe_idl_CommandMsg& c, CommandMsg& m) {

@@ -104,6 +104,7 @@ class AgentCommon : public AgentNode::Impl {
     const CheckResult r = val_.check(m);
     log_reject(r, m.header.sender, "sensing");
     if (r.verdict != Verdict::kAccept) return;
+    if (m.agent == id_) newest_sensing_ = std::max(newest_sensing_, m.tick);
     if (m.tick <= last_tick_) return;  // too late to be used
     if (m.tick < start_) return;       // sent to an earlier incarnation
     // Link statistics count samples: each bearing and the fix.
@@ -224,6 +225,7 @@ class AgentCommon : public AgentNode::Impl {
     assign(e.u, u);
     fill_edges(e);
     fill_revised(e);
+    fill_heard(e, realtime, now);
     out.command.header = {id_, inc_, seq_cmd_++};
     out.command.agent = id_;
     out.command.tick = k;
@@ -280,6 +282,20 @@ class AgentCommon : public AgentNode::Impl {
   /// Revised estimates of earlier ticks into the tick's EstimateMsg (replay).
   virtual void fill_revised(EstimateMsg& e) const { e.revised.clear(); }
 
+  /// Real time: what this tick had received of each incoming link (EstimateMsg::heard), and when
+  /// it ran; nothing in lockstep (the replay of a lockstep recording needs neither).
+  void fill_heard(EstimateMsg& e, bool realtime, double now) const {
+    e.heard.clear();
+    e.ran_at = 0.0;
+    if (!realtime) return;
+    for (const auto& in : inboxes_)
+      e.heard.push_back({in.counter().sender(), in.newest_received()});
+    e.heard.push_back({kWorldId, newest_sensing_});
+    std::sort(e.heard.begin(), e.heard.end(),
+              [](const Heard& a, const Heard& b) { return a.sender < b.sender; });
+    e.ran_at = now;
+  }
+
   /// The inboxes take nothing stamped before the incarnation's first tick.
   void start_inboxes() {
     for (auto& in : inboxes_) in.start_at(start_);
@@ -331,6 +347,7 @@ class AgentCommon : public AgentNode::Impl {
   std::int64_t fix_tick_ = -1;
   bool fix_fresh_ = false;  ///< a newer fix arrived at this tick
   std::int64_t last_tick_ = -1;
+  std::int64_t newest_sensing_ = -1;  ///< newest delivery tick of own sensing received (heard)
   std::uint64_t seq_est_ = 0, seq_cmd_ = 0;
   AgentOutput out_;  ///< step's result, rebuilt in place
   mutable std::uint64_t seq_status_ = 0;

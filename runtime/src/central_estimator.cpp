@@ -67,6 +67,7 @@ class CentralEstimator::Impl {
     hist_ = detail::ReplayHistory<Entry>(
         detail::replay_depth(replay_inputs_ ? std::max(sensing_lag, input_lag) : sensing_lag));
     u_stamp_.assign(static_cast<std::size_t>(n_), -1);
+    newest_sensing_.assign(static_cast<std::size_t>(n_), -1);
   }
 
   static Vec stacked_p0(const Scenario& s) {
@@ -90,7 +91,9 @@ class CentralEstimator::Impl {
   void on_sensing(const SensingMsg& m) {
     const CheckResult r = val_.check(m);
     log_reject(r, m.header.sender, "sensing");
-    if (r.verdict != Verdict::kAccept || m.tick <= last_tick_ || m.tick < start_) return;
+    if (r.verdict != Verdict::kAccept) return;
+    newest_sensing_[m.agent] = std::max(newest_sensing_[m.agent], m.tick);
+    if (m.tick <= last_tick_ || m.tick < start_) return;
     for (std::size_t b = 0; b < m.bearings.size() + (m.has_fix ? 1 : 0); ++b) {
       world_link_.received();
     }
@@ -219,6 +222,10 @@ class CentralEstimator::Impl {
       e.p_hat = to_payload(p_hat.segment(d_ * i, d_));
       e.v_hat = to_payload(v_hat.segment(d_ * i, d_));
       e.u = to_payload(u.segment(d_ * i, d_));
+      if (realtime) {  // what this tick had received of agent i and of its sensing (heard)
+        e.heard = {{i, inboxes_[i].newest_received()}, {kWorldId, newest_sensing_[i]}};
+        e.ran_at = now;
+      }
     }
     return out;
   }
@@ -349,8 +356,9 @@ class CentralEstimator::Impl {
   Vec last_g_;
   /// Under late data, the last ticks (see step); off without.
   detail::ReplayHistory<Entry> hist_;
-  bool replay_inputs_ = false;         ///< late agent inputs replayed (delay_compensation)
-  std::vector<std::int64_t> u_stamp_;  ///< per agent, the stamp of the newest input used
+  bool replay_inputs_ = false;                ///< late agent inputs replayed (delay_compensation)
+  std::vector<std::int64_t> u_stamp_;         ///< per agent, the stamp of the newest input used
+  std::vector<std::int64_t> newest_sensing_;  ///< per agent, newest sensing tick received
   std::int64_t last_tick_ = -1;
   std::int64_t start_ = 0;  ///< first tick of this incarnation
   std::uint64_t seq_est_ = 0;

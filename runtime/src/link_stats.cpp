@@ -71,6 +71,7 @@ bool Inbox::queued(std::int64_t stamp) const {
 }
 
 void Inbox::receive(const EstimateMsg& m) {
+  newest_received_ = std::max(newest_received_, m.tick);
   if (m.tick < start_) return;  // sent to an earlier incarnation of this node
   counter_.received();
   const LinkDecision dec = decide_(m.tick);

@@ -128,6 +128,9 @@ class Inbox {
 
   bool has() const { return has_; }
   const EstimateMsg& newest() const { return newest_; }
+  /// The newest stamp received so far (before the emulated loss), -1 none: what a real-time
+  /// estimate reports of this link (EstimateMsg::heard).
+  std::int64_t newest_received() const { return newest_received_; }
   /// Replay of late data: also keep every sample the last take_due / take_arrived handed over,
   /// those overtaken by a newer one included (arrived(i), i < num_arrived(), in hand-over order).
   void keep_arrived(bool on) { keep_arrived_ = on; }
@@ -157,6 +160,7 @@ class Inbox {
   std::int64_t checked_ = -1;  ///< every stamp <= checked_ is consumed or dropped
   std::int64_t start_ = 0;     ///< stamps before it are ignored (start_at)
   bool has_ = false;
+  std::int64_t newest_received_ = -1;
   EstimateMsg newest_;
   bool keep_arrived_ = false;
   std::vector<EstimateMsg> arrived_;  ///< storage reused from tick to tick

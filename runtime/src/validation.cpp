@@ -476,6 +476,18 @@ CheckResult Validator::check(const EstimateMsg& m) {
       return reject(kind, s);
     }
   }
+  // Real time: the sender's incoming links when it ran the tick (only the replay of a recording
+  // reads them): bounded, ascending known senders, ticks in [-1, K+1], a finite clock.
+  if (m.heard.size() > kMaxHeard) return reject(RejectKind::kBadIndex, s);
+  for (std::size_t q = 0; q < m.heard.size(); ++q) {
+    const Heard& e = m.heard[q];
+    if (!(is_agent(e.sender) || e.sender == kWorldId || e.sender == kEstimatorId) ||
+        (q > 0 && e.sender <= m.heard[q - 1].sender)) {
+      return reject(RejectKind::kBadIndex, s);
+    }
+    if (e.tick < -1 || e.tick > K_ + 1) return reject(RejectKind::kBadTick, s);
+  }
+  if (!std::isfinite(m.ran_at)) return reject(RejectKind::kNonFinite, s);
   if (const Verdict w = window(m.tick, true); w != Verdict::kAccept) {
     if (w == Verdict::kReject) return reject(RejectKind::kOutOfWindow, s);
     ++too_old_;

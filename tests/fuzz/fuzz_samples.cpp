@@ -256,9 +256,42 @@ void mutate(Mutator& f, SensingMsg& m) {
   }
 }
 
+// The real-time timing an estimate reports (EstimateMsg::heard, ran_at): lists past the IDL
+// bound, unknown or repeated senders, unordered entries, absurd ticks and clocks.
+void mutate_heard(Mutator& f, EstimateMsg& m) {
+  switch (f.pick(6)) {
+    case 0:
+      m.heard.assign(static_cast<std::size_t>(259 + f.pick(300)), {0, 0});  // past kMaxLinks
+      break;
+    case 1:
+      m.heard.clear();
+      for (int q = 0, n = 1 + f.pick(6); q < n; ++q) m.heard.push_back({f.id(q), f.tick(m.tick)});
+      break;
+    case 2:
+      m.heard = {{1, m.tick}, {0, m.tick}};  // not ascending
+      break;
+    case 3:
+      m.ran_at = f.value(m.ran_at);
+      break;
+    default:
+      if (m.heard.empty()) m.heard = {{0, m.tick - 1}, {kWorldId, m.tick}};
+      {
+        Heard& h = m.heard[static_cast<std::size_t>(f.pick(static_cast<int>(m.heard.size())))];
+        if (f.coin()) {
+          h.sender = f.id(h.sender);
+        } else {
+          h.tick = f.tick(h.tick);
+        }
+      }
+  }
+}
+
 void mutate(Mutator& f, EstimateMsg& m) {
   for (int c = 0, n = 1 + f.pick(3); c < n; ++c) {
-    switch (f.pick(9)) {
+    switch (f.pick(10)) {
+      case 8:
+        mutate_heard(f, m);
+        break;
       case 0:
       case 1:
         f.header(m.header);
@@ -681,7 +714,25 @@ TEST(DdsPayload, WireSequencesPastTheBoundAreRefused) {
     ++cases;
     EXPECT_FALSE(dds::fits(c));
   }
-  EXPECT_EQ(cases, 8);
+  {
+    // The timing of a real-time estimate past its bound (kMaxLinks entries) is refused too; at
+    // the bound it converts entry for entry.
+    std::vector<bpe_idl_Heard> heard(bpe_idl_kMaxLinks + 1, bpe_idl_Heard{0, 0});
+    for (std::size_t q = 0; q < heard.size(); ++q) heard[q] = {static_cast<std::int32_t>(q), 7};
+    auto c = *we.sample();
+    c.heard = {static_cast<std::uint32_t>(heard.size()), static_cast<std::uint32_t>(heard.size()),
+               heard.data(), false};
+    ++cases;
+    EXPECT_FALSE(dds::fits(c));
+    c.heard._length = bpe_idl_kMaxLinks;
+    EXPECT_TRUE(dds::fits(c));
+    EstimateMsg m;
+    dds::from_wire(c, m);
+    ASSERT_EQ(m.heard.size(), static_cast<std::size_t>(bpe_idl_kMaxLinks));
+    EXPECT_EQ(m.heard.back().sender, bpe_idl_kMaxLinks - 1);
+    EXPECT_EQ(m.heard.back().tick, 7);
+  }
+  EXPECT_EQ(cases, 9);
 }
 
 }  // namespace

@@ -7,9 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "bpe/record/bag.hpp"
@@ -62,6 +65,8 @@ std::vector<AnyMsg> one_of_each() {
   e.v_hat = {0.0, 1e-17};
   e.u = {3.0, 4.0};
   e.edges.push_back({4, {0.1, 0.2}, {0.3, 0.4}});
+  e.heard = {{0, 4}, {2, -1}, {kWorldId, 5}};
+  e.ran_at = 0.0612345678901234;
   out.emplace_back(e);
   CommandMsg c;
   c.header = {1, 3, 100};
@@ -114,6 +119,53 @@ TEST(RecordCodec, EveryTopicSurvivesEncodeAndDecodeBitForBit) {
   EXPECT_EQ(m.fix_p, (Payload{1.0 / 3.0, -2.5e-300}));
   EXPECT_EQ(m.bearings.size(), 3u);
   EXPECT_EQ(m.bearings[2].tick, 1);
+}
+
+// The real-time timing of an estimate (EstimateMsg::heard, ran_at) goes through the DDS
+// conversion and the stored CDR bit for bit; an estimate of a writer that has no such fields
+// (an older recording: the appendable type's trailing members missing) decodes without it.
+TEST(RecordCodec, EstimateTimingSurvivesBitForBitAndOlderSamplesHaveNone) {
+  EstimateMsg e = std::get<EstimateMsg>(one_of_each()[1]);
+  e.heard = {{0, 4}, {2, -1}, {kWorldId, std::numeric_limits<std::int64_t>::max()}};
+  e.ran_at = std::nextafter(0.0612345678901234, 1.0);
+  const std::vector<std::uint8_t> bytes = record::encode(AnyMsg(e));
+  const auto back = record::decode(1, bytes.data(), bytes.size());
+  ASSERT_TRUE(back);
+  const EstimateMsg& m = std::get<EstimateMsg>(*back);
+  ASSERT_EQ(m.heard.size(), e.heard.size());
+  for (std::size_t q = 0; q < e.heard.size(); ++q) {
+    EXPECT_EQ(m.heard[q].sender, e.heard[q].sender);
+    EXPECT_EQ(m.heard[q].tick, e.heard[q].tick);
+  }
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(m.ran_at), std::bit_cast<std::uint64_t>(e.ran_at));
+  EXPECT_EQ(m.edges.size(), 1u);
+
+  // The same estimate as an older writer sent it: XCDR2, the struct's DHEADER (its size) right
+  // after the 4-byte encapsulation header, the two trailing members (the heard sequence's
+  // DHEADER and length, both 0, and the 8-byte clock) cut off the end.
+  EstimateMsg plain = e;
+  plain.heard.clear();
+  plain.ran_at = 0.0;
+  std::vector<std::uint8_t> old = record::encode(AnyMsg(plain));
+  ASSERT_EQ(old[1] & 0x0e, 0x08) << "expected D_CDR2 (appendable, XCDR2)";
+  ASSERT_EQ(old[3] & 3, 0) << "no end padding";
+  const bool little = (old[1] & 1) != 0;
+  ASSERT_TRUE(little);
+  std::uint32_t dheader = 0;
+  std::memcpy(&dheader, old.data() + 4, 4);
+  ASSERT_EQ(dheader, old.size() - 8);
+  old.resize(old.size() - 16);
+  dheader -= 16;
+  std::memcpy(old.data() + 4, &dheader, 4);
+  std::string error;
+  const auto older = record::decode(1, old.data(), old.size(), &error);
+  ASSERT_TRUE(older) << error;
+  const EstimateMsg& o = std::get<EstimateMsg>(*older);
+  EXPECT_TRUE(o.heard.empty());
+  EXPECT_EQ(o.ran_at, 0.0);
+  EXPECT_EQ(o.tick, e.tick);
+  EXPECT_EQ(o.u, e.u);
+  EXPECT_EQ(o.edges.size(), 1u);
 }
 
 TEST(RecordCodec, TruncatedOrCorruptSamplesAreRefused) {

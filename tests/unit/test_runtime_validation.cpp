@@ -326,6 +326,40 @@ TEST_F(ValidationTest, RevisedPastEstimatesAreCheckedLikeTheEstimate) {
   }
 }
 
+// What a real-time estimate reports of its sender's incoming links (EstimateMsg::heard, read by
+// the replay of a recording only) is bounded like every other field: at most kMaxHeard entries of
+// known senders in ascending order (no duplicate), ticks in [-1, K+1], a finite run clock.
+TEST_F(ValidationTest, HeardLinksAndRunClockAreBoundedAndOrdered) {
+  Validator v(s_, kSelf);
+  const std::int64_t K = v.last_tick();
+  std::uint64_t seq = 10;
+  auto with = [&](std::vector<Heard> heard, double ran_at = 0.105) {
+    EstimateMsg m = good_estimate(0, seq++);
+    m.heard = std::move(heard);
+    m.ran_at = ran_at;
+    return m;
+  };
+  EXPECT_EQ(v.check(with({{1, 9}, {3, -1}, {kWorldId, 10}})).verdict, Verdict::kAccept);
+  EXPECT_EQ(v.check(with({})).verdict, Verdict::kAccept);  // lockstep: none
+  EXPECT_EQ(v.check(with({{1, K + 1}, {kEstimatorId, 0}})).verdict, Verdict::kAccept);
+  expect_reject(v, with({{1, K + 2}}), RejectKind::kBadTick);
+  expect_reject(v, with({{1, -2}}), RejectKind::kBadTick);
+  expect_reject(v, with({{1, std::numeric_limits<std::int64_t>::max()}}), RejectKind::kBadTick);
+  expect_reject(v, with({{s_.n(), 3}}), RejectKind::kBadIndex);      // no agent
+  expect_reject(v, with({{kMonitorId, 3}}), RejectKind::kBadIndex);  // sends no estimate
+  expect_reject(v, with({{-1, 3}}), RejectKind::kBadIndex);
+  expect_reject(v, with({{2, 3}, {1, 3}}), RejectKind::kBadIndex);  // not ascending
+  expect_reject(v, with({{2, 3}, {2, 4}}), RejectKind::kBadIndex);  // twice
+  expect_reject(v, with({{1, 3}}, std::nan("")), RejectKind::kNonFinite);
+  expect_reject(v, with({{1, 3}}, std::numeric_limits<double>::infinity()), RejectKind::kNonFinite);
+  std::vector<Heard> many;
+  for (std::int32_t q = 0; q < static_cast<std::int32_t>(kMaxHeard) + 1; ++q)
+    many.push_back({q, 0});
+  expect_reject(v, with(many), RejectKind::kBadIndex);
+  // A valid estimate after all that is accepted: the rejects left nothing behind.
+  EXPECT_EQ(v.check(with({{kWorldId, 5}})).verdict, Verdict::kAccept);
+}
+
 TEST_F(ValidationTest, EstimateTimesTicksAndMagnitudesBounded) {
   Validator v(s_, kSelf);
   const double limit = v.magnitude_limit();

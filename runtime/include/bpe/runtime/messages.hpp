@@ -162,6 +162,18 @@ struct PastEstimate {
   Payload p_hat, v_hat, u;  ///< d entries each; u: the input held over that tick
 };
 
+/// At most this many Heard in one EstimateMsg: an agent's incoming links, its neighbours (at most
+/// kMaxAgents - 1) or the estimator, and the world (idl/bpe.idl kMaxLinks).
+inline constexpr std::size_t kMaxHeard = 258;
+
+/// Real time: the newest sample of one incoming link that the sender of an EstimateMsg had
+/// received when it ran the message's tick (docs/recording.md, "Replay"). Samples of one DDS
+/// writer reach a reader in order (reliable), so the newest received says which arrived.
+struct Heard {
+  std::int32_t sender = -1;  ///< a neighbour agent, kEstimatorId, or kWorldId (the sensing)
+  std::int64_t tick = -1;    ///< its newest stamp tick received (sensing: delivery tick); -1 none
+};
+
 /// Agent -> neighbours (and monitor): its estimate at tick `tick`, the input it applies over the
 /// next interval, and its owned edges. In the centralized observer the estimator process sends one
 /// of these per agent (`agent` = the estimated agent, header.sender = the estimator).
@@ -175,6 +187,13 @@ struct EstimateMsg {
   /// replay under neighbour latency: the sender's revised estimates of earlier ticks (empty
   /// otherwise), oldest last.
   std::vector<PastEstimate> revised;
+  /// Real time only (empty in lockstep): per incoming link of the node that ran the tick,
+  /// ascending sender, the newest sample it had received by then. The estimator's message about
+  /// agent a carries its links from a and from the world's sensing of a. Recorded for the replay;
+  /// no receiver uses it.
+  std::vector<Heard> heard;
+  /// Real time: the sender's run clock (scenario seconds) when it ran the tick; 0 in lockstep.
+  double ran_at = 0.0;
 };
 
 /// Agent -> world: the acceleration input held over [t_tick, t_tick+1).
