@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "bpe/runtime/agent_node.hpp"
 #include "bpe/runtime/central_estimator.hpp"
@@ -243,6 +244,7 @@ void replay_timed(const Scenario& s, const Recorded& rec, std::vector<std::vecto
   Recorder recorder(s);
   recorder.reserve(static_cast<std::size_t>(K + 1));
   std::vector<const std::vector<double>*> held(static_cast<std::size_t>(n), nullptr);
+  std::vector<const SensingMsg*> feed;
 
   // Node j has run every tick of its up to `s`.
   auto done_through = [&](int j, std::int64_t s_tick) {
@@ -283,19 +285,28 @@ void replay_timed(const Scenario& s, const Recorded& rec, std::vector<std::vecto
       x.started = true;
       x.incarnation = t.incarnation;
     }
+    // The world's sensing in the order it was sent (one writer: a receiver takes it in seq
+    // order, and its validator refuses a seq lower than the last).
     const auto& sens = sensed[static_cast<std::size_t>(r)];
+    feed.clear();
     for (std::size_t q = 0; q < sens.size(); ++q) {
       const int a = sens[q];
       for (std::int64_t d = x.fed_sensing[q] + 1; d <= std::min(t.sensing[q], K); ++d) {
         const auto& m = rec.sensing[static_cast<std::size_t>(d)][static_cast<std::size_t>(a)];
-        if (!m) continue;
-        if (r < n) {
-          agents[static_cast<std::size_t>(r)].on_sensing(*m);
-        } else {
-          estimator->on_sensing(*m);
-        }
+        if (m) feed.push_back(&*m);
       }
       x.fed_sensing[q] = std::max(x.fed_sensing[q], t.sensing[q]);
+    }
+    std::sort(feed.begin(), feed.end(), [](const SensingMsg* a, const SensingMsg* b) {
+      return std::tie(a->header.incarnation, a->header.seq) <
+             std::tie(b->header.incarnation, b->header.seq);
+    });
+    for (const SensingMsg* m : feed) {
+      if (r < n) {
+        agents[static_cast<std::size_t>(r)].on_sensing(*m);
+      } else {
+        estimator->on_sensing(*m);
+      }
     }
     const auto& from = senders[static_cast<std::size_t>(r)];
     for (std::size_t q = 0; q < from.size(); ++q) {

@@ -48,26 +48,32 @@ grep -q "warning:.*link model" "$WORK/timed.out" && fail "the replay fell back t
   { cat "$WORK/model.out"; fail "replay --link-model failed"; }
 grep -q "timing: link model" "$WORK/model.out" || { cat "$WORK/model.out"; fail "no link model"; }
 
-# Per row, the largest difference of an agent's position error (err_p_i) between the replay and
-# the run; the share of rows that agree to 1e-9 m.
+# Per row (the rows of the same time t), the largest difference of an agent's position error
+# (err_p_i) between the replay and the run; the share of rows that agree to 1e-9 m; the median
+# and largest difference; the final err_p.
 compare() {
   python3 - "$WORK/run/timeseries.csv" "$1/timeseries.csv" <<'PY'
 import csv, sys
-run = {r["tick"]: r for r in csv.DictReader(open(sys.argv[1]))}
-rep = {r["tick"]: r for r in csv.DictReader(open(sys.argv[2]))}
+run = {r["t"]: r for r in csv.DictReader(open(sys.argv[1]))}
+rep = {r["t"]: r for r in csv.DictReader(open(sys.argv[2]))}
 cols = [c for c in next(iter(run.values())) if c.startswith("err_p_")]
-ticks = sorted(set(run) & set(rep), key=int)
-diffs = [max(abs(float(run[k][c]) - float(rep[k][c])) for c in cols) for k in ticks]
+ts = sorted(set(run) & set(rep), key=float)
+if len(ts) < 0.9 * len(run):
+    sys.exit(f"only {len(ts)} of the run's {len(run)} rows in the replay")
+diffs = [max(abs(float(run[t][c]) - float(rep[t][c])) for c in cols) for t in ts]
 exact = sum(1 for d in diffs if d <= 1e-9)
-print(f"{len(ticks)} {exact / len(ticks):.4f} {sorted(diffs)[len(diffs) // 2]:.3g} {max(diffs):.3g}")
+print(f"{len(ts)} {exact / len(ts):.4f} {sorted(diffs)[len(diffs) // 2]:.3g} {max(diffs):.3g} "
+      f"{float(rep[ts[-1]]['err_p']):.4g} {float(run[ts[-1]]['err_p']):.4g}")
 PY
 }
-read -r rows_t exact_t median_t max_t <<<"$(compare "$WORK/timed")"
-read -r rows_m exact_m median_m max_m <<<"$(compare "$WORK/model")"
-echo "recorded timing: $rows_t rows, $exact_t agree to 1e-9 m, median |d err_p_i| $median_t, max $max_t"
-echo "link model:      $rows_m rows, $exact_m agree to 1e-9 m, median |d err_p_i| $median_m, max $max_m"
+out_t=$(compare "$WORK/timed") || fail "$out_t"
+out_m=$(compare "$WORK/model") || fail "$out_m"
+read -r rows_t exact_t median_t max_t final_t final_run <<<"$out_t"
+read -r rows_m exact_m median_m max_m final_m _ <<<"$out_m"
+echo "recorded timing: $rows_t rows, $exact_t agree to 1e-9 m, |d err_p_i| median $median_t max $max_t, final err_p $final_t (run $final_run)"
+echo "link model:      $rows_m rows, $exact_m agree to 1e-9 m, |d err_p_i| median $median_m max $max_m, final err_p $final_m"
 # The bound: at least 90% of the rows the same to 1e-9 m (the others: ticks a vehicle skipped,
-# whose row the monitor completed with a newer estimate than the replay holds).
+# whose row the monitor completed 0.5 s later with a newer estimate than the replay holds).
 bound() { python3 -c "import sys; sys.exit(0 if float('$1') >= 0.9 else 1)"; }
 bound "$exact_t" || fail "the replay with the recorded timing reproduces only $exact_t of the rows"
 bound "$exact_m" && fail "the link-model replay meets the bound too ($exact_m): the test cannot tell"
