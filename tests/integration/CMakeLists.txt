@@ -94,9 +94,9 @@ set_tests_properties(cli.version_and_option_checks PROPERTIES LABELS cli TIMEOUT
 # info, compare, a truncated file (domain 65); a recorder killed with SIGKILL mid-run (domain 66).
 bpe_add_script_test(distributed.record_replay_bit_for_bit record_replay.sh 65 150)
 bpe_add_script_test(distributed.record_killed_leaves_valid_bag record_killed.sh 66 150)
-# A real-time run over a lossy, slow `lo` (its own network namespace, tc netem) replayed with the
-# run's recorded timing reproduces the monitor's rows; the link model's replay does not (domain
-# 108; root, skips with 77 without namespaces or netem). Real time: alone.
+# A real-time run over a lossy `lo` (its own network namespace, 5% of the datagrams dropped by
+# nftables) replayed with the run's recorded timing reproduces the monitor's rows; the link
+# model's replay does not (domain 108; root, skips with 77 without namespaces or nft). Alone.
 bpe_add_script_test(distributed.realtime_replay_recorded_timing realtime_replay_timing.sh 108 150)
 set_tests_properties(distributed.realtime_replay_recorded_timing PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(bpe_integration_programs bpe-record bpe-bag)
