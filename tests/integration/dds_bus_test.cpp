@@ -70,6 +70,8 @@ TEST(DdsConvert, RoundTripIsBitExact) {
   m.v_hat = {1e308, -1e-308, std::numeric_limits<double>::quiet_NaN()};
   m.u = {};
   m.edges = {{2, {1.0, 2.0, 3.0}, {4.0, 5.0, 6.0}}, {5, {}, {7.0}}};
+  m.heard = {{0, -1}, {2, std::numeric_limits<std::int64_t>::max()}, {kWorldId, 1234567890122LL}};
+  m.ran_at = std::nextafter(0.3, 1.0);
   const Wire<EstimateMsg> wire(m);
   EstimateMsg back;
   from_wire(*wire.sample(), back);
@@ -86,6 +88,13 @@ TEST(DdsConvert, RoundTripIsBitExact) {
   ASSERT_EQ(back.edges.size(), 2U);
   EXPECT_EQ(back.edges[1].edge, 5);
   EXPECT_EQ(back.edges[1].vbar, bpe::Payload{7.0});
+  // The real-time timing (EstimateMsg::heard, ran_at) as sent.
+  ASSERT_EQ(back.heard.size(), m.heard.size());
+  for (std::size_t q = 0; q < m.heard.size(); ++q) {
+    EXPECT_EQ(back.heard[q].sender, m.heard[q].sender);
+    EXPECT_EQ(back.heard[q].tick, m.heard[q].tick);
+  }
+  EXPECT_EQ(std::memcmp(&back.ran_at, &m.ran_at, sizeof(double)), 0);
 }
 
 // A clock sample can only arrive after it was sent: the run clock keeps the earliest origin the
