@@ -154,12 +154,15 @@ std::vector<std::vector<NodeTick>> recorded_timing(const BagReader& bag, const S
       if (q >= 0) t.from[static_cast<std::size_t>(q)] = h.tick;
     }
   }
+  if (centralized && reported[static_cast<std::size_t>(n)] == 0 &&
+      silent[static_cast<std::size_t>(n)] == 0) {
+    throw NoTiming{"the run had no centralized estimator, whose links' timing the replay needs"};
+  }
   std::vector<std::vector<NodeTick>> out(static_cast<std::size_t>(nodes));
   for (int node = 0; node < nodes; ++node) {
     const auto u = static_cast<std::size_t>(node);
     if (reported[u] == 0 && silent[u] == 0) {
-      throw NoTiming{node == n ? std::string("the run had no centralized estimator")
-                               : node_name(node, n) + " has no estimate in the recording"};
+      throw NoTiming{node_name(node, n) + " has no estimate in the recording"};
     }
     if (reported[u] == 0) throw NoTiming{node_name(node, n) + "'s estimates carry no timing"};
     if (silent[u] > 0) {
