@@ -42,6 +42,13 @@ int replay(const std::string& path, const std::string& observer,
   }
   const bpe::record::BagReader bag(path);
   const bpe::record::ReplayResult r = bpe::record::replay(bag, o);
+  if (r.first_tick > 0) {
+    std::fprintf(stderr,
+                 "warning: %s: the first recorded estimate of %s is of tick %lld (it joined late, "
+                 "or the recorder missed the run's first ticks); its replayed node starts there, "
+                 "from its initial estimate\n",
+                 path.c_str(), r.first_late.c_str(), static_cast<long long>(r.first_tick));
+  }
   if (!r.fallback.empty()) {
     std::fprintf(stderr,
                  "warning: %s: %s; the neighbour traffic and the sensing's arrival come from the "

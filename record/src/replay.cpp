@@ -229,6 +229,10 @@ void replay_timed(const Scenario& s, const Recorded& rec, std::vector<std::vecto
     x.fed.assign(senders[static_cast<std::size_t>(r)].size(), -1);
     x.fed_sensing.assign(sensed[static_cast<std::size_t>(r)].size(), -1);
     out.node_ticks += x.ticks.size();
+    if (!x.ticks.empty() && x.ticks.front().tick > out.first_tick) {
+      out.first_tick = x.ticks.front().tick;
+      out.first_late = node_name(r, n);
+    }
   }
   // Who reads whom: per sender node, its (receiver node, link index) pairs.
   std::vector<std::vector<std::pair<int, std::size_t>>> readers(static_cast<std::size_t>(nodes));

@@ -15,6 +15,7 @@ if ! unshare -n true 2>/dev/null; then
   skip "cannot create a network namespace here (unshare -n needs CAP_SYS_ADMIN)"
 fi
 command -v nft >/dev/null || skip "nft not installed"
+command -v sqlite3 >/dev/null || skip "no sqlite3 shell"
 LOSSY_LO='
   ip link set lo up || exit 90
   nft -f - <<EOF || exit 91
@@ -26,18 +27,31 @@ table inet bpe_lossy_lo {
 }
 EOF'
 unshare -n bash -c "$LOSSY_LO" 2>/dev/null || skip "nftables filtering not available here"
-start_bg launch unshare -n bash -c "$LOSSY_LO"'
-  "$@"; rc=$?
-  nft list chain inet bpe_lossy_lo out | grep -o "packets [0-9]*"
-  exit $rc' bash "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 50 --duration 4 \
-  --domain "$DOMAIN" --partition "$PARTITION" --out "$WORK/run" --quiet --timeout 60
-wait_bg launch 90
-[ "$BG_RC" -eq 0 ] || { cat "$WORK/launch.out"; fail "the real-time run exited $BG_RC"; }
-dropped=$(sed -n 's/^packets \([0-9]*\)$/\1/p' "$WORK/launch.out")
-echo "datagrams dropped on lo: ${dropped:-?}"
-[ "${dropped:-0}" -gt 0 ] || { cat "$WORK/launch.out"; fail "the namespace's lo dropped nothing"; }
-DB="$WORK/run/run.db3"
-[ -f "$DB" ] || fail "no $DB"
+# The recorder is no process the run waits for (docs/recording.md): under the loss its readers
+# can match after the world's first ticks, and a recording without them cannot be replayed from
+# the start. Such a run is made again (at most 3 runs); the property tested is the replay's.
+for attempt in 1 2 3; do
+  rm -rf "$WORK/run"
+  start_bg launch unshare -n bash -c "$LOSSY_LO"'
+    "$@"; rc=$?
+    nft list chain inet bpe_lossy_lo out | grep -o "packets [0-9]*"
+    exit $rc' bash "$BIN/bpe-launch" "$SCEN" --mode realtime --rate 50 --duration 4 \
+    --domain "$DOMAIN" --partition "${PARTITION}_$attempt" --out "$WORK/run" --quiet --timeout 60
+  wait_bg launch 90
+  [ "$BG_RC" -eq 0 ] || { cat "$WORK/launch.out"; fail "the real-time run exited $BG_RC"; }
+  DB="$WORK/run/run.db3"
+  [ -f "$DB" ] || fail "no $DB"
+  dropped=$(sed -n 's/^packets \([0-9]*\)$/\1/p' "$WORK/launch.out")
+  echo "run $attempt: datagrams dropped on lo: ${dropped:-?}"
+  [ "${dropped:-0}" -gt 0 ] || { cat "$WORK/launch.out"; fail "the namespace's lo dropped nothing"; }
+  truths=$(sqlite3 "$DB" "SELECT COUNT(DISTINCT tick) FROM samples WHERE topic_id = 3")
+  firsts=$(sqlite3 "$DB" "SELECT COUNT(DISTINCT agent) FROM samples
+                          WHERE topic_id = 1 AND tick = 0 AND sender = agent")
+  [ "$truths" -eq 201 ] && [ "$firsts" -eq 4 ] && break
+  echo "run $attempt: the recording holds the truth of $truths of the 201 ticks and the first" \
+    "estimate of $firsts of the 4 vehicles (its readers matched late)"
+  [ "$attempt" -lt 3 ] || fail "3 recordings in a row missed ticks of the run"
+done
 
 "$BIN/bpe-bag" replay "$DB" --out "$WORK/timed" >"$WORK/timed.out" 2>&1 ||
   { cat "$WORK/timed.out"; fail "replay failed"; }

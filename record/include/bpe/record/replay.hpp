@@ -48,6 +48,10 @@ struct ReplayResult {
   /// received in the run that the recording misses (the recorder lost them).
   std::uint64_t node_ticks = 0;
   std::uint64_t unrecorded = 0;
+  /// "recorded": the latest first tick of a node (0: every node from the start; else a vehicle
+  /// joined late, or the recording misses the run's first ticks) and that node ("agent 2").
+  std::int64_t first_tick = 0;
+  std::string first_late;
 };
 
 /// @throws BagError (unreadable recording), ScenarioError / std::invalid_argument (bad --set),
