@@ -131,6 +131,25 @@ def read_scenario(path):
     return name, n, lid
 
 
+# The fault kinds that nftables in the containers' network namespaces applies (--faults, real
+# time); the processes then run with --substrate netns and leave them out of their link model.
+KERNEL_KINDS = ("loss", "burst_loss", "partition")
+
+
+def scenario_faults(path):
+    import yaml
+    with open(path, encoding="utf-8") as f:
+        doc = yaml.safe_load(f) or {}
+    faults = (doc.get("faults") or []) if isinstance(doc, dict) else []
+    return [f for f in faults if isinstance(f, dict)] if isinstance(faults, list) else []
+
+
+def kernel_faults(a):
+    """Whether the run's schedule has faults for the kernel (--faults in real time)."""
+    return bool(a.faults and a.mode == "realtime" and any(
+        f.get("kind") in KERNEL_KINDS for f in scenario_faults(a.scenario)))
+
+
 def services_of(n, leader):
     """[(service, program, --id or None)] in start order: monitor, vehicles, world."""
     s = [("monitor", "bpe-monitor", None), ("leader", "bpe-leader", leader)]
@@ -202,6 +221,8 @@ def compose_file(a, name, n, leader, config_rel, scenario_rel, results_rel, dock
     realtime = a.mode == "realtime"
     common = ["/opt/bpe/run/scenario.yaml", "--mode", a.mode, "--domain", str(a.domain),
               "--partition", a.partition]
+    if kernel_faults(a):
+        common += ["--substrate", "netns"]  # the kernel's rules, not the processes, drop
     for opt, val in (("--rate", a.rate), ("--noise", a.noise), ("--seed", a.seed),
                      ("--duration", a.duration), ("--start-timeout", a.start_timeout)):
         if val is not None:
@@ -216,6 +237,11 @@ def compose_file(a, name, n, leader, config_rel, scenario_rel, results_rel, dock
     w("# or with the image built from source (deploy/Dockerfile):")
     w("#   docker-compose -f docker-compose.yml up --build; docker-compose -f docker-compose.yml down")
     w("# BPE_IMAGE picks another image, BPE_UID/BPE_GID the user the processes run as (outputs).")
+    if kernel_faults(a):
+        w("# --faults: the processes get --substrate netns and do not emulate the schedule's loss,")
+        w("# burst_loss and partition faults: nftables rules that ./bpe compose --up --faults puts")
+        w("# into the containers' network namespaces drop the packets (plain docker-compose up")
+        w("# applies none of them).")
     w('version: "3.8"')
     w("")
     w("x-bpe: &bpe")
@@ -293,6 +319,8 @@ def generate(a):
         v = getattr(a, opt)
         if v is not None and v != DEFAULTS.get(opt):
             cmd += ["--" + opt.replace("_", "-"), str(v)]
+    if kernel_faults(a):
+        cmd += ["--faults", "--up"]
     peers = [s for s, _, _ in services_of(n, leader)]
     files = {
         os.path.join(out_dir, "docker-compose.yml"):
@@ -326,13 +354,14 @@ def container_states(ids):
         return {}
     r = run(["docker", "inspect", "-f",
              "{{.Id}} {{.State.Status}} {{.State.ExitCode}} {{.RestartCount}} {{.State.Pid}} "
-             "{{.State.OOMKilled}}"] + list(ids.values()), check=False)
+             "{{.State.OOMKilled}} ip={{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}"]
+            + list(ids.values()), check=False)
     by_id = {}
     for line in r.stdout.splitlines():
         f = line.split()
-        if len(f) == 6:
+        if len(f) == 7:
             by_id[f[0]] = {"status": f[1], "code": int(f[2]), "restarts": int(f[3]),
-                           "pid": int(f[4]), "oom": f[5] == "true"}
+                           "pid": int(f[4]), "oom": f[5] == "true", "ip": f[6][3:]}
     return {svc: next((v for k, v in by_id.items() if k.startswith(cid)), None)
             for svc, cid in ids.items()}
 
@@ -391,15 +420,265 @@ def nft_counters(pid):
     return [int(m) for m in re.findall(r"counter packets (\d+)", r.stdout)]
 
 
-def scenario_faults(path):
-    import yaml
-    with open(path, encoding="utf-8") as f:
-        doc = yaml.safe_load(f) or {}
-    return doc.get("faults") or []
+# ---- The schedule's network faults, by nftables in the containers' network namespaces --------
 
 
-def fault_actions(a, leader):
-    """[(t, kind, service, arg)] from --loss, --kill and (--faults) the scenario's schedule."""
+def secs(t):
+    return "the end" if t is None else f"{t:.2f} s"
+
+
+def network_faults(path, n, duration):
+    """[{index, kind, spec, from, until (None: to the end), pairs}] of the scenario's loss,
+    burst_loss and partition faults; pairs: the directed vehicle pairs (1-based from, to) whose
+    DDS traffic the fault drops, as on bpe-launch's netns substrate (launcher/netns.cpp,
+    fault_pairs): loss and burst_loss their links (all: every ordered pair), partition every
+    ordered pair of vehicles in different groups. The processes' loader checks the rest."""
+    out = []
+    for i, f in enumerate(scenario_faults(path)):
+        kind = f.get("kind")
+        if kind not in KERNEL_KINDS:
+            continue
+        try:
+            t_from = float(f.get("from", 0))
+            until = f.get("until")
+            until = None if until is None or float(until) >= duration else float(until)
+            pairs = []
+            if kind == "partition":
+                group = {}
+                for g, members in enumerate(f["groups"]):
+                    for m in members:
+                        group[int(m)] = g
+                pairs = [(x, y) for x in range(1, n + 1) for y in range(1, n + 1)
+                         if x != y and x in group and y in group and group[x] != group[y]]
+            elif f.get("links", "all") == "all":
+                pairs = [(x, y) for x in range(1, n + 1) for y in range(1, n + 1) if x != y]
+            else:
+                for x, y in f["links"]:
+                    if int(x) != int(y) and 1 <= int(x) <= n and 1 <= int(y) <= n and \
+                            (int(x), int(y)) not in pairs:
+                        pairs.append((int(x), int(y)))
+        except (KeyError, TypeError, ValueError) as e:
+            raise UsageError(f"{path}: fault {i + 1} ({kind}): cannot read it ({e}); bpe-sim "
+                             f"{path} names the problem")
+        out.append({"index": i, "kind": kind, "spec": f, "from": t_from, "until": until,
+                    "pairs": pairs})
+    return out
+
+
+def describe(nf):
+    return f"{nf['kind']} {secs(nf['from'])} to {secs(nf['until'])}"
+
+
+def chance(p):
+    return f"numgen random mod 1000000 < {int(round(min(max(float(p), 0.0), 1.0) * 1e6))}"
+
+
+class KernelFaults:
+    """The schedule's loss, burst_loss and partition faults of a run as nftables rules in the
+    network namespaces of the vehicles' containers. A packet of the directed pair (a, b) is
+    looked at when it reaches b: table `inet bpe_schedule` of b's namespace has, per fault that
+    concerns b, the set f<i>_from of the senders' addresses, the counters f<i>_cross (every DDS
+    packet from them, in the window or not) and f<i>_dropped, and the chain f<i>_on that the
+    window fills (the rules of bpe-launch's switch, launcher/netns.cpp, keyed on the source
+    address alone). Only UDP to the run's DDS ports is looked at (never DNS). The namespace of
+    each incarnation of a container is held open (a file descriptor of /proc/PID/ns/net), so
+    that its counters can still be read after its process has ended; a new incarnation (a
+    restart) gets the table, and the rules of the windows open then, as soon as it is seen."""
+
+    TABLE = "inet bpe_schedule"
+
+    def __init__(self, faults, service_of, domain, h):
+        self.faults = faults
+        self.service_of = service_of
+        self.ports = dds_ports(domain)
+        self.h = h
+        self.receivers = sorted({service_of(b) for f in faults for _, b in f["pairs"]})
+        self.vehicles = sorted({service_of(x) for f in faults for p in f["pairs"] for x in p})
+        self.ips = {}  # service: its address on the run's bridge
+        self.pid = {}  # service: the pid of its incarnation whose namespace has the rules
+        self.held = []  # (service, pid, fd) of every namespace that got the table
+        self.active = set()  # indices of the faults whose window is open
+        self.ready = {}  # fd: an `nft -f -` started in that namespace, waiting for its script
+
+    def sources(self, f, svc):
+        return sorted({self.ips[self.service_of(a)] for a, b in f["pairs"]
+                       if self.service_of(b) == svc and self.service_of(a) in self.ips})
+
+    def mine(self, svc):
+        return [f for f in self.faults if any(self.service_of(b) == svc for _, b in f["pairs"])]
+
+    def sets(self, svc):
+        s = ""
+        for f in self.mine(svc):
+            c = f"f{f['index']}"
+            s += f"flush set {self.TABLE} {c}_from\n"
+            src = self.sources(f, svc)
+            if src:
+                s += f"add element {self.TABLE} {c}_from {{ {', '.join(src)} }}\n"
+        return s
+
+    def table(self, svc):
+        t = f"table {self.TABLE} {{\n"
+        for f in self.mine(svc):
+            c = f"f{f['index']}"
+            t += f"  set {c}_from {{ type ipv4_addr; }}\n"
+            if f["kind"] == "burst_loss":
+                # The bad state of a sender: an element that expires after the mean burst,
+                # 1 / p_leave samples of h.
+                ms = max(1, round(1000 * self.h / max(float(f["spec"]["p_leave"]), 1e-9)))
+                t += f"  set {c}_bad {{ type ipv4_addr; flags dynamic, timeout; timeout {ms}ms; }}\n"
+            t += f"  counter {c}_cross {{}}\n  counter {c}_dropped {{}}\n"
+        t += "  chain in {\n    type filter hook input priority 0; policy accept;\n"
+        for f in self.mine(svc):
+            t += f"    udp dport {self.ports} jump f{f['index']}\n"
+        t += "  }\n"
+        for f in self.mine(svc):
+            c = f"f{f['index']}"
+            t += (f"  chain {c} {{\n    ip saddr != @{c}_from return\n"
+                  f"    counter name {c}_cross\n    jump {c}_on\n  }}\n  chain {c}_on {{\n  }}\n")
+        return t + "}\n" + self.sets(svc)
+
+    def window(self, f, on):
+        c = f"f{f['index']}"
+        if not on:
+            s = f"flush chain {self.TABLE} {c}_on\n"
+            return s + (f"flush set {self.TABLE} {c}_bad\n" if f["kind"] == "burst_loss" else "")
+        add = f"add rule {self.TABLE} {c}_on "
+        drop = f" counter name {c}_dropped drop\n"
+        spec = f["spec"]
+        if f["kind"] == "partition":
+            return add + drop.lstrip()
+        if f["kind"] == "loss":
+            return add + chance(spec["p"]) + drop
+        # burst_loss: in the bad state drop with p_bad; in the good state enter the bad one with
+        # p_enter (this packet then counts as bad), else drop with p_good.
+        bad = f"ip saddr @{c}_bad "
+        return (add + bad + chance(spec["p_bad"]) + drop + add + bad + "return\n" +
+                add + chance(spec["p_enter"]) + f" add @{c}_bad {{ ip saddr }} " +
+                chance(spec["p_bad"]) + drop + add + bad + "return\n" +
+                add + chance(spec.get("p_good", 0)) + drop)
+
+    def current_fd(self, svc):
+        for s, pid, fd in reversed(self.held):
+            if s == svc and pid == self.pid.get(svc):
+                return fd
+        return None
+
+    def spawn(self, fd):
+        return subprocess.Popen(
+            ["nsenter", f"--net=/proc/self/fd/{fd}", "nft", "-f", "-"], pass_fds=(fd,),
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def prepare(self):
+        """Starts, ahead of an action, one `nft -f -` per namespace held, waiting for its
+        script on stdin: at the action's time only the script is written (starting nsenter and
+        nft costs 0.1-0.3 s on a loaded 2-core machine)."""
+        for _, _, fd in self.held:
+            if fd not in self.ready:
+                self.ready[fd] = self.spawn(fd)
+
+    def nft_all(self, jobs):
+        """[(service, fd, script)]: `nft -f -` with each script in the namespace fd, all at
+        once (on the processes prepare() started, if any). Returns ({fd: output}, [problems])."""
+        procs = []
+        for svc, fd, script in jobs:
+            if not script:
+                continue
+            pr = self.ready.pop(fd, None) or self.spawn(fd)
+            pr.stdin.write(script)
+            pr.stdin.close()
+            procs.append((svc, fd, pr))
+        outputs, failed = {}, []
+        for svc, fd, pr in procs:
+            outputs[fd] = pr.stdout.read()
+            pr.wait()
+            if pr.returncode != 0:
+                failed.append(f"{svc}: {outputs[fd].strip()}")
+        return outputs, failed
+
+    def apply(self, scripts):
+        """nft -f - in the current namespace of each service, all at once; the problems."""
+        return self.nft_all([(svc, self.current_fd(svc), script) for svc, script in
+                             scripts.items() if self.current_fd(svc) is not None])[1]
+
+    def totals(self, outputs):
+        tot = {f["index"]: [0, 0] for f in self.faults}
+        for out in outputs.values():
+            for i, what, packets in re.findall(
+                    r"counter\s+f(\d+)_(cross|dropped)\s*\{\s*packets\s+(\d+)", out):
+                if int(i) in tot:
+                    tot[int(i)][0 if what == "cross" else 1] += int(packets)
+        return tot
+
+    def attach(self, svc, pid, ip):
+        """A (new) incarnation of a vehicle's container: its address, and for a receiver its
+        namespace held open and the table with the rules of the open windows. Returns the
+        problems (empty: done)."""
+        if pid <= 0 or self.pid.get(svc) == pid:
+            return []
+        moved = ip and self.ips.get(svc) not in (None, ip)
+        if ip:
+            self.ips[svc] = ip
+        self.pid[svc] = pid
+        problems = []
+        scripts = {}
+        if svc in self.receivers:
+            try:
+                fd = os.open(f"/proc/{pid}/ns/net", os.O_RDONLY)
+            except OSError as e:
+                return [f"{svc}: its network namespace (pid {pid}): {e.strerror}"]
+            self.held.append((svc, pid, fd))
+            scripts[svc] = self.table(svc) + "".join(
+                self.window(f, True) for f in self.mine(svc) if f["index"] in self.active)
+        if moved:  # the others' sets name it by its old address
+            for r in self.receivers:
+                if r != svc and r in self.pid:
+                    scripts[r] = self.sets(r)
+        return problems + self.apply(scripts)
+
+    def set_window(self, f, on):
+        """Opens (on) or closes the window of fault f in every namespace concerned. Returns the
+        counters {fault index: [cross, dropped]} just before the rules change (read by the same
+        nft call, whose listing runs before its rules are committed), those just after (off:
+        read again; on: None), and the problems."""
+        (self.active.add if on else self.active.discard)(f["index"])
+        jobs = []
+        for svc, pid, fd in self.held:
+            script = f"list counters table {self.TABLE}\n"
+            if pid == self.pid.get(svc) and f in self.mine(svc):
+                script += self.window(f, on)
+            jobs.append((svc, fd, script))
+        outputs, problems = self.nft_all(jobs)
+        self.changed_at = time.time()  # every namespace's rules changed by then
+        return self.totals(outputs), (None if on else self.counters()), problems
+
+    def counters(self):
+        """{fault index: [cross, dropped]} summed over every namespace held (every incarnation),
+        read all at once."""
+        return self.totals(self.nft_all(
+            [(svc, fd, f"list counters table {self.TABLE}\n") for svc, _, fd in self.held])[0])
+
+    def counters_line(self, f, tot, after=None):
+        c = tot.get(f["index"], ["?", "?"])
+        line = (f"nftables counters of fault {f['index'] + 1}: {c[0]} DDS packets between its "
+                f"vehicles, {c[1]} dropped")
+        if after is not None:
+            c = after.get(f["index"], ["?", "?"])
+            line += f" (just after: {c[0]} packets, {c[1]} dropped)"
+        return line
+
+    def close(self):
+        for pr in self.ready.values():  # an empty script: nft does nothing
+            pr.communicate("")
+        self.ready = {}
+        for _, _, fd in self.held:
+            os.close(fd)
+        self.held = []
+
+
+def fault_actions(a, leader, net=(), duration=0.0):
+    """[(t, kind, service, arg)] from --loss, --kill and (--faults) the scenario's schedule; net:
+    its network faults (network_faults), whose windows become net_on / net_off actions."""
     def service_of(agent):
         return "leader" if int(agent) == leader else f"agent-{int(agent)}"
 
@@ -421,10 +700,39 @@ def fault_actions(a, leader):
             elif kind == "pause":
                 acts.append((float(f["from"]), "pause", service_of(f["agent"]), None))
                 acts.append((float(f["until"]), "unpause", service_of(f["agent"]), None))
+            elif kind not in KERNEL_KINDS:
+                log(f"--faults: a '{kind}' fault stays emulated by the processes (the containers "
+                    "get crash and pause; nftables loss, burst_loss and partition)")
+        for nf in net:
+            if nf["from"] >= duration:
+                log(f"--faults: fault {nf['index'] + 1} ({describe(nf)}) starts at or after the "
+                    f"end of the run ({duration:.2f} s): never applied")
+            elif not nf["pairs"]:
+                log(f"--faults: fault {nf['index'] + 1} ({describe(nf)}) concerns no pair of "
+                    "vehicles: nothing to drop")
             else:
-                log(f"--faults: a '{kind}' fault stays emulated by the processes (only crash and "
-                    "pause are applied to the containers)")
-    return sorted(acts, key=lambda x: x[0])
+                acts.append((nf["from"], "net_on", None, nf))
+                if nf["until"] is not None:
+                    acts.append((nf["until"], "net_off", None, nf))
+    # At one instant the ends first (bpe-launch's order): a window that ends where the next
+    # begins frees the vehicle.
+    return sorted(acts, key=lambda x: (x[0], x[1] not in ("unpause", "restart", "net_off")))
+
+
+def attach_new(kf, states, origin):
+    """Gives the rules to each vehicle container whose process kf has not seen yet (a restart:
+    a new network namespace; its address may have changed too)."""
+    for svc, st in states.items():
+        if st and st["status"] == "running" and st["pid"] > 0 and svc in kf.vehicles and \
+                kf.pid.get(svc) != st["pid"]:
+            problems = kf.attach(svc, st["pid"], st["ip"])
+            when = f"t = {time.time() - origin:.3f} s: " if origin is not None else ""
+            opened = ", ".join(str(i + 1) for i in sorted(kf.active)) or "none"
+            what = (f"its rules put in (open windows: fault {opened})" if svc in kf.receivers
+                    else "the others' rules name its address")
+            if problems:
+                what = "warning: the rules could not be put in: " + "; ".join(problems)
+            log(f"{when}{svc}: a new incarnation (pid {st['pid']}, address {st['ip']}): {what}")
 
 
 def compose_up(a, out_dir, results, name, n, leader):
@@ -433,9 +741,31 @@ def compose_up(a, out_dir, results, name, n, leader):
         raise UsageError("--up needs docker and docker-compose (./bpe installs docker.io and "
                          "docker-compose)")
     services = [s for s, _, _ in services_of(n, leader)]
-    actions = fault_actions(a, leader)
-    if any(k == "loss" for _, k, _, _ in actions) and not shutil.which("nft"):
-        raise UsageError("--loss needs nftables (nft)")
+    import yaml
+    with open(a.scenario, encoding="utf-8") as f:
+        doc = yaml.safe_load(f) or {}
+    dur = a.duration if a.duration is not None else float(doc.get("duration", 10))
+    h = 1.0 / (a.rate or float((doc.get("sensing") or {}).get("rate", 100)))
+    net = network_faults(a.scenario, n, dur) if kernel_faults(a) else []
+    actions = fault_actions(a, leader, net, dur)
+    kf = None
+    if any(k in ("loss", "net_on") for _, k, _, _ in actions):
+        for tool in ("nft", "nsenter"):
+            if not shutil.which(tool):
+                raise UsageError(f"--loss and the schedule's network faults (--faults) need {tool} "
+                                 "(apt-get install nftables util-linux)")
+        if os.getuid() != 0:
+            raise UsageError("--loss and the schedule's network faults (--faults) need root "
+                             "(nftables in the containers' network namespaces)")
+    if any(k == "net_on" for _, k, _, _ in actions):
+        kf = KernelFaults([x[3] for x in actions if x[1] == "net_on"],
+                          lambda i: "leader" if i == leader else f"agent-{i}", a.domain, h)
+    netblock = doc.get("network") or {}
+    if a.faults and a.mode == "realtime" and (netblock.get("links") or any(
+            float(v or 0) > 0 for part in ("sensing", "neighbor")
+            for v in (netblock.get(part) or {}).values())):
+        log("--faults: the scenario's network: block (latency, jitter, loss of each sample) stays "
+            "emulated by the processes")
     bin_dir = a.bin_dir or os.path.join(ROOT, "build", os.environ.get("BPE_PRESET", "release"),
                                         "bin")
     t_img = time.monotonic()
@@ -456,11 +786,6 @@ def compose_up(a, out_dir, results, name, n, leader):
             os.chown(d, uid, gid)
     env = dict(os.environ, BPE_IMAGE=RUNTIME_IMAGE, BPE_UID=str(uid), BPE_GID=str(gid))
     base = [compose, "--ansi", "never", "-p", project, "-f", os.path.join(out_dir, "docker-compose.yml")]
-    dur = a.duration if a.duration is not None else None
-    if dur is None:
-        import yaml
-        with open(a.scenario, encoding="utf-8") as f:
-            dur = float((yaml.safe_load(f) or {}).get("duration", 10))
     limit = a.timeout or ((120 + 20 * dur) if a.mode == "lockstep" else (60 + dur))
     log(f"{name}: {n} agents, {a.mode}, discovery by {a.discovery}, project {project}, "
         f"{len(services)} containers; outputs in {results}")
@@ -501,6 +826,25 @@ def compose_up(a, out_dir, results, name, n, leader):
             applied_loss[svc] = pid
             log(f"{svc}: nftables in its network namespace drops {100 * p:g}% of the DDS "
                 f"packets (UDP {dds_ports(a.domain)}) in and out, from before the start")
+        if kf:
+            for svc in kf.vehicles:
+                if states.get(svc) and states[svc]["ip"]:
+                    kf.ips[svc] = states[svc]["ip"]
+            for svc in kf.vehicles:
+                st = states.get(svc)
+                if not st or st["pid"] <= 0:
+                    raise RuntimeError(f"{svc} is not running: cannot add its fault rules")
+                problems = kf.attach(svc, st["pid"], st["ip"])
+                if problems:
+                    raise RuntimeError("nftables rules of the schedule: " + "; ".join(problems))
+            log(f"the schedule's network faults: table {kf.TABLE} in the network namespaces of "
+                f"{', '.join(kf.receivers)} (before the start), each dropping at its input the "
+                f"DDS packets (UDP {kf.ports}) of the senders a fault concerns, in the fault's "
+                "window on the world's clock; the processes do not emulate these faults "
+                "(--substrate netns)")
+            for nf in kf.faults:
+                log(f"  fault {nf['index'] + 1} ({describe(nf)}): {len(nf['pairs'])} directed "
+                    "vehicle pair(s)")
         up(["world"])
         ids = project_containers(project)
         if "world" not in ids:
@@ -514,12 +858,18 @@ def compose_up(a, out_dir, results, name, n, leader):
         polled = -1.0
         while True:
             now = time.monotonic()
-            if now - polled >= 0.5:
+            # The containers' states every 0.5 s, except just before an action is due (a docker
+            # call takes tens of ms, more on a loaded machine).
+            due_soon = pending and origin is not None and \
+                pending[0][0] - (time.time() - origin) < 0.5
+            if now - polled >= 0.5 and not due_soon:
                 states = container_states(ids)
                 polled = now
                 for svc, pid in applied_loss.items():  # read while its namespace exists
                     if states[svc] and states[svc]["pid"] == pid:
                         loss_counters[svc] = nft_counters(pid) or loss_counters.get(svc)
+                if kf:
+                    attach_new(kf, states, origin)
             core_done = all(states[s] and states[s]["status"] == "exited"
                             for s in ("world", "monitor"))
             if core_done and world_done is None:
@@ -545,10 +895,28 @@ def compose_up(a, out_dir, results, name, n, leader):
                 try:
                     with open(os.path.join(results, "t0"), encoding="utf-8") as f:
                         origin = float(f.read().strip())
+                    log(f"t = {time.time() - origin:.3f} s: the world's t = 0 read (RESULTS/t0); "
+                        f"the schedule's {len(pending)} action(s) follow on its clock")
                 except (OSError, ValueError):
                     pass
+            if kf and pending and pending[0][1] in ("net_on", "net_off") and due_soon:
+                kf.prepare()
             while pending and origin is not None and time.time() - origin >= pending[0][0]:
                 t, kind, svc, arg = pending.pop(0)
+                if kind in ("net_on", "net_off"):
+                    on = kind == "net_on"
+                    # The counters just before the rules go in and just after they come out:
+                    # nothing is dropped outside those two readings.
+                    t_call = time.time() - origin
+                    before, after, problems = kf.set_window(arg, on)
+                    log(f"t = {t_call:.3f} s: network fault {'on' if on else 'off'} (fault "
+                        f"{arg['index'] + 1}, {describe(arg)}, due at {t:.2f} s; rules "
+                        f"{'in' if on else 'out'} within {1000 * (kf.changed_at - origin - t_call):.0f}"
+                        f" ms): {len(arg['pairs'])} directed vehicle pair(s); "
+                        + kf.counters_line(arg, before, after))
+                    for pr in problems:
+                        log(f"warning: nftables: {pr}")
+                    continue
                 st = states[svc]
                 ts = time.time() - origin
                 if kind == "kill" and st and st["pid"] > 0:
@@ -570,6 +938,9 @@ def compose_up(a, out_dir, results, name, n, leader):
                     run(["docker", "update", "--restart", "on-failure:3", ids[svc]], check=False)
                     log(f"t = {ts:.3f} s: {svc}: restarted by schedule (due at {t:.2f} s)")
                     polled = -1.0  # its new pid
+                    if kf:  # its new namespace gets the rules at once
+                        states.update(container_states({svc: ids[svc]}))
+                        attach_new(kf, states, origin)
                 elif kind in ("pause", "unpause"):
                     run(["docker", kind, ids[svc]], check=False)
                     (paused.add if kind == "pause" else paused.discard)(svc)
@@ -585,6 +956,11 @@ def compose_up(a, out_dir, results, name, n, leader):
         for svc in paused:  # nothing left to pause for: let it finish
             run(["docker", "unpause", f"{project}_{svc}_1"], check=False)
         run(base + ["stop", "-t", "5"], check=False, env=env)
+        if kf:
+            tot = kf.counters()
+            for nf in kf.faults:
+                log(f"at the end: {kf.counters_line(nf, tot)} (every incarnation's namespace)")
+            kf.close()
         if follower:
             follower.wait(timeout=10)
         ids = project_containers(project)

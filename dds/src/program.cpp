@@ -59,8 +59,9 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
   const std::map<std::string, Substrate> substrates{{"emulated", Substrate::kEmulated},
                                                     {"netns", Substrate::kNetns}};
   app.add_option("--substrate", o.substrate,
-                 "emulated | netns (bpe-launch's namespaces apply loss, burst_loss and partition "
-                 "in real time; the process then does not emulate them)")
+                 "emulated | netns (network namespaces apply loss, burst_loss and partition in "
+                 "real time: bpe-launch's switch, or ./bpe compose --faults in each container; "
+                 "the process then does not emulate them)")
       ->transform(CLI::CheckedTransformer(substrates, CLI::ignore_case));
   app.add_flag("--secure", o.secure,
                "DDS Security: authenticate, access control and encrypt (needs --security-dir)");
