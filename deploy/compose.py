@@ -53,6 +53,9 @@ IMAGE_DEFAULT = "bpe:latest"
 RUNTIME_IMAGE = os.environ.get("BPE_RUNTIME_IMAGE") or "bpe-runtime:latest"
 IN_RUN = "/opt/bpe/run"  # the scenario and the configuration, inside each container
 IN_OUT = "/opt/bpe/out"  # the monitor's (and the world's t0) output directory
+# --faults: written into a vehicle's container once its network namespace has the schedule's
+# rules; bpe-entry waits for it (container-entry.sh).
+RULES_READY = "/run/bpe/rules-ready"
 # One participant per container: indices 0..3 leave room for a process restarted while its
 # predecessor's port is still held.
 MAX_PARTICIPANT_INDEX = 3
@@ -278,6 +281,15 @@ def compose_file(a, name, n, leader, config_rel, scenario_rel, results_rel, dock
             w("    depends_on: [world]  # created after the world's image is built")
         w(f"    hostname: {svc}")
         w(f"    restart: {quote('on-failure:3' if realtime and vehicle else 'no')}")
+        if vehicle and kernel_faults(a):
+            # bpe-entry waits for the schedule's rules in the container's network namespace.
+            w("    environment:")
+            w(f"      CYCLONEDDS_URI: file://{IN_RUN}/cyclonedds.xml")
+            w("      BPE_DDS_INTERFACE: eth0")
+            if a.discovery == "unicast":
+                w(f"      BPE_WAIT_FOR: {quote(' '.join(names))}")
+            w(f"      BPE_WAIT_RULES: {RULES_READY}")
+            w(f"    tmpfs: [{os.path.dirname(RULES_READY)}]  # anew at each start")
         w("    volumes:")
         for v in volumes:
             w(f"      - {quote(v)}")
@@ -487,13 +499,14 @@ class KernelFaults:
 
     TABLE = "inet bpe_schedule"
 
-    def __init__(self, faults, service_of, domain, h):
+    def __init__(self, faults, service_of, domain, h, vehicles):
         self.faults = faults
         self.service_of = service_of
         self.ports = dds_ports(domain)
         self.h = h
+        self.vehicles = vehicles  # every vehicle's service: each waits for RULES_READY
         self.receivers = sorted({service_of(b) for f in faults for _, b in f["pairs"]})
-        self.vehicles = sorted({service_of(x) for f in faults for p in f["pairs"] for x in p})
+        self.senders = sorted({service_of(a) for f in faults for a, _ in f["pairs"]})
         self.ips = {}  # service: its address on the run's bridge
         self.pid = {}  # service: the pid of its incarnation whose namespace has the rules
         self.held = []  # (service, pid, fd) of every namespace that got the table
@@ -634,7 +647,13 @@ class KernelFaults:
             for r in self.receivers:
                 if r != svc and r in self.pid:
                     scripts[r] = self.sets(r)
-        return problems + self.apply(scripts)
+        problems += self.apply(scripts)
+        try:  # bpe-entry may start the process now (on the container's own tmpfs)
+            with open(f"/proc/{pid}/root{RULES_READY}", "w", encoding="utf-8") as f:
+                f.write("rules in\n")
+        except OSError as e:
+            problems.append(f"{svc}: cannot write {RULES_READY} into its container: {e.strerror}")
+        return problems
 
     def set_window(self, f, on):
         """Opens (on) or closes the window of fault f in every namespace concerned. Returns the
@@ -729,7 +748,8 @@ def attach_new(kf, states, origin):
             when = f"t = {time.time() - origin:.3f} s: " if origin is not None else ""
             opened = ", ".join(str(i + 1) for i in sorted(kf.active)) or "none"
             what = (f"its rules put in (open windows: fault {opened})" if svc in kf.receivers
-                    else "the others' rules name its address")
+                    else "the others' rules name its address" if svc in kf.senders
+                    else "no fault concerns it")
             if problems:
                 what = "warning: the rules could not be put in: " + "; ".join(problems)
             log(f"{when}{svc}: a new incarnation (pid {st['pid']}, address {st['ip']}): {what}")
@@ -749,7 +769,7 @@ def compose_up(a, out_dir, results, name, n, leader):
     net = network_faults(a.scenario, n, dur) if kernel_faults(a) else []
     actions = fault_actions(a, leader, net, dur)
     kf = None
-    if any(k in ("loss", "net_on") for _, k, _, _ in actions):
+    if kernel_faults(a) or any(k == "loss" for _, k, _, _ in actions):
         for tool in ("nft", "nsenter"):
             if not shutil.which(tool):
                 raise UsageError(f"--loss and the schedule's network faults (--faults) need {tool} "
@@ -757,9 +777,10 @@ def compose_up(a, out_dir, results, name, n, leader):
         if os.getuid() != 0:
             raise UsageError("--loss and the schedule's network faults (--faults) need root "
                              "(nftables in the containers' network namespaces)")
-    if any(k == "net_on" for _, k, _, _ in actions):
+    if kernel_faults(a):
         kf = KernelFaults([x[3] for x in actions if x[1] == "net_on"],
-                          lambda i: "leader" if i == leader else f"agent-{i}", a.domain, h)
+                          lambda i: "leader" if i == leader else f"agent-{i}", a.domain, h,
+                          [svc for svc in services if svc not in ("world", "monitor")])
     netblock = doc.get("network") or {}
     if a.faults and a.mode == "realtime" and (netblock.get("links") or any(
             float(v or 0) > 0 for part in ("sensing", "neighbor")
@@ -838,10 +859,10 @@ def compose_up(a, out_dir, results, name, n, leader):
                 if problems:
                     raise RuntimeError("nftables rules of the schedule: " + "; ".join(problems))
             log(f"the schedule's network faults: table {kf.TABLE} in the network namespaces of "
-                f"{', '.join(kf.receivers)} (before the start), each dropping at its input the "
-                f"DDS packets (UDP {kf.ports}) of the senders a fault concerns, in the fault's "
-                "window on the world's clock; the processes do not emulate these faults "
-                "(--substrate netns)")
+                f"{', '.join(kf.receivers) or 'no container'} (before the start), each dropping "
+                f"at its input the DDS packets (UDP {kf.ports}) of the senders a fault concerns, "
+                "in the fault's window on the world's clock; the processes do not emulate these "
+                "faults (--substrate netns)")
             for nf in kf.faults:
                 log(f"  fault {nf['index'] + 1} ({describe(nf)}): {len(nf['pairs'])} directed "
                     "vehicle pair(s)")
@@ -935,12 +956,12 @@ def compose_up(a, out_dir, results, name, n, leader):
                            ", not restarted"))
                 elif kind == "restart":
                     run(["docker", "start", ids[svc]], check=False)
-                    run(["docker", "update", "--restart", "on-failure:3", ids[svc]], check=False)
                     log(f"t = {ts:.3f} s: {svc}: restarted by schedule (due at {t:.2f} s)")
-                    polled = -1.0  # its new pid
-                    if kf:  # its new namespace gets the rules at once
+                    if kf:  # its new namespace gets the rules at once (bpe-entry waits for them)
                         states.update(container_states({svc: ids[svc]}))
                         attach_new(kf, states, origin)
+                    run(["docker", "update", "--restart", "on-failure:3", ids[svc]], check=False)
+                    polled = -1.0  # its new pid
                 elif kind in ("pause", "unpause"):
                     run(["docker", kind, ids[svc]], check=False)
                     (paused.add if kind == "pause" else paused.discard)(svc)
