@@ -29,8 +29,11 @@ into RESULTS/containers.json, reports each exit code and restart count like ./bp
 removes the containers and the network it made. Real time only: --loss SERVICE=P has nftables in
 that container's network namespace drop each DDS packet to or from it with probability P (from
 before the start); --kill SERVICE@T sends SIGKILL to that container's process T s into the run
-(scenario time), which the restart policy answers; --faults applies the scenario's crash and
-pause faults to the containers (deploy/README.md, Faults between containers). Exit status: 0 when
+(scenario time), which the restart policy answers; --faults applies the scenario's schedule to
+the containers: crash and pause by docker, loss, burst_loss and partition by nftables rules in
+the vehicles' network namespaces in their windows (the processes then get --substrate netns and
+do not emulate them), the other faults stay emulated (deploy/README.md, Faults between
+containers). Exit status: 0 when
 every process exited 0 and the monitor's verdict says complete, 1 otherwise, 2 for a usage
 problem.
 """
@@ -1076,7 +1079,8 @@ def parse(argv):
     p.add_argument("--kill", action="append", metavar="SERVICE@T",
                    help="--up, real time: SIGKILL to SERVICE's process at scenario time T")
     p.add_argument("--faults", action="store_true",
-                   help="--up, real time: the scenario's crash and pause faults on the containers")
+                   help="--up, real time: the scenario's schedule on the containers (crash, pause; "
+                        "loss, burst_loss, partition by nftables)")
     a = p.parse_args(argv)
     if not 0 <= a.domain <= 230:
         raise UsageError(f"--domain {a.domain}: not in 0..230")

@@ -18,7 +18,7 @@ function(bpe_add_container_test NAME SCRIPT DOMAIN TIMEOUT)
                        FIXTURES_REQUIRED bpe_runtime_image RUN_SERIAL TRUE)
 endfunction()
 
-# The generator alone (no Docker): deploy/docker-compose.yml in sync, services, bad input.
+# The generator alone (no Docker): deploy/docker-compose.yml in sync, services, --faults, bad input.
 add_test(NAME containers.generator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generator.sh)
 set_tests_properties(containers.generator PROPERTIES LABELS unit-deploy TIMEOUT 60
                      ENVIRONMENT "${_bpe_ct_env}" SKIP_RETURN_CODE 77)

@@ -2,8 +2,8 @@
 # ./bpe compose without Docker: deploy/docker-compose.yml is the generated file of the paper's
 # closed loop (regenerated and compared), any scenario gets one service per process (ring10:
 # 12, its unicast configuration a peer per service), real time restarts the vehicles and only
-# them, multicast gets TTL 1 and no peers, and bad input is refused with FILE:LINE: problem and
-# exit code 2. One Python process for all of it (deploy/compose.py's main, called per case).
+# them, multicast gets TTL 1 and no peers, --faults hands the network faults to the kernel's rules
+# (written, not run), and bad input is refused with FILE:LINE: problem and exit code 2. One Python process for all of it (deploy/compose.py's main, called per case).
 source "$(dirname "$0")/../integration/lib.sh"
 python3 -c 'import yaml' 2>/dev/null || skip "no python3-yaml"
 cd "$SRC"
@@ -82,8 +82,56 @@ for want_msg, argv in [
 ]:
     rc, text = call(argv + ["--out", f"{w}/bad"])
     check(rc == 2 and want_msg in text, f"{argv} -> {rc} {text.strip()}")
+
+# 5. --faults (written, not run): with loss / burst_loss / partition in the schedule every process
+# gets --substrate netns, the vehicles wait for their rules on a tmpfs, the first line says
+# --faults --up; the kernel's rules name the right senders; a schedule of crashes only changes
+# nothing in the file.
+sched = f"{w}/sched.yaml"
+with open(sched, "w") as f:
+    f.write(open(paper).read() + "faults:\n"
+            "  - {kind: partition, from: 1, until: 2, groups: [[1, 2], [3, 4]]}\n"
+            "  - {kind: burst_loss, from: 3, links: [[4, 3]], p_enter: 0.1, p_leave: 0.25, p_bad: 1}\n"
+            "  - {kind: crash, agent: 2, at: 4, restart: 5}\n")
+a = compose.parse([sched, "--out", f"{w}/sched", "--mode", "realtime", "--faults", "--up"])
+files = compose.generate(a)[0]
+c = yaml.safe_load(files[f"{w}/sched/docker-compose.yml"])
+head = files[f"{w}/sched/docker-compose.yml"].splitlines()[0]
+check(head.endswith("--mode realtime --faults --up"), f"--faults: first line {head}")
+for name, s in c["services"].items():
+    vehicle = name == "leader" or name.startswith("agent-")
+    cmd = s["command"]
+    good = cmd[cmd.index("--substrate") + 1] == "netns" if "--substrate" in cmd else False
+    env = s.get("environment") or {}
+    good = good and (env.get("BPE_WAIT_RULES") == compose.RULES_READY) == vehicle
+    good = good and (s.get("tmpfs") == ["/run/bpe"]) == vehicle
+    check(good, f"--faults {name}: --substrate netns, waits for its rules: {vehicle}")
+import os
+os.makedirs(f"{w}/sched", exist_ok=True)
+with open(f"{w}/sched/docker-compose.yml", "w") as f:
+    f.write(files[f"{w}/sched/docker-compose.yml"])
+net = compose.network_faults(sched, 4, 10.0)
+check([(x["kind"], x["from"], x["until"], len(x["pairs"])) for x in net] ==
+      [("partition", 1.0, 2.0, 8), ("burst_loss", 3.0, None, 1)], f"network faults {net}")
+kf = compose.KernelFaults(net, lambda i: "leader" if i == 1 else f"agent-{i}", 7, 0.01,
+                          ["leader", "agent-2", "agent-3", "agent-4"])
+kf.ips = {"leader": "10.9.0.1", "agent-2": "10.9.0.2", "agent-3": "10.9.0.3", "agent-4": "10.9.0.4"}
+t3 = kf.table("agent-3")
+check("add element inet bpe_schedule f0_from { 10.9.0.1, 10.9.0.2 }" in t3
+      and "add element inet bpe_schedule f1_from { 10.9.0.4 }" in t3 and "timeout 40ms" in t3
+      and "udp dport 9150-9399 jump f0" in t3 and "hook input" in t3,
+      "agent-3's table: partition from 1 and 2, burst from 4 (40 ms bursts), DDS ports only")
+check(kf.receivers == ["agent-2", "agent-3", "agent-4", "leader"], f"receivers {kf.receivers}")
+check("counter name f0_dropped drop" in kf.window(net[0], True)
+      and kf.window(net[1], False).count("flush") == 2, "window rules on and off")
+a = compose.parse([paper, "--out", f"{w}/crash", "--mode", "realtime", "--faults", "--up"])
+c = yaml.safe_load(list(compose.generate(a)[0].values())[0])
+check(all("--substrate" not in s["command"] and "tmpfs" not in s for s in c["services"].values()),
+      "--faults without network faults: the processes emulate, nobody waits")
 sys.exit(0 if ok else 1)
 PY
 command -v docker-compose >/dev/null && { docker-compose -f "$WORK/ring/docker-compose.yml" config -q ||
   fail "docker-compose rejects the ring10 deployment"; }
+command -v docker-compose >/dev/null && { docker-compose -f "$WORK/sched/docker-compose.yml" config -q ||
+  fail "docker-compose rejects the --faults deployment"; }
 echo OK
