@@ -601,8 +601,11 @@ class KernelFaults:
             if not script:
                 continue
             pr = self.ready.pop(fd, None) or self.spawn(fd)
-            pr.stdin.write(script)
-            pr.stdin.close()
+            try:
+                pr.stdin.write(script)
+                pr.stdin.close()
+            except BrokenPipeError:  # it failed already: its output says why
+                pass
             procs.append((svc, fd, pr))
         outputs, failed = {}, []
         for svc, fd, pr in procs:
@@ -641,11 +644,11 @@ class KernelFaults:
         if svc in self.receivers:
             try:
                 fd = os.open(f"/proc/{pid}/ns/net", os.O_RDONLY)
+                self.held.append((svc, pid, fd))
+                scripts[svc] = self.table(svc) + "".join(
+                    self.window(f, True) for f in self.mine(svc) if f["index"] in self.active)
             except OSError as e:
-                return [f"{svc}: its network namespace (pid {pid}): {e.strerror}"]
-            self.held.append((svc, pid, fd))
-            scripts[svc] = self.table(svc) + "".join(
-                self.window(f, True) for f in self.mine(svc) if f["index"] in self.active)
+                problems.append(f"{svc}: its network namespace (pid {pid}): {e.strerror}")
         if moved:  # the others' sets name it by its old address
             for r in self.receivers:
                 if r != svc and r in self.pid:
