@@ -24,7 +24,7 @@ differ): tests/containers keeps deploy/docker-compose.yml in sync this way.
 
 --up also runs it (deploy/images.sh: the daemon, the debian:12 base and the runtime image
 bpe-runtime:latest from build/<preset>/bin), starts the world last, waits for the run to end (at
-most --timeout s), writes every container's log into RESULTS/logs/SERVICE.log and the exit codes
+most --timeout s once every container is up), writes every container's log into RESULTS/logs/SERVICE.log and the exit codes
 into RESULTS/containers.json, reports each exit code and restart count like ./bpe run, and
 removes the containers and the network it made. Real time only: --loss SERVICE=P has nftables in
 that container's network namespace drop each DDS packet to or from it with probability P (from
@@ -883,6 +883,7 @@ def compose_up(a, out_dir, results, name, n, leader):
         pending = list(actions)
         world_done = None
         polled = -1.0
+        t_up = time.monotonic()  # --timeout counts from here: `up` of many containers is slow
         while True:
             now = time.monotonic()
             # The containers' states every 0.5 s, except just before an action is due (a docker
@@ -911,7 +912,7 @@ def compose_up(a, out_dir, results, name, n, leader):
             if world_done is not None and now - world_done > 20:
                 log("the world and the monitor have finished; stopping the vehicles still running")
                 break
-            if now - t0 > limit:
+            if now - t_up > limit:
                 log(f"timeout ({limit:.0f} s): stopping every container")
                 break
             if stop["sig"] is not None:
