@@ -557,14 +557,21 @@ int main(int argc, char** argv) {
       record = false;
     }
     if (record) add("record", -1, "bpe-record", {"--out", out_dir.string()}, false);
-    add("leader", s.leader, "bpe-leader", {"--id", std::to_string(s.leader + 1)}, false);
+    // Their writers wait for the recorder's readers too before the run starts (--recorder).
+    auto with_recorder = [&](std::vector<std::string> v) {
+      if (record) v.push_back("--recorder");
+      return v;
+    };
+    add("leader", s.leader, "bpe-leader", with_recorder({"--id", std::to_string(s.leader + 1)}),
+        false);
     for (int i = 0; i < n; ++i) {
       if (i != s.leader)
-        add("agent-" + std::to_string(i + 1), i, "bpe-agent", {"--id", std::to_string(i + 1)},
-            false);
+        add("agent-" + std::to_string(i + 1), i, "bpe-agent",
+            with_recorder({"--id", std::to_string(i + 1)}), false);
     }
     std::vector<std::string> world_extra;
     if (realtime) world_extra = {"--t0-file", t0_file.string()};
+    world_extra = with_recorder(world_extra);
     add("world", -1, "bpe-world", world_extra, false);
     std::map<int, std::size_t> child_of_agent;
     for (std::size_t k = 0; k < children.size(); ++k) {

@@ -130,14 +130,19 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
   // The readers this world's writers must have matched before tick 0 (real time, --secure): the
   // monitor's truth reader; the clock readers of every vehicle process and of the monitor; the
   // sensing readers, one per agent, plus the central estimator's of every other agent's
-  // (bpe-record's are not counted: a recorder matched first must not stand in for the monitor).
+  // (bpe-record's are counted apart, with --recorder: a recorder matched first must not stand in
+  // for the monitor).
   auto unmatched_readers = [&] {
-    const std::string text = bpe::dds::unmatched(
-        bus,
-        {{bpe::dds::TopicKind::kTruth, 1, "truth"},
-         {bpe::dds::TopicKind::kClock, n + 1, "clock"},
-         {bpe::dds::TopicKind::kSensing, centralized ? 2 * n - 1 : n, "sensing"}},
-        false);
+    std::vector<bpe::dds::MatchNeed> needs = {
+        {bpe::dds::TopicKind::kTruth, 1, "truth"},
+        {bpe::dds::TopicKind::kClock, n + 1, "clock"},
+        {bpe::dds::TopicKind::kSensing, centralized ? 2 * n - 1 : n, "sensing"}};
+    if (o.recorder) {  // bpe-record's readers: one per writer
+      needs.push_back({bpe::dds::TopicKind::kTruth, 1, "truth", true});
+      needs.push_back({bpe::dds::TopicKind::kClock, 1, "clock", true});
+      needs.push_back({bpe::dds::TopicKind::kSensing, n, "sensing", true});
+    }
+    const std::string text = bpe::dds::unmatched(bus, needs, false);
     return text.empty() ? text : "its writers have matched only " + text;
   };
   double all_up = -1.0;  // when every process's status was first in

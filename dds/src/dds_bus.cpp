@@ -640,7 +640,7 @@ class DdsBus::Impl {
     return take_all(h);
   }
 
-  int matched(TopicKind kind, bool of_readers) const {
+  int matched(TopicKind kind, bool of_readers, bool recorders = false) const {
     int total = 0;
     if (of_readers) {
       for (const ReaderSlot& slot : readers) {
@@ -652,7 +652,8 @@ class DdsBus::Impl {
       }
     } else {
       // The readers matched, but not bpe-record's (kRecorderUserData): the recorder is no
-      // reader of the run's processes, and under loss it can match first.
+      // reader of the run's processes, and under loss it can match first. `recorders`: only
+      // bpe-record's.
       const std::size_t marker = std::strlen(kRecorderUserData);
       std::vector<dds_instance_handle_t> handles;
       for (const auto& [key, slot] : writers[index(kind)]) {
@@ -673,7 +674,7 @@ class DdsBus::Impl {
                                 size == marker && std::memcmp(data, kRecorderUserData, size) == 0;
           dds_free(data);
           dds_builtintopic_free_endpoint(e);
-          if (!recorder) ++total;
+          if (recorder == recorders) ++total;
         }
       }
     }
@@ -746,14 +747,20 @@ bool DdsBus::flush(std::chrono::milliseconds timeout) {
 
 int DdsBus::matched_writers(TopicKind kind) const { return impl_->matched(kind, true); }
 int DdsBus::matched_readers(TopicKind kind) const { return impl_->matched(kind, false); }
+int DdsBus::matched_recorders(TopicKind kind) const { return impl_->matched(kind, false, true); }
 
 std::string unmatched(const DdsBus& bus, const std::vector<MatchNeed>& needs, bool of_writers) {
   std::string text;
   for (const MatchNeed& need : needs) {
-    const int have = of_writers ? bus.matched_writers(need.kind) : bus.matched_readers(need.kind);
+    const int have = of_writers      ? bus.matched_writers(need.kind)
+                     : need.recorder ? bus.matched_recorders(need.kind)
+                                     : bus.matched_readers(need.kind);
     if (have >= need.want) continue;
     text += (text.empty() ? "" : ", ") + std::to_string(have) + " of " + std::to_string(need.want) +
-            " " + need.topic + (of_writers ? " writers" : " readers");
+            " " + need.topic +
+            (of_writers      ? " writers"
+             : need.recorder ? " recorder readers"
+                             : " readers");
   }
   return text;
 }

@@ -68,6 +68,10 @@ void add_process_options(CLI::App& app, ProcessOptions& o, bool with_id, bool wi
                  "real time: bpe-launch's switch, or ./bpe compose --faults in each container; "
                  "the process then does not emulate them)")
       ->transform(CLI::CheckedTransformer(substrates, CLI::ignore_case));
+  app.add_flag("--recorder", o.recorder,
+               "a bpe-record records the run: before the run starts, this process's writers wait "
+               "(bounded) for its readers too, in real time and with --secure (bpe-launch passes "
+               "it when it starts bpe-record)");
   app.add_flag("--secure", o.secure,
                "DDS Security: authenticate, access control and encrypt (needs --security-dir)");
   app.add_option("--security-dir", o.security_dir,

@@ -297,14 +297,19 @@ int run_vehicle(const ProcessOptions& o, bool leader_process) {
   // the writer knows the reader (the first 22 ticks of one vehicle were missing from a recording
   // with 20% loss on its container). DDS Security: each pair of participants authenticates on its
   // own. The world starts the run once it has heard every process's status, so this vehicle sends
-  // its first only once its writers have matched their readers, or after match_wait()
-  // (program.hpp, waits_for_matches).
+  // its first only once its writers have matched their readers (and bpe-record's, --recorder),
+  // or after match_wait() (program.hpp, waits_for_matches).
   if (waits_for_matches(o)) {
     const double match_deadline = wall_seconds() + match_wait(o);
-    const std::vector<MatchNeed> needs = {
+    std::vector<MatchNeed> needs = {
         {TopicKind::kEstimate, estimate_readers(s, bo.write_estimate, bo.batch_records),
          "estimate"},
         {TopicKind::kCommand, 1, "command"}};
+    if (o.recorder) {  // bpe-record's readers: one per writer
+      needs.push_back(
+          {TopicKind::kEstimate, static_cast<int>(bo.write_estimate.ids.size()), "estimate", true});
+      needs.push_back({TopicKind::kCommand, 1, "command", true});
+    }
     std::string missing = unmatched(bus, needs, false);
     while (!missing.empty() && !core.stop_requested() && wall_seconds() < match_deadline) {
       bus.poll(handlers, std::chrono::milliseconds(20));

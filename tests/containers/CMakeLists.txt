@@ -3,7 +3,7 @@
 # Each skips (exit 77) where containers cannot run: no docker, or a daemon that neither answers
 # nor can be started. The fixture containers.runtime_image starts the daemon if needed and makes
 # the images (debian:12 once, by debootstrap when it cannot be pulled; bpe-runtime:latest from
-# the programs just built, seconds when cached). Domains 60-64 and 112.
+# the programs just built, seconds when cached). Domains 60-64, 112 and 113.
 # The runtime image's tag is this build tree's own (a hash of its path): two trees testing at
 # once (a user's and a CI clone's) never run each other's programs under bpe-runtime:latest.
 string(MD5 _bpe_tree_hash "${CMAKE_BINARY_DIR}")
@@ -35,6 +35,7 @@ bpe_add_container_test(containers.realtime_converges realtime_converges.sh 61 24
 bpe_add_container_test(containers.killed_vehicle_restarts killed_vehicle_restarts.sh 62 240)
 bpe_add_container_test(containers.lossy_container lossy_container.sh 63 240)
 bpe_add_container_test(containers.scheduled_partition scheduled_partition.sh 112 240)
+bpe_add_container_test(containers.ring10_completes ring10_completes.sh 113 360)
 
 
 add_test(NAME containers.stop_daemon COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_daemon.sh)

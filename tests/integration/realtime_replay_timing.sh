@@ -27,9 +27,10 @@ table inet bpe_lossy_lo {
 }
 EOF'
 unshare -n bash -c "$LOSSY_LO" 2>/dev/null || skip "nftables filtering not available here"
-# The recorder is no process the run waits for (docs/recording.md): under the loss its readers
-# can match after the world's first ticks, and a recording without them cannot be replayed from
-# the start. Such a run is made again (at most 3 runs); the property tested is the replay's.
+# The run's writers wait for the recorder's readers before it starts (--recorder, at most 10 s;
+# docs/recording.md); should the recording still miss the world's first ticks (a wait that timed
+# out), it could not be replayed from the start: such a run is made again (at most 3 runs), since
+# the property tested is the replay's. Each attempt is printed.
 for attempt in 1 2 3; do
   rm -rf "$WORK/run"
   start_bg launch unshare -n bash -c "$LOSSY_LO"'

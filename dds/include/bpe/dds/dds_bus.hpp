@@ -144,6 +144,9 @@ class DdsBus final : public Bus {
   /// Readers matched by this process's writers of `kind`, bpe-record's not counted
   /// (kRecorderUserData).
   int matched_readers(TopicKind kind) const;
+  /// bpe-record's readers matched by this process's writers of `kind` (one per writer once the
+  /// recorder has matched them all).
+  int matched_recorders(TopicKind kind) const;
 
   const TopicCounters& counters(TopicKind kind) const;
   const DdsBusOptions& options() const;
@@ -179,12 +182,13 @@ inline constexpr double kMatchTimeout = 10.0;  // s
 struct MatchNeed {
   TopicKind kind;
   int want;
-  const char* topic;  ///< the topic's word in messages ("truth")
+  const char* topic;      ///< the topic's word in messages ("truth")
+  bool recorder = false;  ///< bpe-record's readers (matched_recorders), not the run's
 };
 
 /// The needs not met yet, e.g. "1 of 4 estimate writers, 0 of 1 truth writers" (empty when every
 /// one is): the writers matched by `bus`'s readers (`of_writers`), else the readers matched by its
-/// writers.
+/// writers (bpe-record's for a need with `recorder`).
 std::string unmatched(const DdsBus& bus, const std::vector<MatchNeed>& needs, bool of_writers);
 
 }  // namespace bpe::dds

@@ -45,6 +45,8 @@ struct ProcessOptions {
   double dead_timeout = 5.0;    ///< lockstep: seconds without an answer before an agent is dead
   double start_timeout = 30.0;  ///< seconds to wait for every process at start
   Substrate substrate = Substrate::kEmulated;
+  /// A bpe-record records the run: the start-up waits (waits_for_matches) count its readers too.
+  bool recorder = false;
   bool secure = false;       ///< DDS Security (security.hpp) with the credentials of security_dir
   std::string security_dir;  ///< make-credentials.sh's output directory
 };
