@@ -37,8 +37,9 @@ show_run partition
 grep -q -- '"--substrate", "netns"' "$WORK/rt/docker-compose.yml" ||
   fail "the processes were not told that the kernel applies the partition"
 
-python3 - "$WORK/partition.out" "$WORK/rt" "$WORK/clean/timeseries.csv" <<'PY' || fail "the partition was not the kernel's, not only in its window, or the loop did not converge again"
+PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$SRC/tests/integration" python3 - "$WORK/partition.out" "$WORK/rt" "$WORK/clean/timeseries.csv" <<'PY' || fail "the partition was not the kernel's, not only in its window, or the loop did not converge again"
 import csv, json, re, sys
+from partition_links import window_links
 log = open(sys.argv[1]).read()
 d = sys.argv[2]
 ok = True
@@ -75,17 +76,7 @@ s = json.load(open(d + "/summary.json"))
 n = json.load(open(d + "/network.json"))
 check([f["emulated"] for f in n["faults"]] == [False], "network.json: the partition is not emulated")
 group = {1: 0, 2: 0, 3: 1, 4: 1}
-cut, inside = [], []
-for p in n["processes"]:
-    for l in p["links"]:
-        if not (isinstance(l["from"], int) and isinstance(p["id"], int)):
-            continue
-        w = [x for x in l.get("windows", []) if x["fault"] == 0]
-        if w:
-            rec = (l["from"], p["id"], w[0]["sent"], w[0]["delivered"])
-            (cut if group[l["from"]] != group[p["id"]] else inside).append(rec)
-print("across the cut (from, to, sent, delivered):", cut)
-print("inside a group:", inside)
+cut, inside = window_links(n, group)
 check(bool(cut) and bool(inside), "per-link window counts present")
 # 150 samples a link in the window; a repair after it may bring the last of a writer's history
 # (depth 8) and the ticks at the window's edges.

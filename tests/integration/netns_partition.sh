@@ -86,8 +86,9 @@ for p in world monitor leader agent-2 agent-3 agent-4; do
   grep -q "  $p: exit code 0" "$WORK/launch.out" || fail "$p did not exit 0"
 done
 
-python3 - "$WORK/out/logs/launcher.log" "$WORK/out" <<'PY' || fail "the partition was not the switch's, or not only in its window"
+PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$SRC/tests/integration" python3 - "$WORK/out/logs/launcher.log" "$WORK/out" <<'PY' || fail "the partition was not the switch's, or not only in its window"
 import json, re, sys
+from partition_links import window_links
 log = open(sys.argv[1]).read()
 d = sys.argv[2]
 ok = True
@@ -126,18 +127,7 @@ n = json.load(open(d + "/network.json"))
 check([f["emulated"] for f in n["faults"]] == [False], "network.json: the partition is not emulated")
 check([f["emulated"] for f in s.get("faults", [])] in ([False], []), "summary.json agrees")
 group = {1: 0, 2: 0, 3: 1, 4: 1}
-cut, inside = [], []
-for p in n["processes"]:
-    for l in p["links"]:
-        if not (isinstance(l["from"], int) and isinstance(p["id"], int)):
-            continue
-        w = [x for x in l.get("windows", []) if x["fault"] == 0]
-        if not w:
-            continue
-        rec = (l["from"], p["id"], w[0]["sent"], w[0]["delivered"])
-        (cut if group[l["from"]] != group[p["id"]] else inside).append(rec)
-print("across the cut (from, to, sent, delivered):", cut)
-print("inside a group:", inside)
+cut, inside = window_links(n, group)
 check(bool(cut) and bool(inside), "per-link window counts present")
 # A repair after the window may bring the last samples of a writer's history (depth 8) and the
 # ticks at the window's edge (11 of 300 seen): at most 5%.
