@@ -274,7 +274,12 @@ void mutate_heard(Mutator& f, EstimateMsg& m) {
       m.ran_at = f.value(m.ran_at);
       break;
     default:
-      if (m.heard.empty()) m.heard = {{0, m.tick - 1}, {kWorldId, m.tick}};
+      if (m.heard.empty()) {
+        // (m.tick may be a mutated extreme: no overflow in the harness itself)
+        const std::int64_t before =
+            m.tick > std::numeric_limits<std::int64_t>::min() ? m.tick - 1 : m.tick;
+        m.heard = {{0, before}, {kWorldId, m.tick}};
+      }
       {
         Heard& h = m.heard[static_cast<std::size_t>(f.pick(static_cast<int>(m.heard.size())))];
         if (f.coin()) {
