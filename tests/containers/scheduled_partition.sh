@@ -39,14 +39,10 @@ grep -q -- '"--substrate", "netns"' "$WORK/rt/docker-compose.yml" ||
 
 PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$SRC/tests/integration" python3 - "$WORK/partition.out" "$WORK/rt" "$WORK/clean/timeseries.csv" <<'PY' || fail "the partition was not the kernel's, not only in its window, or the loop did not converge again"
 import csv, json, re, sys
-from partition_links import window_links
+from partition_links import Checks, check_counters, check_links, window_links
 log = open(sys.argv[1]).read()
 d = sys.argv[2]
-ok = True
-def check(cond, what):
-    global ok
-    print(("ok   " if cond else "FAIL ") + what)
-    ok = ok and cond
+check = Checks()
 counters = r"nftables counters of fault 1: (\d+) DDS packets between its vehicles, (\d+) dropped"
 on = re.findall(r"t = ([0-9.]+) s: network fault on .*: (\d+) directed vehicle pair\(s\); "
                 + counters + "$", log, re.M)
@@ -54,7 +50,7 @@ off = re.findall(r"t = ([0-9.]+) s: network fault off .*: (\d+) directed vehicle
                  + counters + r" \(just after: (\d+) packets, (\d+) dropped\)$", log, re.M)
 end = re.findall(r"at the end: " + counters, log, re.M)
 check(len(on) == 1 and len(off) == 1 and len(end) == 1, "one on, one off and one end line")
-if not ok:
+if not check.ok:
     sys.exit(1)
 t_on, pairs, cross_on, drop_on = float(on[0][0]), int(on[0][1]), int(on[0][2]), int(on[0][3])
 t_off, cross_off, drop_off = float(off[0][0]), int(off[0][2]), int(off[0][3])
@@ -64,26 +60,17 @@ print(f"on at {t_on:.3f} s, off at {t_off:.3f} s; cross-cut packets {cross_on} /
       f"({cross_after} after) / {cross_end}, dropped {drop_on} / {drop_off} ({drop_after} after) /"
       f" {drop_end}")
 check(1.5 <= t_on < 3.0 <= t_off, "rules in from 1.5 s, out from 3 s (the world's clock)")
-check(pairs == 8, "8 directed pairs across the cut")
-check(cross_on > 0, "packets crossed the cut before the window (discovery, data)")
-check(drop_on == 0, "nothing dropped before the window")
-check(drop_off > 0 and drop_off >= 0.9 * (cross_off - cross_on),
-      "the cross-cut packets of the window dropped")
-check(drop_end == drop_after, "nothing dropped after the window")
-check(cross_end > cross_after, "packets crossed the cut again after the window")
+check_counters(check, pairs, cross_on, drop_on, cross_off, drop_off, cross_after, drop_after,
+               cross_end, drop_end)
 
 s = json.load(open(d + "/summary.json"))
 n = json.load(open(d + "/network.json"))
 check([f["emulated"] for f in n["faults"]] == [False], "network.json: the partition is not emulated")
 group = {1: 0, 2: 0, 3: 1, 4: 1}
 cut, inside = window_links(n, group)
-check(bool(cut) and bool(inside), "per-link window counts present")
 # 150 samples a link in the window; a repair after it may bring the last of a writer's history
 # (depth 8) and the ticks at the window's edges.
-check(all(sent >= 100 and dlv <= 0.15 * sent for _, _, sent, dlv in cut),
-      "across the cut: not delivered")
-check(all(sent >= 100 and dlv >= 0.9 * sent for _, _, sent, dlv in inside),
-      "inside a group: delivered")
+check_links(check, cut, inside, min_sent=100, max_cut_share=0.15)
 m = s["metrics"]["err_p"]
 clean = {round(float(r["t"]), 6): float(r["err_p"]) for r in csv.DictReader(open(sys.argv[3]))}
 bound = 1.5 * clean[5.0] + 1e-3
@@ -91,6 +78,6 @@ print(f"err_p {m['initial']:.3f} -> {m['final']:.3f} (max {m['max']:.3f}); clean
       f"{clean[5.0]:.3f} at 5 s, {clean[8.0]:.3f} at 8 s; overruns {n['totals']['overruns']}")
 check(m["final"] < 0.5 * m["initial"] and m["final"] < bound,
       f"converges again after the window (final err_p below {bound:.3f})")
-sys.exit(0 if ok else 1)
+sys.exit(0 if check.ok else 1)
 PY
 echo OK

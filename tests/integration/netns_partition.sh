@@ -88,14 +88,10 @@ done
 
 PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$SRC/tests/integration" python3 - "$WORK/out/logs/launcher.log" "$WORK/out" <<'PY' || fail "the partition was not the switch's, or not only in its window"
 import json, re, sys
-from partition_links import window_links
+from partition_links import Checks, check_counters, check_links, window_links
 log = open(sys.argv[1]).read()
 d = sys.argv[2]
-ok = True
-def check(cond, what):
-    global ok
-    print(("ok   " if cond else "FAIL ") + what)
-    ok = ok and cond
+check = Checks()
 # "bpe-launch: t = 3.001 s: network fault on (fault 1, ...): 8 directed vehicle pair(s);
 #  switch counters of fault 1: C DDS packets between its vehicles, D dropped"
 line = r"^bpe-launch: t = ([0-9.]+) s: network fault %s .*: (\d+) directed vehicle pair\(s\); " \
@@ -104,7 +100,7 @@ on, off = re.findall(line % "on", log, re.M), re.findall(line % "off", log, re.M
 end = re.findall(r"^bpe-launch: at the end: switch counters of fault 1: (\d+) DDS packets "
                  r"between its vehicles, (\d+) dropped$", log, re.M)
 check(len(on) == 1 and len(off) == 1 and len(end) == 1, "one on, one off and one end line")
-if not ok:
+if not check.ok:
     sys.exit(1)
 t_on, pairs, cross_on, drop_on = float(on[0][0]), int(on[0][1]), int(on[0][2]), int(on[0][3])
 t_off, cross_off, drop_off = float(off[0][0]), int(off[0][2]), int(off[0][3])
@@ -112,15 +108,9 @@ cross_end, drop_end = int(end[0][0]), int(end[0][1])
 print(f"on at {t_on:.3f} s, off at {t_off:.3f} s; cross-cut packets {cross_on} / {cross_off} /"
       f" {cross_end}, dropped {drop_on} / {drop_off} / {drop_end}")
 check(3.0 <= t_on <= 3.25 and 6.0 <= t_off <= 6.25, "rules in at 3 s and out at 6 s")
-check(pairs == 8, "8 directed pairs across the cut")
-check(cross_on > 0, "packets crossed the cut before the window (discovery, data)")
-check(drop_on == 0, "nothing dropped before the window")
-# The counters are read just before the rules go in and just after they come out: the few
-# packets between a reading and the rule change passed.
-check(drop_off > 0 and drop_off >= 0.9 * (cross_off - cross_on),
-      "the cross-cut packets of the window dropped")
-check(drop_end == drop_off, "nothing dropped after the window")
-check(cross_end > cross_off, "packets crossed the cut again after the window")
+# (The switch's counters are read once when the rules come out: that reading is "after" too.)
+check_counters(check, pairs, cross_on, drop_on, cross_off, drop_off, cross_off, drop_off,
+               cross_end, drop_end)
 
 s = json.load(open(d + "/summary.json"))
 n = json.load(open(d + "/network.json"))
@@ -128,19 +118,15 @@ check([f["emulated"] for f in n["faults"]] == [False], "network.json: the partit
 check([f["emulated"] for f in s.get("faults", [])] in ([False], []), "summary.json agrees")
 group = {1: 0, 2: 0, 3: 1, 4: 1}
 cut, inside = window_links(n, group)
-check(bool(cut) and bool(inside), "per-link window counts present")
 # A repair after the window may bring the last samples of a writer's history (depth 8) and the
 # ticks at the window's edge (11 of 300 seen): at most 5%.
-check(all(sent >= 250 and dlv <= 0.05 * sent for _, _, sent, dlv in cut),
-      "across the cut: not delivered")
-check(all(sent >= 250 and dlv >= 0.9 * sent for _, _, sent, dlv in inside),
-      "inside a group: delivered")
+check_links(check, cut, inside, min_sent=250, max_cut_share=0.05)
 m = s["metrics"]["err_p"]
 print(f"err_p {m['initial']:.3f} -> {m['final']:.3f}")
 # Real time on a loaded machine: many overruns make these figures meaningless; say so.
 print(f"overruns (every process): {n['totals']['overruns']}")
 check(m["final"] < 0.5 * m["initial"], "converges after the partition")
-sys.exit(0 if ok else 1)
+sys.exit(0 if check.ok else 1)
 PY
 
 # ---- Ctrl-C: every process stopped, the namespaces removed, exit 130.
