@@ -3,7 +3,6 @@
 // and computes the run's summary figures. Used by the in-process simulator and by bpe-monitor
 // (which feeds it the samples it reads from DDS).
 
-#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <map>
