@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Run fingerprint: a process started with another seed (so another run) is refused by the others.
-# 1. A stray agent 2 (--seed 999) beside a whole lockstep run: it refuses the world's fingerprint
+# 1. A stray agent 2 (--seed 999) beside a whole lockstep run (2001 ticks): it refuses the world's fingerprint
 #    and exits 3, naming both fingerprints; the world and the monitor refuse it, naming both; the
 #    run completes (exit 0) and the launcher lists the refused process in its final line.
 # 2. A run whose only agent 2 is such a stray: the world does not start, and says which process
@@ -9,9 +9,11 @@ DOMAIN=${1:-45}
 source "$(dirname "$0")/lib.sh"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 
-start_bg stray "$BIN/bpe-agent" "$SCEN" --id 2 --mode lockstep --duration 2 --seed 999 \
+# 2001 ticks, so that the world is still running when it matches the stray's status writer
+# (with 201 ticks it was once done, beside other DDS tests, before it had heard the stray).
+start_bg stray "$BIN/bpe-agent" "$SCEN" --id 2 --mode lockstep --duration 20 --seed 999 \
   --domain "$DOMAIN" --partition "$PARTITION" --start-timeout 60
-run_launch launch 90 "$SCEN" --mode lockstep --duration 2 --domain "$DOMAIN" \
+run_launch launch 90 "$SCEN" --mode lockstep --duration 20 --domain "$DOMAIN" \
   --partition "$PARTITION" --out "$WORK/out" --quiet
 [ "$BG_RC" -eq 0 ] || { cat "$WORK/launch.out"; fail "bpe-launch exited $BG_RC"; }
 fp=$(sed -n 's/.*run fingerprint \([0-9a-f]\{16\}\).*/\1/p' "$WORK/out/logs/launcher.log" | head -1)
@@ -40,7 +42,7 @@ grep -h "refused" "$WORK/stray.out" "$WORK/out/logs/world.log" | head -2
 
 # ---- 2. The only agent 2 is a stray: the world refuses to start the run.
 P2="${PARTITION}_2"
-common=(--mode lockstep --duration 2 --domain "$DOMAIN" --partition "$P2")
+common=(--mode lockstep --duration 20 --domain "$DOMAIN" --partition "$P2")
 start_bg world2 "$BIN/bpe-world" "$SCEN" "${common[@]}" --start-timeout 8
 start_bg monitor2 "$BIN/bpe-monitor" "$SCEN" "${common[@]}" --out "$WORK/out2" --quiet
 start_bg leader2 "$BIN/bpe-leader" "$SCEN" "${common[@]}" --id 1
