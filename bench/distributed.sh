@@ -5,12 +5,13 @@
 #      on the fly), as reported by bpe-world (ticks / wall time from tick 0 to the last), with
 #      each process's CPU and wake-ups per tick (bpe-launch's wait4 figures in launcher.log) and
 #      the machine's UDP datagrams per tick (/proc/net/snmp);
-#   2. real time at 50 Hz: the share of ticks overrun for growing numbers of agent processes,
-#      and the largest number with under 1% overrun;
+#   2. real time at 50 Hz: the share of ticks overrun for growing numbers of agent processes
+#      (BENCH_RT_REPEAT runs of each: runs of the same n differ widely near the limit), and the
+#      largest number whose every run had under 1% overrun;
 #   3. ddsperf ping-pong round trip over the same loopback configuration, as the floor.
 # Usage: bench/distributed.sh [BIN_DIR]   (default build/release/bin; needs bpe-launch & co.)
 # Environment: BENCH_LOCKSTEP_AGENTS="4 8 16 32", BENCH_RT_AGENTS="4 8 16 24 32 40 48 56",
-#              BENCH_RT_SECONDS=10, BENCH_DOMAIN=60.
+#              BENCH_RT_SECONDS=10, BENCH_RT_REPEAT=1, BENCH_DOMAIN=60.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-${BPE_BIN_DIR:-$SRC/build/release/bin}}
@@ -104,15 +105,18 @@ echo
 RT_S=${BENCH_RT_SECONDS:-10}
 echo "## Real time at 50 Hz ($RT_S s per run; overrun = ticks started after the next tick was due)"
 echo
-echo "| agents | processes | ticks overrun (all processes) | overrun % | final err_p (not tuned) |"
-echo "|---:|---:|---:|---:|---:|"
+echo "| agents | processes | run | ticks overrun (all processes) | overrun % | final err_p (not tuned) |"
+echo "|---:|---:|---:|---:|---:|---:|"
 best=0
 for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40 48 56}; do
   ring "$n" 50 "$RT_S" "$WORK/rt$n.yaml"
-  "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
-    --partition "bench_rt_$n" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
-  if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | failed | | |"; continue; fi
-  pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" 2>"$WORK/pct" <<'PY'
+  all_under=1
+  for r in $(seq 1 "${BENCH_RT_REPEAT:-1}"); do
+    rm -rf "$WORK/rt$n"
+    "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
+      --partition "bench_rt_${n}_$r" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
+    if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | $r | failed | | |"; all_under=0; continue; fi
+    pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" "$r" 2>"$WORK/pct" <<'PY'
 import csv, json, sys
 n, secs = int(sys.argv[1]), float(sys.argv[2])
 j = json.load(open(sys.argv[3]))
@@ -120,15 +124,18 @@ over = sum(p["overruns"] for p in j["processes"] if p["role"] in ("agent", "lead
 ticks = (n + 1) * (secs * 50 + 1)
 rows = list(csv.DictReader(open(sys.argv[4])))
 pct = 100.0 * over / ticks
-print(f"| {n} | {n + 2} | {over} | {pct:.2f} | {float(rows[-1]['err_p']):.3g} |")
+print(f"| {n} | {n + 2} | {sys.argv[5]} | {over} | {pct:.2f} | {float(rows[-1]['err_p']):.3g} |")
 print(pct, file=sys.stderr)
 PY
-  )
-  echo "$pct"
-  if python3 -c "import sys; sys.exit(0 if float(open('$WORK/pct').read()) < 1.0 else 1)"; then best=$n; fi
+    )
+    echo "$pct"
+    python3 -c "import sys; sys.exit(0 if float(open('$WORK/pct').read()) < 1.0 else 1)" || all_under=0
+  done
+  [ "$all_under" -eq 1 ] && best=$n
 done
 echo
-echo "Largest number of agent processes at 50 Hz with under 1% of ticks overrun: **$best**"
+echo "Largest number of agent processes at 50 Hz with under 1% of ticks overrun in every one of" \
+  "its ${BENCH_RT_REPEAT:-1} run(s): **$best**"
 echo
 echo "## ddsperf ping-pong over the loopback configuration (the floor)"
 echo
