@@ -1,5 +1,6 @@
 # Shared by the container tests: tests/integration/lib.sh (paths, $WORK, bounded waits, fail,
-# skip, final_metric), plus `need_containers` (skips, exit 77, where containers cannot run) and
+# skip, final_metric), plus `need_containers` (skips, exit 77, where containers cannot run),
+# `sim_reference NAME SCENARIO OPTS...` (bpe-sim's run that a deployment is compared with) and
 # `compose_up NAME TIMEOUT ARGS...` (./bpe compose ARGS --up in the background, waited for; its
 # exit code in $BG_RC, its output in $WORK/NAME.out).
 source "$(dirname "${BASH_SOURCE[0]}")/../integration/lib.sh"
@@ -15,6 +16,15 @@ need_containers() {
   command -v docker-compose >/dev/null || skip "no docker-compose"
   docker info >/dev/null 2>&1 || skip "the Docker daemon does not answer"
   docker image inspect "$RUNTIME_IMAGE" >/dev/null 2>&1 || skip "no image $RUNTIME_IMAGE"
+}
+
+# sim_reference NAME SCENARIO OPTS...: bpe-sim's sampled run of SCENARIO with OPTS into
+# $WORK/NAME (its output in $WORK/NAME.out), the reference of a container run; fails the test if
+# bpe-sim fails.
+sim_reference() {
+  local name=$1 scen=$2; shift 2
+  "$BIN/bpe-sim" "$scen" --time-model sampled "$@" --quiet --out "$WORK/$name" \
+    >"$WORK/$name.out" 2>&1 || { cat "$WORK/$name.out"; fail "bpe-sim failed"; }
 }
 
 # compose_up NAME TIMEOUT ARGS...: the project name is the test's and NAME, so that what an

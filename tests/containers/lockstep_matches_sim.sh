@@ -8,8 +8,7 @@ source "$(dirname "$0")/lib.sh"
 need_containers
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 OPTS=(--seed 7)
-"$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/sim" >"$WORK/sim.out" 2>&1 ||
-  { cat "$WORK/sim.out"; fail "bpe-sim failed"; }
+sim_reference sim "$SCEN" "${OPTS[@]}"
 for discovery in unicast multicast; do
   compose_up "$discovery" 120 "$SCEN" --out "$WORK/$discovery" --discovery "$discovery" \
     --domain "$DOMAIN" "${OPTS[@]}"

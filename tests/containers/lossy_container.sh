@@ -11,8 +11,7 @@ command -v nft >/dev/null || skip "no nft"
 command -v nsenter >/dev/null || skip "no nsenter"
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 OPTS=(--rate 100 --duration 6)
-"$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/ls" >"$WORK/ls.out" 2>&1 ||
-  { cat "$WORK/ls.out"; fail "bpe-sim failed"; }
+sim_reference ls "$SCEN" "${OPTS[@]}"
 compose_up lossy 90 "$SCEN" --out "$WORK/rt" --mode realtime --domain "$DOMAIN" "${OPTS[@]}" \
   --loss agent-3=0.2
 show_run lossy

@@ -7,8 +7,7 @@ source "$(dirname "$0")/lib.sh"
 need_containers
 SCEN="$SRC/scenarios/paper-closed-loop.yaml"
 OPTS=(--rate 100 --duration 6)
-"$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/ls" >"$WORK/ls.out" 2>&1 ||
-  { cat "$WORK/ls.out"; fail "bpe-sim failed"; }
+sim_reference ls "$SCEN" "${OPTS[@]}"
 compose_up realtime 90 "$SCEN" --out "$WORK/rt" --mode realtime --domain "$DOMAIN" "${OPTS[@]}"
 show_run realtime
 [ "$BG_RC" -eq 0 ] || fail "./bpe compose --up --mode realtime exited $BG_RC"

@@ -8,8 +8,7 @@ source "$(dirname "$0")/lib.sh"
 need_containers
 SCEN="$SRC/scenarios/ring10-bpe.yaml"
 OPTS=(--seed 7 --duration 5)
-"$BIN/bpe-sim" "$SCEN" --time-model sampled "${OPTS[@]}" --quiet --out "$WORK/sim" >"$WORK/sim.out" 2>&1 ||
-  { cat "$WORK/sim.out"; fail "bpe-sim failed"; }
+sim_reference sim "$SCEN" "${OPTS[@]}"
 compose_up ring10 240 "$SCEN" --out "$WORK/ring10" --domain "$DOMAIN" "${OPTS[@]}"
 show_run ring10
 [ "$BG_RC" -eq 0 ] || fail "ring10: ./bpe compose --up exited $BG_RC"

@@ -28,8 +28,7 @@ faults:
   - {kind: partition, from: 1.5, until: 3, groups: [[1, 2], [3, 4]]}
 EOF
 OPTS=(--rate 100 --duration 8)
-"$BIN/bpe-sim" "$SRC/scenarios/paper-closed-loop.yaml" --time-model sampled "${OPTS[@]}" --quiet \
-  --out "$WORK/clean" >"$WORK/clean.out" 2>&1 || { cat "$WORK/clean.out"; fail "bpe-sim failed"; }
+sim_reference clean "$SRC/scenarios/paper-closed-loop.yaml" "${OPTS[@]}"
 compose_up partition 90 "$SCEN" --out "$WORK/rt" --mode realtime --domain "$DOMAIN" "${OPTS[@]}" \
   --faults
 show_run partition

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Run fingerprint: a process started with another seed (so another run) is refused by the others.
-# 1. A stray agent 2 (--seed 999) beside a whole lockstep run (2001 ticks): it refuses the world's fingerprint
-#    and exits 3, naming both fingerprints; the world and the monitor refuse it, naming both; the
-#    run completes (exit 0) and the launcher lists the refused process in its final line.
+# 1. A stray agent 2 (--seed 999) beside a whole lockstep run (2001 ticks): it refuses the
+#    world's fingerprint and exits 3, naming both fingerprints; the world and the monitor refuse
+#    it, naming both; the run completes (exit 0) and the launcher lists the refused process in
+#    its final line.
 # 2. A run whose only agent 2 is such a stray: the world does not start, and says which process
 #    is missing and why (its fingerprint and the run's).
 DOMAIN=${1:-45}
