@@ -11,7 +11,9 @@
 #   3. ddsperf ping-pong round trip over the same loopback configuration, as the floor.
 # Usage: bench/distributed.sh [BIN_DIR]   (default build/release/bin; needs bpe-launch & co.)
 # Environment: BENCH_LOCKSTEP_AGENTS="4 8 16 32", BENCH_RT_AGENTS="4 8 16 24 32 40 48 56",
-#              BENCH_RT_SECONDS=10, BENCH_RT_REPEAT=1, BENCH_DOMAIN=60.
+#              BENCH_RT_SECONDS=10, BENCH_RT_REPEAT=1, BENCH_DOMAIN=60,
+#              BENCH_RT_LAUNCH_ARGS="" (more bpe-launch options of the real-time runs, e.g.
+#              --no-record).
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-${BPE_BIN_DIR:-$SRC/build/release/bin}}
@@ -114,7 +116,8 @@ for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40 48 56}; do
   for r in $(seq 1 "${BENCH_RT_REPEAT:-1}"); do
     rm -rf "$WORK/rt$n"
     "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
-      --partition "bench_rt_${n}_$r" --out "$WORK/rt$n" --timeout $((RT_S + 60)) >"$WORK/rt$n.out" 2>&1 || true
+      --partition "bench_rt_${n}_$r" --out "$WORK/rt$n" --timeout $((RT_S + 60)) \
+      ${BENCH_RT_LAUNCH_ARGS:-} >"$WORK/rt$n.out" 2>&1 || true
     if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | $r | failed | | |"; all_under=0; continue; fi
     pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" "$r" 2>"$WORK/pct" <<'PY'
 import csv, json, sys

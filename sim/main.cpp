@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   bool quiet = false;
   std::string agent_columns = "auto";
+  bpe::SimOptions sim_options;
   app.add_option("scenario", path, "scenario YAML file")->required();
   app.add_option("--out", out_dir, "output directory (default out/<scenario name>)");
   app.add_option("--time-model", time_model, "continuous or sampled (default: the scenario's)")
@@ -38,6 +39,11 @@ int main(int argc, char** argv) {
                  "per-agent columns of timeseries.csv: auto (up to 64 agents; above, agents.csv "
                  "instead), all or none")
       ->check(CLI::IsMember({"auto", "all", "none"}));
+  app.add_option("--threads", sim_options.threads,
+                 "threads that step the agents of a sampled run (default 0: one per core from " +
+                     std::to_string(bpe::SimOptions::kThreadedAgents) +
+                     " vehicles up, else 1); the results are the same for any number")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   using Clock = std::chrono::steady_clock;
@@ -85,7 +91,7 @@ int main(int argc, char** argv) {
 
   bpe::SimResult result;
   try {
-    result = bpe::simulate(s, progress);
+    result = bpe::simulate(s, progress, sim_options);
   } catch (const std::exception& e) {
     if (shown) std::fprintf(stderr, "\n");
     std::fprintf(stderr, "%s: simulation failed: %s\n", path.c_str(), e.what());
@@ -99,7 +105,7 @@ int main(int argc, char** argv) {
   } else if (!s.faults.empty()) {
     // The fault-free run of the same scenario and seed: the reference of re-convergence.
     try {
-      const bpe::SimResult reference = bpe::simulate(bpe::without_faults(s));
+      const bpe::SimResult reference = bpe::simulate(bpe::without_faults(s), {}, sim_options);
       result.summary.faults =
           bpe::fault_window_metrics(s, result.rows, &reference.rows, result.summary.events);
     } catch (const std::exception& e) {

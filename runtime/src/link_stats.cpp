@@ -9,14 +9,20 @@ namespace bpe::detail {
 
 void LatencyHistogram::add(double latency) {
   if (!std::isfinite(latency)) return;
-  int bin = 0;
-  if (latency > kFloor) {
-    bin = 1 + static_cast<int>(std::log(latency / kFloor) / std::log(kRatio));
-    bin = std::clamp(bin, 1, kBins - 1);
+  if (latency != last_latency_ || bins_.empty()) {
+    int bin = 0;
+    if (latency > kFloor) {
+      bin = 1 + static_cast<int>(std::log(latency / kFloor) / std::log(kRatio));
+      bin = std::clamp(bin, 1, kBins - 1);
+    }
+    auto it = std::lower_bound(bins_.begin(), bins_.end(), bin,
+                               [](const Bin& b, int index) { return b.index < index; });
+    if (it == bins_.end() || it->index != bin) it = bins_.insert(it, Bin{bin, 0, latency});
+    last_ = static_cast<std::size_t>(it - bins_.begin());
+    last_latency_ = latency;
   }
-  auto [it, fresh] = bins_.try_emplace(bin);
-  Bin& b = it->second;
-  b.max = fresh ? latency : std::max(b.max, latency);
+  Bin& b = bins_[last_];
+  b.max = std::max(b.max, latency);
   ++b.count;
   ++count_;
   sum_ += latency;
@@ -27,11 +33,11 @@ double LatencyHistogram::quantile(double q) const {
   const auto rank = std::clamp<std::uint64_t>(
       static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))), 1, count_);
   std::uint64_t seen = 0;
-  for (const auto& [bin, b] : bins_) {
+  for (const Bin& b : bins_) {
     seen += b.count;
     if (seen >= rank) return b.max;
   }
-  return bins_.rbegin()->second.max;
+  return bins_.back().max;
 }
 
 LinkStats LinkCounter::stats(std::uint64_t rejected) const {
@@ -64,8 +70,8 @@ LinkStats LinkCounter::stats(std::uint64_t rejected) const {
 }
 
 bool Inbox::queued(std::int64_t stamp) const {
-  for (const Entry& e : queue_) {
-    if (e.msg.tick == stamp) return true;
+  for (const std::uint32_t q : queue_) {
+    if (at(q).msg.tick == stamp) return true;
   }
   return false;
 }
@@ -97,18 +103,20 @@ void Inbox::receive(const EstimateMsg& m) {
 }
 
 void Inbox::enqueue(const EstimateMsg& m, const LinkDecision& dec, bool copy) {
-  // Keep ascending delivery; samples of one sender normally arrive in order (append).
-  Entry e;
-  if (!spare_.empty()) {
-    e = std::move(spare_.back());
-    spare_.pop_back();
+  if (free_.empty()) {
+    free_.push_back(static_cast<std::uint32_t>(slots_.size()));
+    slots_.emplace_back();
   }
+  const std::uint32_t q = free_.back();
+  free_.pop_back();
+  Entry& e = at(q);
   e.msg = m;  // copy-assignment reuses the vectors' capacity
   e.dec = dec;
   e.copy = copy;
+  // Keep ascending stamps; samples of one sender normally arrive in order (append).
   auto it = queue_.end();
-  while (it != queue_.begin() && std::prev(it)->msg.tick > m.tick) --it;
-  queue_.insert(it, std::move(e));
+  while (it != queue_.begin() && at(*std::prev(it)).msg.tick > m.tick) --it;
+  queue_.insert(it, q);
 }
 
 bool Inbox::taken(std::int64_t stamp) const {
@@ -126,7 +134,7 @@ std::int64_t Inbox::missing(std::int64_t k) const {
   return -1;
 }
 
-void Inbox::accept(EstimateMsg&& m, double latency, bool copy) {
+void Inbox::accept(EstimateMsg& m, double latency, bool copy) {
   if (copy) {  // the second copy of a sample already used: nothing new
     counter_.duplicate();
     return;
@@ -149,16 +157,15 @@ bool Inbox::take_due(std::int64_t k) {
   const std::int64_t before = has_ ? newest_.tick : -1;
   num_arrived_ = 0;
   std::size_t kept = 0;
-  for (std::size_t q = 0; q < queue_.size(); ++q) {
-    Entry& e = queue_[q];
+  for (const std::uint32_t q : queue_) {
+    Entry& e = at(q);
     if (e.dec.delivery_tick <= k) {
       const double latency = static_cast<double>(e.dec.delivery_tick - e.msg.tick) * h_;
       if (!e.copy && e.msg.tick > checked_ + 1) taken_.push_back(e.msg.tick);
-      accept(std::move(e.msg), latency, e.copy);
-      spare_.push_back(std::move(e));
+      accept(e.msg, latency, e.copy);
+      free_.push_back(q);
     } else {
-      if (kept != q) std::swap(queue_[kept], e);
-      ++kept;
+      queue_[kept++] = q;
     }
   }
   queue_.resize(kept);
@@ -181,16 +188,15 @@ bool Inbox::take_arrived(double now) {
   const std::int64_t before = has_ ? newest_.tick : -1;
   num_arrived_ = 0;
   std::size_t kept = 0;
-  for (std::size_t q = 0; q < queue_.size(); ++q) {
-    Entry& e = queue_[q];
+  for (const std::uint32_t q : queue_) {
+    Entry& e = at(q);
     if (e.dec.arrival_time <= now) {
       const std::int64_t stamp = e.msg.tick;
-      accept(std::move(e.msg), now - static_cast<double>(stamp) * h_, e.copy);
-      spare_.push_back(std::move(e));
+      accept(e.msg, now - static_cast<double>(stamp) * h_, e.copy);
+      free_.push_back(q);
       checked_ = std::max(checked_, stamp);
     } else {
-      if (kept != q) std::swap(queue_[kept], e);
-      ++kept;
+      queue_[kept++] = q;
     }
   }
   queue_.resize(kept);

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <utility>
 #include <vector>
 
@@ -33,10 +32,14 @@ class LatencyHistogram {
 
  private:
   struct Bin {
+    int index = 0;
     std::uint64_t count = 0;
     double max = 0.0;
   };
-  std::map<int, Bin> bins_;
+  std::vector<Bin> bins_;  ///< ascending index
+  /// The bin of the last latency added (a link's latencies repeat: whole ticks in lockstep).
+  double last_latency_ = -1.0;
+  std::size_t last_ = 0;
   std::uint64_t count_ = 0;
   double sum_ = 0.0;  ///< in arrival order: the same sum on every run
 };
@@ -140,7 +143,8 @@ class Inbox {
   const LinkCounter& counter() const { return counter_; }
 
  private:
-  void accept(EstimateMsg&& m, double latency, bool copy);
+  /// Takes m (its storage is swapped with the newest's when it is newer: m is a free slot's).
+  void accept(EstimateMsg& m, double latency, bool copy);
 
   LinkCounter counter_;
   Decide decide_;
@@ -151,8 +155,13 @@ class Inbox {
     bool copy = false;  ///< the second copy of a duplicated sample
   };
   void enqueue(const EstimateMsg& m, const LinkDecision& dec, bool copy);
-  std::vector<Entry> queue_;  ///< ascending stamp (samples of one sender arrive in order)
-  std::vector<Entry> spare_;  ///< recycled entries: copying into them reuses their capacity
+  /// The entries, never moved: a sample is copied into a free one (reusing its capacity) and the
+  /// queue orders their indices.
+  std::vector<Entry> slots_;
+  std::vector<std::uint32_t> queue_;  ///< ascending stamp (samples of one sender arrive in order)
+  std::vector<std::uint32_t> free_;   ///< slots not queued
+  Entry& at(std::uint32_t q) { return slots_[q]; }
+  const Entry& at(std::uint32_t q) const { return slots_[q]; }
   bool queued(std::int64_t stamp) const;
   bool taken(std::int64_t stamp) const;
   /// Stamps above checked_ already handed over (a reordered sample lets later ones pass it).

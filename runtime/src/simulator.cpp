@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "bpe/runtime/agent_node.hpp"
@@ -12,6 +13,7 @@
 #include "bpe/runtime/in_memory_bus.hpp"
 #include "bpe/runtime/validation.hpp"
 #include "bpe/runtime/world_node.hpp"
+#include "tick_workers.hpp"
 
 namespace bpe {
 
@@ -32,6 +34,12 @@ class Progress {
   const SimProgress& cb_;
   double last_ = -1.0;
 };
+
+int sim_threads(const SimOptions& options, int n) {
+  if (options.threads > 0) return std::min(options.threads, std::max(1, n));
+  if (n < SimOptions::kThreadedAgents) return 1;
+  return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+}
 
 // Every node of one run, both time models: the world, one agent per vehicle, the central
 // estimator of a centralized scenario, and the recorder sized for ticks 0..K.
@@ -172,6 +180,9 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
                       " (its samples were refused: the run diverged)");
   };
 
+  detail::TickWorkers workers(sim_threads(options, n));
+  std::vector<const AgentOutput*> output(static_cast<std::size_t>(n), nullptr);
+
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {
     const WorldOutput& w = world.begin_tick(k);
@@ -185,16 +196,26 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
         for (const EstimateMsg& m : estimator->step(k)) est_ep->publish(m);
       }
     }
-    for (int i = 0; i < n; ++i) {
+    // The agents' steps touch only their own node and endpoint, so they run on the workers;
+    // then their samples are published in agent order. An agent polls before the others
+    // publish this tick's estimates: those are stamped k and due at k + 1 at the earliest
+    // (neighbour data is at least one tick old), so they are taken from the next poll, with
+    // the same result.
+    workers.run(n, [&](int i) {
+      output[i] = nullptr;
       if (restarts_at(i, k))
         agents[i] = AgentNode(s, i, ++incarnation[i], k, nodes.validation_scale);
       agent_ep[i]->poll(agent_h[i], no_wait);
-      if (schedule.down(i, k)) continue;
-      if (!agents[i].ready(k))
+      if (schedule.down(i, k)) return;
+      if (!agents[i].ready(k)) {
         stalled(k, "agent " + std::to_string(i + 1), agents[i].waiting_for(k));
-      const AgentOutput& o = agents[i].step(k);
-      agent_ep[i]->publish(o.estimate);
-      agent_ep[i]->publish(o.command);
+      }
+      output[i] = &agents[i].step(k);
+    });
+    for (int i = 0; i < n; ++i) {
+      if (output[i] == nullptr) continue;
+      agent_ep[i]->publish(output[i]->estimate);
+      agent_ep[i]->publish(output[i]->command);
     }
     rec_ep.poll(rec_h, no_wait);
     world_ep.poll(world_h, no_wait);
@@ -204,6 +225,9 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
     }
     report(static_cast<double>(k) / static_cast<double>(K));
   }
+  // The last tick's estimates reach their receivers too (counted as received), as they would
+  // have at a next tick.
+  workers.run(n, [&](int i) { agent_ep[i]->poll(agent_h[i], no_wait); });
   world_ep.publish(world.finish(K + 1));
   world_ep.publish(world.status(kStateDone));
   for (int i = 0; i < n; ++i) agent_ep[i]->publish(agents[i].status(kStateDone));

@@ -29,6 +29,10 @@ struct StateSample {
 
 struct SimOptions {
   bool keep_states = false;  ///< fill SimResult::states (for cross-checks)
+  /// Sampled model: threads that step the agents within a tick (the results do not depend on
+  /// it). 0: automatic, one per core for formations of kThreadedAgents vehicles and more, else 1.
+  int threads = 0;
+  static constexpr int kThreadedAgents = 64;
 };
 
 struct SimResult {
