@@ -27,7 +27,7 @@ _bpe() {
   case "$cmd" in
     sim)
       if [[ "$cur" == -* ]]; then
-        COMPREPLY=($(compgen -W "$common --agent-columns" -- "$cur"))
+        COMPREPLY=($(compgen -W "$common --agent-columns --threads" -- "$cur"))
       else
         COMPREPLY=($(compgen -f -X '!*.yaml' -- "$cur") $(compgen -d -- "$cur"))
       fi ;;
