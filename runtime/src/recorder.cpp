@@ -56,6 +56,7 @@ Recorder::Pending* Recorder::pending(std::int64_t k) {
     const int dn = d_ * n_;
     pd.has_truth = false;
     pd.count = 0;
+    pd.checked = 0;
     pd.have.assign(n_, 0);
     pd.p_hat.setZero(dn);
     pd.v_hat.setZero(dn);
@@ -123,11 +124,11 @@ void Recorder::on_status(const StatusMsg& m) {
 }
 
 void Recorder::try_emit() {
-  auto complete = [&](const Pending& pd, std::int64_t k) {
+  auto complete = [&](Pending& pd, std::int64_t k) {
     if (!pd.has_truth) return false;
     if (pd.count == n_) return true;
-    for (int i = 0; i < n_; ++i) {
-      if (!pd.have[i] && !down_at(i, k)) return false;
+    for (; pd.checked < n_; ++pd.checked) {
+      if (!pd.have[pd.checked] && !down_at(pd.checked, k)) return false;
     }
     return true;
   };

@@ -182,6 +182,10 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
 
   detail::TickWorkers workers(sim_threads(options, n));
   std::vector<const AgentOutput*> output(static_cast<std::size_t>(n), nullptr);
+  if (workers.threads() > 1) {
+    world.set_for_each_agent(
+        [&workers](int count, const std::function<void(int)>& f) { workers.run(count, f); });
+  }
 
   // The tick protocol of docs/architecture.md, with the lockstep conditions demanded.
   for (std::int64_t k = 0; k <= K; ++k) {

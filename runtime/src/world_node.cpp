@@ -67,15 +67,28 @@ const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
     while (state_tick_ < k) integrate_interval();  // real time: ticks skipped
   }
   const double t = static_cast<double>(k) * h_;
-  if (scenario_->motion == MotionKind::kPrescribed) {
-    for (int i = 0; i < n_; ++i) {
+  auto for_each_agent = [&](const std::function<void(int)>& f) {
+    if (each_) {
+      each_(n_, f);
+    } else {
+      for (int i = 0; i < n_; ++i) f(i);
+    }
+  };
+  const bool prescribed = scenario_->motion == MotionKind::kPrescribed;
+  if (prescribed) {
+    for_each_agent([&](int i) {
       scenario_->agents[i].trajectory.evaluate(t, 0, p_.segment(d_ * i, d_));
       scenario_->agents[i].trajectory.evaluate(t, 1, v_.segment(d_ * i, d_));
-    }
+    });
   }
   // Every message is rebuilt in the storage of the previous tick's (no allocation once warm).
   WorldOutput& out = out_;
-  desired_at(t, p_star_, v_star_, u_star_);
+  if (prescribed) {  // the desired motion is the prescribed one: the same numbers
+    p_star_ = p_;
+    v_star_ = v_;
+  } else {
+    desired_at(t, p_star_, v_star_, u_star_);
+  }
   out.truth.header = {kWorldId, incarnation_, seq_truth_++};
   out.truth.tick = k;
   out.truth.t = t;
@@ -84,8 +97,11 @@ const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
   assign(out.truth.p_star, p_star_);
   assign(out.truth.v_star, v_star_);
 
-  // Sample every sensor at t_k; the emulator decides when (and whether) each sample arrives.
+  // Sample every sensor at t_k; the emulator decides when (and whether) each sample arrives
+  // (in order: its burst-loss chains advance per call), then the bearings are measured per agent.
+  fresh_.resize(static_cast<std::size_t>(n_));
   for (int i = 0; i < n_; ++i) {
+    fresh_[i] = pending_bearings_[i].size();
     for (int j : neighbors_[i]) {
       const LinkDecision dec = emulator_.sensing(i, j, k);
       if (dec.dropped) continue;
@@ -95,10 +111,24 @@ const WorldOutput& WorldNode::begin_tick(std::int64_t k) {
         spare_bearings_.pop_back();
       }
       e.due = dec.delivery_tick;
-      if (!measure(i, j, k, e.sample)) {
-        spare_bearings_.push_back(std::move(e.sample));
-        pending_bearings_[i].pop_back();
+      e.sample.neighbor = j;
+    }
+  }
+  for_each_agent([&](int i) {
+    auto& pend = pending_bearings_[i];
+    for (std::size_t q = fresh_[i]; q < pend.size(); ++q) {
+      pend[q].defined = measure(i, pend[q].sample.neighbor, k, pend[q].sample);
+    }
+  });
+  for (int i = 0; i < n_; ++i) {
+    auto& pend = pending_bearings_[i];
+    for (std::size_t q = fresh_[i]; q < pend.size();) {
+      if (pend[q].defined) {
+        ++q;
+        continue;
       }
+      spare_bearings_.push_back(std::move(pend[q].sample));
+      pend.erase(pend.begin() + static_cast<std::ptrdiff_t>(q));
     }
   }
   {

@@ -69,6 +69,22 @@ TEST(SimDeterminism, ThreadCountChangesNothingUnderFaults) {
   EXPECT_EQ(one, run_with_threads(s, 8));  // more threads than agents
 }
 
+TEST(SimDeterminism, ThreadCountChangesNothingPrescribedWithLateLostSensing) {
+  // Prescribed motion (the world plays the trajectories per agent on the threads), sensing
+  // latency, loss and burst loss (the emulator's chains advance in call order), an outage.
+  const std::string faults =
+      "network: {neighbor: {latency: 0.02, jitter: 0.01}, sensing: {latency: 0.02, jitter: "
+      "0.02, loss: 0.1}}\n"
+      "faults:\n"
+      "  - {kind: burst_loss, from: 0.5, p_enter: 0.1, p_leave: 0.3, p_bad: 0.9, p_good: 0.01}\n"
+      "  - {kind: sensing_outage, from: 1, until: 1.5, agents: [2]}\n";
+  Scenario s = test::scenario_with("paper-decentralized", faults);
+  s.duration = 3.0;
+  const std::string one = run_with_threads(s, 1);
+  EXPECT_EQ(one, run_with_threads(s, 2));
+  EXPECT_EQ(one, run_with_threads(s, 3));
+}
+
 TEST(SimDeterminism, ThreadCountChangesNothingCentralized) {
   Scenario s = test::shipped_scenario("paper-centralized");
   s.duration = 3.0;

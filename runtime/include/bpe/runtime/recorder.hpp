@@ -160,6 +160,9 @@ class Recorder {
     Vec p, v, p_star, v_star, p_hat, v_hat;  ///< dn each
     std::vector<char> have;                  ///< per agent: estimate in hand
     int count = 0;
+    /// Agents below it have their estimate in hand or are down at this tick (try_emit resumes
+    /// its check there: neither changes back).
+    int checked = 0;
   };
   Pending* pending(std::int64_t k);
   void try_emit();

@@ -12,6 +12,7 @@
 // none).
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "bpe/core/types.hpp"
@@ -38,6 +39,13 @@ class WorldNode {
   /// tick k. Real time may skip ticks: the skipped intervals are integrated with the inputs held.
   /// The result lives in the node and is rebuilt by the next call (copy what must outlive it).
   const WorldOutput& begin_tick(std::int64_t k);
+  /// Calls f(i) for every agent i in [0, n) and returns when all calls are done, in any order or
+  /// concurrently (f(i) touches only agent i's entries).
+  using ForEachAgent = std::function<void(int n, const std::function<void(int)>& f)>;
+  /// begin_tick evaluates the prescribed trajectories and measures the bearings per agent with
+  /// `each` (the in-process simulator's threads); the default is a plain loop. The results do
+  /// not depend on it.
+  void set_for_each_agent(ForEachAgent each) { each_ = std::move(each); }
   /// A command from an agent (validated; invalid ones are counted and dropped). One that comes
   /// after its interval was integrated (real time) replaces the older command that interval was
   /// integrated with, for up to the last 64 intervals: the state moves by the difference.
@@ -107,7 +115,10 @@ class WorldNode {
   struct Pending {
     std::int64_t due = 0;
     BearingSample sample;
+    bool defined = true;  ///< false: the agents coincide, no bearing (removed by begin_tick)
   };
+  ForEachAgent each_;
+  std::vector<std::size_t> fresh_;  ///< per agent: where this tick's pending samples start
   std::vector<std::vector<Pending>> pending_bearings_;
   std::vector<BearingSample> spare_bearings_;  ///< storage of delivered samples, for reuse
   /// Per agent, the command each of the last integrated intervals was integrated with (a late
