@@ -105,7 +105,9 @@ SimResult simulate_sampled(const Scenario& s, const SimProgress& progress,
     Subscription sub = only(true, true, false, false, false);
     sub.sensing_of = {i};
     sub.estimates_about = s.graph.neighbors(i);
-    sub.estimates_about.push_back(i);
+    // Centralized: the estimator's estimate of this agent. Decentralized, an agent's own
+    // estimate would only come back to it to be ignored (it takes its neighbours').
+    if (centralized) sub.estimates_about.push_back(i);
     agent_ep.push_back(&bus.endpoint(sub));
   }
   InMemoryBus::Endpoint* est_ep =
