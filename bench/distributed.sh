@@ -116,7 +116,7 @@ for n in ${BENCH_RT_AGENTS:-4 8 16 24 32 40 48 56}; do
   for r in $(seq 1 "${BENCH_RT_REPEAT:-1}"); do
     rm -rf "$WORK/rt$n"
     "$BIN/bpe-launch" "$WORK/rt$n.yaml" --mode realtime --quiet --domain "$DOMAIN" \
-      --partition "bench_rt_${n}_$r" --out "$WORK/rt$n" --timeout $((RT_S + 60)) \
+      --partition "bench_rt_${n}_$r" --out "$WORK/rt$n" \
       ${BENCH_RT_LAUNCH_ARGS:-} >"$WORK/rt$n.out" 2>&1 || true
     if [ ! -f "$WORK/rt$n/network.json" ]; then echo "| $n | | $r | failed | | |"; all_under=0; continue; fi
     pct=$(python3 - "$n" "$RT_S" "$WORK/rt$n/network.json" "$WORK/rt$n/timeseries.csv" "$r" 2>"$WORK/pct" <<'PY'

@@ -43,6 +43,11 @@ using namespace bpe::launch;
 
 namespace {
 
+/// The default start timeout (s) of the processes, for runs of up to kStartTimeoutProcesses
+/// processes; one second more per process beyond.
+constexpr double kStartTimeout = 30.0;
+constexpr int kStartTimeoutProcesses = 30;
+
 std::atomic<int> g_signal{0};
 void on_signal(int sig) { g_signal.store(sig); }
 
@@ -283,7 +288,7 @@ int main(int argc, char** argv) {
   bpe::cli::add_version(app, "bpe-launch");
   std::string scenario_path, out, mode = "lockstep", config, partition, bin_dir,
                                   substrate_name = "emulated";
-  std::optional<double> rate, duration, timeout, dead_timeout;
+  std::optional<double> rate, duration, timeout, dead_timeout, start_timeout;
   std::optional<std::string> noise;
   std::optional<std::uint64_t> seed;
   std::optional<int> domain;
@@ -326,6 +331,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", config,
                  "Cyclone DDS XML configuration (default deploy/cyclonedds/loopback.xml)");
   app.add_option("--timeout", timeout, "seconds before the processes still running are stopped");
+  app.add_option("--start-timeout", start_timeout,
+                 "seconds every process waits for the others at start (default 30, and 1 more "
+                 "per process beyond 30: discovery grows with the square of the processes)")
+      ->check(bpe::cli::positive());
   app.add_option("--dead-timeout", dead_timeout,
                  "lockstep: seconds without an answer before an agent is declared dead");
   app.add_option("--bin-dir", bin_dir, "where bpe-world, bpe-agent, ... are (default: here)");
@@ -451,7 +460,16 @@ int main(int argc, char** argv) {
     fs::create_directories(out_dir / "logs");
     lg.open(out_dir / "logs" / "launcher.log");
     const fs::path bins = bin_dir.empty() ? self_dir() : fs::path(bin_dir);
-    const double limit = timeout.value_or(mode == "lockstep" ? 120.0 + 20.0 * dur : 60.0 + dur);
+    // Every process of the run waits for the others up to the start timeout. Discovery's cost
+    // grows with the square of the participants: on 2 cores a 67-process loopback run (64
+    // vehicles) was up after 14-20 s on an idle machine and not within 30 s on a busy one. The
+    // monitor, the recorder and the world besides the vehicles (the estimator lives in the
+    // leader's process).
+    const int processes = n + 3;
+    const double start_wait = start_timeout.value_or(
+        kStartTimeout + std::max(0, processes - kStartTimeoutProcesses));
+    const double limit = timeout.value_or(mode == "lockstep" ? 90.0 + start_wait + 20.0 * dur
+                                                             : 30.0 + start_wait + dur);
     const fs::path t0_file = out_dir / "logs" / "t0";
     fs::remove(t0_file);
     const fs::path network_json = out_dir / "network.json";
@@ -517,6 +535,11 @@ int main(int argc, char** argv) {
     }
     if (dead_timeout)
       common.insert(common.end(), {"--dead-timeout", std::to_string(*dead_timeout)});
+    {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", start_wait);
+      common.insert(common.end(), {"--start-timeout", buf});
+    }
     if (substrate == Substrate::kNetns) common.insert(common.end(), {"--substrate", "netns"});
     if (quiet) common.push_back("--quiet");
     if (secure) common.insert(common.end(), {"--secure", "--security-dir", sec_dir.string()});
@@ -582,6 +605,7 @@ int main(int argc, char** argv) {
     head << "bpe-launch: " << s.name << ", " << n << " agents, " << mode << ", domain " << dom
          << ", partition " << partition << ", substrate " << substrate_name << ", run fingerprint "
          << fingerprint << (secure ? ", DDS Security (credentials " + sec_dir.string() + ")" : "")
+         << ", start timeout " << start_wait << " s"
          << "\n  CYCLONEDDS_URI=file://" << cfg.string();
     if (netns) {
       head << "\n  namespaces " << netns->plan().prefix << "-*: switch "

@@ -66,6 +66,9 @@ set_tests_properties(distributed.secure_converges distributed.secure_rogue_rejec
 # runs (domain 46).
 bpe_add_script_test(distributed.fingerprint_mismatch_refused fingerprint_refused.sh 45 150)
 bpe_add_script_test(distributed.incomplete_run_exit_codes incomplete_run.sh 46 150)
+# The start timeout bpe-launch gives every process: --start-timeout, or 30 s and 1 s more per
+# process beyond 30 (domain 118; stand-in programs, no DDS traffic).
+bpe_add_script_test(distributed.launch_start_timeout start_timeout.sh 118 60)
 # A world that goes silent under way (stopped): the vehicles and the monitor end by themselves
 # with exit code 1 (domain 100).
 bpe_add_script_test(distributed.world_silent_vehicles_end world_silent.sh 100 150)
