@@ -466,8 +466,8 @@ int main(int argc, char** argv) {
     // monitor, the recorder and the world besides the vehicles (the estimator lives in the
     // leader's process).
     const int processes = n + 3;
-    const double start_wait = start_timeout.value_or(
-        kStartTimeout + std::max(0, processes - kStartTimeoutProcesses));
+    const double start_wait =
+        start_timeout.value_or(kStartTimeout + std::max(0, processes - kStartTimeoutProcesses));
     const double limit = timeout.value_or(mode == "lockstep" ? 90.0 + start_wait + 20.0 * dur
                                                              : 30.0 + start_wait + dur);
     const fs::path t0_file = out_dir / "logs" / "t0";

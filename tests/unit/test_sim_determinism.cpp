@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
+#include <string>
+
 #include "bpe/report/report.hpp"
 #include "bpe/runtime/simulator.hpp"
 #include "test_runtime_support.hpp"
@@ -49,6 +52,16 @@ std::string run_with_threads(const Scenario& s, int threads) {
          report::summary_json(s, r.summary, {}, {});
 }
 
+// `name` with `faults` appended, `duration` s: the same outputs with each number of threads as
+// with one.
+void expect_thread_count_changes_nothing(const std::string& name, const std::string& faults,
+                                         double duration, std::initializer_list<int> threads) {
+  Scenario s = test::scenario_with(name, faults);
+  s.duration = duration;
+  const std::string one = run_with_threads(s, 1);
+  for (int t : threads) EXPECT_EQ(one, run_with_threads(s, t)) << name << ", " << t << " threads";
+}
+
 TEST(SimDeterminism, ThreadCountChangesNothingUnderFaults) {
   // Every kind of fault a vehicle's inbox sees, a crash with restart (a new node inside the
   // threaded step) and a pause, on the lossy closed loop.
@@ -61,12 +74,8 @@ TEST(SimDeterminism, ThreadCountChangesNothingUnderFaults) {
       "  - {kind: partition, from: 2, until: 2.5, groups: [[1], [2, 3, 4]]}\n"
       "  - {kind: crash, agent: 3, at: 3, restart: 3.5}\n"
       "  - {kind: pause, agent: 4, from: 4, until: 4.5}\n";
-  Scenario s = test::scenario_with("paper-closed-loop", faults);
-  s.duration = 5.0;
-  const std::string one = run_with_threads(s, 1);
-  EXPECT_EQ(one, run_with_threads(s, 2));
-  EXPECT_EQ(one, run_with_threads(s, 3));  // chunks of 2, 2 and none
-  EXPECT_EQ(one, run_with_threads(s, 8));  // more threads than agents
+  // 3 threads: chunks of 2, 2 and none; 8: more threads than agents.
+  expect_thread_count_changes_nothing("paper-closed-loop", faults, 5.0, {2, 3, 8});
 }
 
 TEST(SimDeterminism, ThreadCountChangesNothingPrescribedWithLateLostSensing) {
@@ -78,18 +87,13 @@ TEST(SimDeterminism, ThreadCountChangesNothingPrescribedWithLateLostSensing) {
       "faults:\n"
       "  - {kind: burst_loss, from: 0.5, p_enter: 0.1, p_leave: 0.3, p_bad: 0.9, p_good: 0.01}\n"
       "  - {kind: sensing_outage, from: 1, until: 1.5, agents: [2]}\n";
-  Scenario s = test::scenario_with("paper-decentralized", faults);
-  s.duration = 3.0;
-  const std::string one = run_with_threads(s, 1);
-  EXPECT_EQ(one, run_with_threads(s, 2));
-  EXPECT_EQ(one, run_with_threads(s, 3));
+  expect_thread_count_changes_nothing("paper-decentralized", faults, 3.0, {2, 3});
 }
 
 TEST(SimDeterminism, ThreadCountChangesNothingCentralized) {
-  Scenario s = test::shipped_scenario("paper-centralized");
-  s.duration = 3.0;
-  s.network.neighbor = {0.02, 0.01, 0.1};
-  EXPECT_EQ(run_with_threads(s, 1), run_with_threads(s, 2));
+  expect_thread_count_changes_nothing(
+      "paper-centralized", "network: {neighbor: {latency: 0.02, jitter: 0.01, loss: 0.1}}\n", 3.0,
+      {2});
 }
 
 TEST(SimDeterminism, DivergedRunNamesTheSameAgentWithThreads) {
