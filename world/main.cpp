@@ -191,7 +191,8 @@ int run(const bpe::dds::ProcessOptions& o, const std::string& t0_file) {
       spdlog::error(
           "not every process of the run showed up within {} s (missing: {}); check "
           "--domain/--partition and CYCLONEDDS_URI of each, and that all run the same scenario "
-          "and options",
+          "and options; a large run on a busy machine may only need more time to discover its "
+          "peers (--start-timeout)",
           o.start_timeout, list);
       publish_status(world.status(bpe::kStateFailed));
       bpe::dds::bound_exit("bpe-world", 2, 1.0 + kExitGrace);
